@@ -44,7 +44,7 @@ test: setup
 
 verify: setup
 	$(PY) -m reduced_model run cases/paper/baseline.yaml --out results/baseline
-	$(PY) -m reduced_model.fem.verification --out results/fem
+	$(PY) -m verification.fem_report --out results/fem
 	$(VENV)/bin/snakemake verify --cores 2
 
 bench: setup

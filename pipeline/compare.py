@@ -1,12 +1,13 @@
-"""Reduced model vs CFD on the same rigid channel, and the error tables.
+"""Reduced model vs CFD on the same rigid channel.
 
-The reduced model (reduced_model.flow) is evaluated on the channel with the CFD's own pressure
+The production reduced model (reduced_model.bernoulli_flow with the options every run starts
+from, reduced_model.production_flow_options) is evaluated on the channel with the CFD's own pressure
 drop (mean pressure over the channel's first cross-section minus over its last), so every error
 is that of the flow theory at equal Delta p:
 - ``flow_rate_error`` = (Phi_reduced - Phi_cfd) / Phi_cfd;
 - ``separation_error_gaps`` = (x_sep_reduced - x_sep_cfd) / h0, the CFD's separation being its
   first one downstream of the throat on either wall; ``cfd_area_ratio`` = A(x_sep_cfd) / A0 is
-  the ratio the reduced model takes as 1.2;
+  the CFD's own value of the model's separation ratio;
 - ``pressure_rms_error``, ``pressure_max_error``: (p_reduced - p_cfd) / Delta p on both walls'
   face centres from the inlet section to the earlier of the two separation points, the outlet
   section being the zero of both;
@@ -18,32 +19,22 @@ is that of the flow theory at equal Delta p:
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
-
 import numpy as np
 
-from pipeline.channel import Channel
-from reduced_model.flow import bernoulli_flow
-
-COLUMNS = ["channel", "level", "status", "converged", "model", "reynolds", "cells", "iterations",
-           "wall_time_s",
-           "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
-           "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
-           "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
-           "velum_force_reduced_n", "velum_force_error", "flow_rate_cfd_uncertainty",
-           "flow_rate_verdict", "separation_cfd_uncertainty_gaps", "separation_verdict"]
-
-SEPARATION_RATIO = 1.2
+from channel_format import Channel
+from reduced_model import bernoulli_flow, production_flow_options
 
 
-def reduced_answer(channel: Channel, dp_pa: float, separation_ratio: float = SEPARATION_RATIO,
-                   upstream_area_term: bool = True):
-    """The reduced model on ``channel`` at the pressure drop ``dp_pa``, the outlet at 0 Pa."""
+def reduced_answer(channel: Channel, dp_pa: float, **model):
+    """The reduced model on ``channel`` at the pressure drop ``dp_pa``, the outlet at 0 Pa.
+
+    ``model`` overrides options of the production model (:func:`production_flow_options`,
+    read when called), for the gate's broken variants; without it, this is what
+    ``reduced-model run`` computes."""
+    options = {**production_flow_options(), **model}
     return bernoulli_flow(channel.lower, channel.upper, dp_pa=dp_pa, p_inlet_pa=dp_pa,
                           depth_m=channel.depth_m, density_kg_m3=channel.density_kg_m3,
-                          separation_ratio=separation_ratio,
-                          upstream_area_term=upstream_area_term)
+                          **options)
 
 
 def first_separation_after(summary: dict, x_throat: float) -> float | None:
@@ -52,10 +43,9 @@ def first_separation_after(summary: dict, x_throat: float) -> float | None:
     return min(points) if points else None
 
 
-def compare(channel: Channel, summary: dict, profiles: dict | None = None,
-            separation_ratio: float = SEPARATION_RATIO, upstream_area_term: bool = True) -> dict:
-    """One row of the error table (see the module docstring); the keywords choose the reduced
-    model (the defaults are the production model's)."""
+def compare(channel: Channel, summary: dict, profiles: dict | None = None, **model) -> dict:
+    """One row of the error table (see the module docstring) of the production reduced model,
+    or of the variant ``model`` (options of :func:`reduced_answer`)."""
     dp = summary.get("pressure_drop_pa")
     row = {"channel": channel.name, "level": summary.get("level"),
            "status": summary.get("status"), "converged": summary.get("converged"),
@@ -64,7 +54,7 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None,
            "wall_time_s": summary.get("wall_time_s")}
     if not dp or dp <= 0 or summary.get("flow_rate_m3s") is None:
         return row
-    reduced = reduced_answer(channel, dp, separation_ratio, upstream_area_term)
+    reduced = reduced_answer(channel, dp, **model)
     q_cfd = summary["flow_rate_m3s"]
     x_sep_cfd = first_separation_after(summary, channel.x_throat_m)
     h0 = channel.min_gap_m
@@ -92,43 +82,3 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None,
     row.update({"velum_force_cfd_n": f_cfd, "velum_force_reduced_n": f_red,
                 "velum_force_error": (f_red - f_cfd) / (dp * channel.length_m * channel.depth_m)})
     return row
-
-
-def _fmt(value) -> str:
-    if value is None or value == "":
-        return ""
-    if isinstance(value, bool):
-        return "yes" if value else "NO"
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    return str(value)
-
-
-def write_tables(rows: list[dict], csv_path: Path, md_path: Path) -> None:
-    """errors.csv and errors.md; an unconverged run is flagged in both and in its status."""
-    csv_path.parent.mkdir(parents=True, exist_ok=True)
-    with open(csv_path, "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in COLUMNS})
-    shown = ["channel", "level", "status", "converged", "model", "reynolds", "cells",
-             "wall_time_s", "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
-             "pressure_rms_error", "pressure_max_error", "velum_force_error"]
-    if any("flow_rate_verdict" in r or "separation_verdict" in r for r in rows):
-        shown += ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
-                  "separation_cfd_uncertainty_gaps", "separation_verdict"]
-    lines = ["# Reduced model vs CFD", "",
-             "Errors of the reduced flow theory at the CFD's own pressure drop "
-             "(pipeline/compare.py). Rows whose CFD did not converge are marked **NO** and "
-             "must not be read as agreement. The uncertainty columns (when shown) hold the "
-             "CFD's own discretization uncertainty at the row's level, from `snakemake "
-             "convergence`; an error within it is not evidence of agreement, and where they are "
-             "empty that uncertainty was not measured.", "",
-             "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
-    for row in rows:
-        cells = [_fmt(row.get(k)) for k in shown]
-        if not row.get("converged"):
-            cells[0] = f"**{cells[0]}**"
-        lines.append("| " + " | ".join(cells) + " |")
-    md_path.write_text("\n".join(lines) + "\n")

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.channel import AIR, Channel
+from channel_format import Channel, write_channel
+from reduced_model import defaults
 
 METRICS = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error", "velum_force_error")
 
@@ -35,33 +36,29 @@ def parse_name(name: str) -> tuple[float, float, float]:
     return float(parts[0][2:]), float(parts[1][1:]), float(parts[2][1:])
 
 
-def constriction(name: str, height_m: float, depth_m: float = 0.03, points: int = 61) -> Channel:
+def constriction(name: str, height_m: float, points: int = 61) -> Channel:
+    """The named constriction, in air, over the production model's default depth."""
     reynolds, gap_ratio, length_ratio = parse_name(name)
     length = length_ratio * height_m
     x = np.linspace(0.0, length, points)
     h0 = gap_ratio * height_m
     gap = h0 + (height_m - h0) * 0.5 * (1 + np.cos(2 * np.pi * x / length))
-    nu = AIR["kinematic_viscosity_m2_s"]
+    nu, depth_m = defaults.AIR_KINEMATIC_VISCOSITY_M2_S, defaults.DEPTH_M
     return Channel(name=name, lower=np.column_stack([x, 0 * x])[[0, -1]],
-                   upper=np.column_stack([x, gap]), depth_m=depth_m, inlet_profile="parabolic",
-                   flow_rate_m3s=float(reynolds * nu * depth_m), model="auto")
+                   upper=np.column_stack([x, gap]), depth_m=depth_m,
+                   density_kg_m3=defaults.AIR_DENSITY_KG_M3, kinematic_viscosity_m2_s=nu,
+                   inlet_profile="parabolic", flow_rate_m3s=float(reynolds * nu * depth_m),
+                   model="auto")
 
 
-def write_channel(name: str, height_m: float, out: Path) -> None:
-    import yaml
-
-    doc = constriction(name, height_m).to_dict()
-    doc["lower"] = [[float(a), float(b)] for a, b in doc["lower"]]
-    doc["upper"] = [[round(float(a), 9), round(float(b), 9)] for a, b in doc["upper"]]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+def write_constriction(name: str, height_m: float, out: Path) -> None:
+    write_channel(constriction(name, height_m), out)
 
 
-def collect(summary_files: list[Path]) -> list[dict]:
+def collect(comparison_files: list[Path]) -> list[dict]:
     rows = []
-    for f in summary_files:
-        summary = json.loads(Path(f).read_text())
-        row = summary["comparison"]
+    for f in comparison_files:
+        row = json.loads(Path(f).read_text())
         reynolds, gap_ratio, length_ratio = parse_name(row["channel"])
         rows.append({**row, "reynolds_cfd": row.get("reynolds"), "reynolds": reynolds,
                      "gap_ratio": gap_ratio, "length_ratio": length_ratio})

@@ -3,8 +3,10 @@
 ``cases/tolerances.yaml`` names the channels, the level and, per channel, the largest allowed
 absolute value of each error metric of :mod:`pipeline.compare`. The gate fails when a CFD run of
 the set did not converge or when any error passes its tolerance. The errors are recomputed from
-each run's summary and wall data, so the same CFD answers can judge another reduced model
-(``separation_ratio``, ``upstream_area_term``).
+each run's summary and wall data with the production reduced model as ``reduced-model run``
+uses it (reduced_model.production_flow_options, read at call time), so a change of a production
+default is judged too; the same CFD answers can judge a variant (``separation_ratio``,
+``upstream_area_term``: the broken models of the gate's tests).
 
     python -m pipeline.gate             # check the current results (after snakemake)
     python -m pipeline.gate --propose   # measured errors + margin, to review into the file
@@ -13,16 +15,16 @@ each run's summary and wall data, so the same CFD answers can judge another redu
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from pipeline.channel import load_channel
+from channel_format import load_channel, read_mapping_file
+from pipeline.channels import channel_path, result_dir
 from pipeline.compare import compare
-from reduced_model.case import read_mapping_file
+from pipeline.post import read_wall_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 TOLERANCES = ROOT / "cases" / "tolerances.yaml"
@@ -40,32 +42,12 @@ def load_tolerances(path: Path = TOLERANCES) -> dict:
     return raw
 
 
-def channel_path(name: str, root: Path = ROOT) -> Path:
-    if name.startswith("baseline_t"):
-        return root / "results" / "channels" / f"{name}.yaml"
-    return root / "cases" / "channels" / f"{name}.yaml"
-
-
-def result_dir(name: str, level: str, root: Path = ROOT) -> Path:
-    return root / "results" / "cfd" / name / level
-
-
-def read_profiles(path: Path) -> dict:
-    profiles: dict[str, dict[str, list]] = {}
-    with open(path) as handle:
-        for row in csv.DictReader(handle):
-            wall = profiles.setdefault(row["wall"], {"x_m": [], "p_pa": []})
-            wall["x_m"].append(float(row["x_m"]))
-            wall["p_pa"].append(float(row["p_pa"]))
-    return {w: {k: np.array(v) for k, v in d.items()} for w, d in profiles.items()}
-
-
 def errors(name: str, level: str, root: Path = ROOT, **model) -> dict:
     """The comparison row of one channel's CFD result against the reduced model ``model``."""
     folder = result_dir(name, level, root)
     summary = json.loads((folder / "summary.json").read_text())
     channel = load_channel(channel_path(name, root))
-    profiles = read_profiles(folder / "walls.csv") if (folder / "walls.csv").exists() else None
+    profiles = read_wall_csv(folder / "walls.csv") or None
     return compare(channel, summary, profiles, **model)
 
 

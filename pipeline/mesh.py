@@ -8,28 +8,16 @@ the whole domain, so grid convergence can be measured (Celik et al. 2008).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import gmsh
 import numpy as np
 
-from pipeline.channel import Channel
+from channel_format import Channel
+from pipeline.settings import MeshSettings
 
 LEVELS = {"small": 0, "medium": 1, "fine": 2}
 PATCHES = ("inlet", "outlet", "lowerWall", "upperWall", "frontAndBack")
-
-
-@dataclass(frozen=True)
-class MeshSettings:
-    """Sizes at level ``small``; each finer level halves them all."""
-
-    inlet_extension_heights: float = 2.0   # straight inlet, in inlet heights
-    outlet_extension_heights: float = 8.0  # straight outlet, in outlet heights (the jet)
-    cells_across_throat: float = 10.0      # minimum gap / cell size at the throat
-    cells_across_inlet: float = 12.0       # inlet height / cell size far from walls and throat
-    wall_refinement: float = 2.5           # cells at the walls are this much smaller
-    throat_zone_gaps: float = 4.0          # throat sizes hold within this many gaps of it
 
 
 def domain_outline(channel: Channel, settings: MeshSettings) -> tuple[np.ndarray, list[str]]:
@@ -56,8 +44,7 @@ def cell_sizes(channel: Channel, settings: MeshSettings, level: str) -> dict:
     return {"throat": throat, "far": far, "wall": max(throat, far / settings.wall_refinement)}
 
 
-def mesh_channel(channel: Channel, level: str, out_msh: Path,
-                 settings: MeshSettings = MeshSettings()) -> dict:
+def mesh_channel(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
     """Write the mesh of ``channel`` at ``level`` to ``out_msh``; returns sizes and counts."""
     if level not in LEVELS:
         raise ValueError(f"level must be one of {list(LEVELS)}, got {level!r}")

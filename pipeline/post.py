@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.channel import Channel
-from pipeline.mesh import MeshSettings, domain_outline
+from channel_format import Channel
+from pipeline.mesh import domain_outline
+from pipeline.settings import MeshSettings
 
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
@@ -123,7 +124,7 @@ def inlet_flow_rate(boundary) -> float:
     return float(np.sum(np.asarray(inlet.cell_data["U"])[:, 0] * area))
 
 
-def postprocess(case: Path, channel: Channel, settings: MeshSettings = MeshSettings()) -> dict:
+def postprocess(case: Path, channel: Channel, settings: MeshSettings) -> dict:
     """Everything the summary needs, from the latest time of ``case``."""
     internal, boundary, time_value = read_latest(case)
     polylines = wall_polylines(channel, settings)
@@ -142,7 +143,7 @@ def postprocess(case: Path, channel: Channel, settings: MeshSettings = MeshSetti
             "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]]}
     return {"time": time_value, "flow_rate_m3s": flow, "pressure_drop_pa": p_in - p_out,
             "p_inlet_section_pa": p_in - p_out,
-            "reynolds": flow / channel.depth_m / channel.kinematic_viscosity_m2_s,
+            "reynolds": channel.reynolds_number(flow),
             "walls": walls, "profiles": profiles, "internal": internal}
 
 
@@ -157,44 +158,14 @@ def write_wall_csv(profiles: dict, path: Path) -> None:
                 writer.writerow([wall, *(f"{v:.9g}" for v in row)])
 
 
-def velocity_picture(internal, channel: Channel, path: Path) -> None:
-    """|U| on the mid-plane, the channel and a few gaps downstream, as a PNG."""
-    import pyvista as pv
+def read_wall_csv(path: Path) -> dict:
+    """walls.csv back as profiles {wall: {x_m, p_pa, ...}} (empty for a run with no solution)."""
+    import csv
 
-    mid = internal.slice(normal="z", origin=(0, 0, 0.5 * channel.depth_m))
-    speed = np.linalg.norm(np.asarray(mid.point_data["U"]), axis=1)
-    mid.point_data["|U| (m/s)"] = speed
-    plotter = pv.Plotter(off_screen=True, window_size=(1600, 500))
-    plotter.add_mesh(mid, scalars="|U| (m/s)", cmap="viridis", show_edges=False,
-                     scalar_bar_args={"vertical": True, "position_x": 0.9, "position_y": 0.1,
-                                      "height": 0.8, "title_font_size": 14})
-    plotter.view_xy()
-    plotter.camera.tight(padding=0.02)
-    plotter.screenshot(str(path))
-    plotter.close()
-
-
-def wall_pressure_plot(profiles: dict, reduced_x: np.ndarray | None,
-                       reduced_p: np.ndarray | None, channel: Channel, path: Path,
-                       x_sep_reduced: float | None = None) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for wall, style in (("lowerWall", "C0-"), ("upperWall", "C1-")):
-        prof = profiles[wall]
-        ax.plot(prof["x_m"] * 1e3, prof["p_pa"], style, lw=1, label=f"CFD {wall}")
-    if reduced_x is not None:
-        ax.plot(reduced_x * 1e3, reduced_p, "k--", lw=1.5, label="reduced model")
-    if x_sep_reduced is not None:
-        ax.axvline(x_sep_reduced * 1e3, color="k", ls=":", lw=1, label="reduced separation")
-    ax.axvspan(channel.x_inlet * 1e3, channel.x_outlet * 1e3, color="0.9", zorder=0)
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("wall pressure, outlet section = 0 (Pa)")
-    ax.set_title(f"{channel.name}: wall pressure (grey: the channel itself)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    columns: dict[str, dict[str, list]] = {}
+    with open(path) as handle:
+        for row in csv.DictReader(handle):
+            wall = columns.setdefault(row["wall"], {k: [] for k in row if k != "wall"})
+            for key, values in wall.items():
+                values.append(float(row[key]))
+    return {w: {k: np.array(v) for k, v in d.items()} for w, d in columns.items()}

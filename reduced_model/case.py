@@ -1,14 +1,13 @@
 """Case files (YAML) of the coupled model: schema, defaults, overrides, validation.
 
 A case names the velum, the airway, the fluid, the flow theory's separation ratio, the drive and
-the solver settings; every key has a default (``DEFAULTS``), so a case file holds only what it
-changes. Bad input raises :class:`CaseError` naming the file, the key and the allowed range.
+the solver settings; every key has a default (``DEFAULTS``, whose values are those of
+:mod:`reduced_model.defaults`), so a case file holds only what it changes. Bad input raises :class:`CaseError` naming the file, the key and the allowed range.
 """
 
 from __future__ import annotations
 
 import copy
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,32 +15,34 @@ import jsonschema
 import numpy as np
 import yaml
 
+from channel_format.yaml_io import load_yaml
+from channel_format.yaml_io import read_mapping_file as _read_mapping_file
+
+from reduced_model import defaults as D
 from reduced_model.errors import InputError
 
 DEFAULTS = {
     "name": "case",
     "velum": {
-        "youngs_modulus_pa": 10e3,     # seed paper, sec. 3
-        "poisson_ratio": 0.49,         # "close to 0.5" (seed paper, sec. 3)
-        "density_kg_m3": 1000.0,       # soft tissue (NOTES.md)
-        "damping_ratio": 0.1,          # Rayleigh, at 2 and 40 Hz (reduced_model.fem.body)
-        "mesh_size_m": 1.0e-3,
-        "other_faces_pressure": "upstream",
+        "youngs_modulus_pa": D.YOUNGS_MODULUS_PA,
+        "poisson_ratio": D.POISSON_RATIO,
+        "density_kg_m3": D.TISSUE_DENSITY_KG_M3,
+        "damping_ratio": D.DAMPING_RATIO,
+        "mesh_size_m": D.MESH_SIZE_M,
+        "other_faces_pressure": D.OTHER_FACES_PRESSURE,
         "outline": "default",
         "attached_edges": None,
         "airway_edges": None,
         "geometry": {},
     },
-    "airway": {"min_gap_m": None, "depth_m": 0.030, "wall": "flat"},
-    "fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5},
-    "flow": {"separation_ratio": 1.2},
-    "drive": {"pmax_pa": 800.0, "frequency_hz": 2.0, "duration_s": 0.25},
-    "solver": {"rtol": 1e-3, "atol_m": 1e-6, "rho_inf": 0.5},
-    "output": {"shape_interval_s": 0.025},
+    "airway": {"min_gap_m": None, "depth_m": D.DEPTH_M, "wall": "flat"},
+    "fluid": {"density_kg_m3": D.AIR_DENSITY_KG_M3,
+              "kinematic_viscosity_m2_s": D.AIR_KINEMATIC_VISCOSITY_M2_S},
+    "flow": {"separation_ratio": D.SEPARATION_RATIO},
+    "drive": {"pmax_pa": D.PMAX_PA, "frequency_hz": D.FREQUENCY_HZ, "duration_s": D.DURATION_S},
+    "solver": {"rtol": D.RTOL, "atol_m": D.ATOL_M, "rho_inf": D.RHO_INF},
+    "output": {"shape_interval_s": D.SHAPE_INTERVAL_S},
 }
-
-#: Default initial minimum gap of the default outline (see README, "The paper's baseline").
-DEFAULT_MIN_GAP_M = 5e-3
 
 
 def _number(minimum=None, maximum=None, exclusive_min=None, exclusive_max=None):
@@ -105,23 +106,6 @@ SCHEMA = {
 
 class CaseError(InputError):
     """A case file or override that cannot be used."""
-
-
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader reading 1e4 and 1.0e-3 as numbers (YAML 1.2), not strings."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)$|"
-               r"^[-+]?(?:[0-9][0-9_]*)\.[0-9_]*$|^[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?$|"
-               r"^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
-    list("-+0123456789."))
-
-
-def load_yaml(text: str):
-    """Parse YAML with numbers in exponent notation read as numbers."""
-    return yaml.load(text, Loader=_Loader)
 
 
 def _allowed(schema: dict) -> str:
@@ -220,17 +204,8 @@ class Case:
 
 
 def read_mapping_file(path: Path, kind: str, shape: str) -> dict:
-    """The YAML mapping in ``path``; CaseError if it is missing, unreadable or not a mapping
-    (``kind``: 'case file'; ``shape``: what the mapping should hold, for the message)."""
-    if not path.is_file():
-        raise CaseError(f"{path}: no such {kind}")
-    try:
-        raw = load_yaml(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise CaseError(f"{path}: not valid YAML: {exc}") from None
-    if not isinstance(raw, dict):
-        raise CaseError(f"{path}: a {kind} is a mapping {shape}")
-    return raw
+    """The YAML mapping in ``path``; CaseError if it is missing, unreadable or not a mapping."""
+    return _read_mapping_file(path, kind, shape, error=CaseError)
 
 
 def load_case(path: str | Path | None = None, overrides=(), raw: dict | None = None) -> Case:

@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from channel_format import FileFormatError
 from reduced_model.errors import InputError
 
 
@@ -66,7 +67,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except InputError as exc:
+    except (InputError, FileFormatError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -18,11 +18,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from reduced_model import defaults
 from reduced_model.errors import InputError
 
-AIR_DENSITY_KG_M3 = 1.2
-DEFAULT_DEPTH_M = 0.030
-DEFAULT_SEPARATION_RATIO = 1.2
 
 
 @dataclass(frozen=True)
@@ -167,8 +165,9 @@ def flow_on_stations(x: np.ndarray, gap: np.ndarray, dp_pa: float, p_inlet_pa: f
 
 
 def bernoulli_flow(lower, upper, dp_pa: float, p_inlet_pa: float = 0.0,
-                   depth_m: float = DEFAULT_DEPTH_M, density_kg_m3: float = AIR_DENSITY_KG_M3,
-                   separation_ratio: float = DEFAULT_SEPARATION_RATIO,
+                   depth_m: float = defaults.DEPTH_M,
+                   density_kg_m3: float = defaults.AIR_DENSITY_KG_M3,
+                   separation_ratio: float = defaults.SEPARATION_RATIO,
                    closed_gap_m: float = 0.0, upstream_area_term: bool = True) -> ChannelFlow:
     """Reduced flow through the rigid channel between ``lower`` and ``upper`` (polylines from
     inlet to outlet, x non-decreasing) under ``dp_pa`` = p(inlet) - p(outlet).

@@ -14,8 +14,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from channel_format import Channel, write_channel
 from reduced_model import __version__
 
 TIMESERIES_COLUMNS = ["t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "a_min_m2", "min_gap_m",
@@ -62,22 +62,20 @@ def timeseries_rows(result) -> list[dict]:
     return rows
 
 
-def channel_document(result, record) -> dict:
-    """A channel file (the CFD pipeline's input) of the rigid channel at one record."""
+def channel_of_record(result, record) -> Channel:
+    """The rigid channel at one record, as a channel file's content (the CFD pipeline's input),
+    with the reduced model's own answer for it under ``reduced``."""
     model, config = result.model, result.case.config
     lower, upper = model.channel(record.dofs)
     flow = model.flow(record.dofs, record.dp_pa)
-    return {
-        "lower": np.round(lower, 9).tolist(), "upper": np.round(upper, 9).tolist(),
-        "depth_m": float(model.params.depth_m),
-        "fluid": {"density_kg_m3": float(config["fluid"]["density_kg_m3"]),
-                  "kinematic_viscosity_m2_s": float(config["fluid"]["kinematic_viscosity_m2_s"])},
-        "inlet_profile": "uniform",
-        "pressure_drop_pa": float(record.dp_pa),
-        "model": "auto",
-        "reduced": {"t_s": float(record.t_s), "separation_ratio": model.params.separation_ratio,
-                    "contact": bool(record.contact), **flow.summary()},
-    }
+    return Channel(
+        name=f"{config['name']}_t{record.t_s:.4f}", lower=lower, upper=upper,
+        depth_m=float(model.params.depth_m),
+        density_kg_m3=float(config["fluid"]["density_kg_m3"]),
+        kinematic_viscosity_m2_s=float(config["fluid"]["kinematic_viscosity_m2_s"]),
+        inlet_profile="uniform", pressure_drop_pa=float(record.dp_pa), model="auto",
+        reduced={"t_s": float(record.t_s), "separation_ratio": model.params.separation_ratio,
+                 "contact": bool(record.contact), **flow.summary()})
 
 
 #: Face displacement, relative to the velum's length, beyond which the small-strain theory of
@@ -150,7 +148,7 @@ def write_figures(result, folder: Path) -> None:
         u = (probe @ r.dofs[: body.n_u]).reshape(2, -1).T
         closed = np.vstack([outline + u, outline[:1] + u[:1]]) * 1e3
         ax.plot(closed[:, 0], closed[:, 1], color=colour, lw=1.2, label=f"t = {r.t_s:.3f} s")
-    wall = model.wall * 1e3
+    wall = model.wall.points * 1e3
     ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.5, label="pharyngeal wall")
     attached = outline[list(model.geometry.attached_edges)] * 1e3
     ax.plot(attached[:, 0], attached[:, 1], "rs", ms=4, label="attachment")
@@ -203,9 +201,8 @@ def write_run(result, out: Path, figures: bool = True) -> Path:
         k = 0
         for r in result.run.records:
             if round(r.t_s, 12) in times:
-                doc = channel_document(result, r)
-                (shapes / f"shape_{k:04d}_t{r.t_s:.4f}.yaml").write_text(
-                    yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+                write_channel(channel_of_record(result, r),
+                              shapes / f"shape_{k:04d}_t{r.t_s:.4f}.yaml")
                 k += 1
         write_velum_series(result, stage / "velum")
         if figures:

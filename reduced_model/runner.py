@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import DEFAULT_MIN_GAP_M, Case, CaseError, read_points_csv
+from reduced_model import defaults
+from reduced_model.case import Case, CaseError, read_points_csv
 from reduced_model.coupling import CoupledModel, Drive, ModelParameters, Run
 from reduced_model.errors import InputError
 from reduced_model.metrics import breath_measures, classify
@@ -26,7 +27,7 @@ def build_geometry(case: Case) -> VelumGeometry:
                 raise CaseError(f"{source}: key 'velum.{key}' is only for a custom "
                                 "velum.outline (the default outline names its own edges)")
         try:
-            geometry = default_velum(DEFAULT_MIN_GAP_M if min_gap is None else min_gap,
+            geometry = default_velum(defaults.MIN_GAP_M if min_gap is None else min_gap,
                                      **velum["geometry"])
         except InputError as exc:
             raise CaseError(f"{source}: velum.geometry: {exc}") from None

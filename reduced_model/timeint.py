@@ -60,9 +60,57 @@ def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
 CONDENSE_AFTER_STEPS = 24
 
 
+@dataclass
+class StepResult:
+    """The state after one step: displacement, velocity and acceleration (all unknowns), the
+    load on the load subset, the active contact points and their multipliers (the wall's
+    reaction along the contact constraint), and the local error over its tolerance."""
+
+    u: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    load: np.ndarray
+    active: np.ndarray
+    contact_multipliers: np.ndarray
+    error: float
+
+
+class StepSizeController:
+    """Steps dt_max / 2^level: a rejected step refines by as many levels as its error asks
+    (at least one), a step whose error is below 1/8 of the tolerance coarsens by one (the local
+    error ~ dt^3 then stays within it); levels run from 0 to the one of dt_min."""
+
+    def __init__(self, dt_max: float, dt_min: float, dt0: float):
+        self.dt_max = dt_max
+        self.max_level = int(np.ceil(np.log2(dt_max / dt_min)))
+        self.level = max(0, int(np.ceil(np.log2(dt_max / min(dt0, dt_max)))))
+
+    @property
+    def dt(self) -> float:
+        return self.dt_max / 2**self.level
+
+    @property
+    def at_floor(self) -> bool:
+        return self.level >= self.max_level
+
+    def fit(self, remaining: float) -> None:
+        """Refine until a step fits in ``remaining`` (to land on an output time)."""
+        while self.dt > remaining * (1 + 1e-6) and not self.at_floor:
+            self.level += 1
+
+    def reject(self, error: float | None) -> None:
+        """``error`` over tolerance of the rejected step, None if its load iteration failed."""
+        extra = 1 if error is None else int(np.ceil(np.log2(error) / 3))
+        self.level = min(self.max_level, self.level + max(1, extra))
+
+    def accept(self, error: float) -> None:
+        if error < 0.125 and self.level > 0:
+            self.level -= 1
+
+
 class _Level:
     """Factorization of one step size; columns of W = A^-1 E_R on demand, all of them (and
-    S = W[R]) once the step size has been used CONDENSE_AFTER_STEPS times."""
+    S = W[R]) once :meth:`condense` has been called."""
 
     def __init__(self, matrix, load_dofs, stats):
         self.lu = spla.splu(matrix.tocsc())
@@ -81,13 +129,16 @@ class _Level:
 
     @property
     def condensed(self) -> bool:
-        if self.W is None and self.steps >= CONDENSE_AFTER_STEPS:
+        return self.W is not None
+
+    def condense(self) -> None:
+        """Build W = A^-1 E_R (|R| solves) and S = W[R]."""
+        if self.W is None:
             selector = np.zeros((self.n, len(self.R)))
             selector[self.R, np.arange(len(self.R))] = 1.0
             self.W = self.solve(selector)
             self.S = np.ascontiguousarray(self.W[self.R])
             self._columns.clear()
-        return self.W is not None
 
     def columns(self, j: np.ndarray) -> np.ndarray:
         """W[:, j] (n, len(j)) for positions j in R."""
@@ -112,7 +163,8 @@ class GeneralizedAlpha:
     def __init__(self, M, D, K, error_mask: np.ndarray, load_dofs: np.ndarray | None = None,
                  rtol: float = 1e-3, atol: float = 1e-6, dt_min: float = 1e-7,
                  dt_max: float = 1e-2, rho_inf: float = 0.8, max_fixed_point: int = 25,
-                 fixed_point_tol: float = 0.1):
+                 fixed_point_tol: float = 0.1,
+                 condense_after_steps: int = CONDENSE_AFTER_STEPS):
         self.M, self.D, self.K = M.tocsr(), D.tocsr(), K.tocsr()
         self.mask = np.asarray(error_mask, dtype=bool)
         n = self.K.shape[0]
@@ -122,6 +174,7 @@ class GeneralizedAlpha:
         self.alpha_m, self.alpha_f, self.beta, self.gamma = alpha_parameters(rho_inf)
         self.max_fixed_point = max_fixed_point
         self.fixed_point_tol = fixed_point_tol
+        self.condense_after_steps = condense_after_steps
         self.stats = IntegratorStats()
         self._levels: dict[float, _Level] = {}
 
@@ -168,10 +221,10 @@ class GeneralizedAlpha:
         self.stats.warnings.append("contact active set did not settle in one step")
         return x, active, lam, WG
 
-    def step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active, force=False):
-        """One step; returns (u, v, a, f, active, error), or None if the load iteration did not
-        converge (with ``force``, its last iterate instead, and a warning).
-        ``f_n`` and the forcing live on the load subset."""
+    def step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active,
+             force=False) -> StepResult | None:
+        """One step; None if the load iteration did not converge (with ``force``, its last
+        iterate instead, and a warning). ``f_n`` and the forcing live on the load subset."""
         am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
         R = self.load_dofs
         level = self._level(dt)
@@ -182,6 +235,8 @@ class GeneralizedAlpha:
             - af * (self.K @ u)
         history[R] += af * f_n
         level.steps += 1
+        if level.steps >= self.condense_after_steps:
+            level.condense()
         condensed = level.condensed
         if condensed:
             y0 = level.solve(history)
@@ -236,59 +291,55 @@ class GeneralizedAlpha:
         error = (b - 1 / 6) * dt**2 * (a_new - a)
         scale = self.atol + self.rtol * np.max(np.abs(u_new[self.mask]), initial=0.0)
         err = float(np.max(np.abs(error[self.mask]), initial=0.0) / scale)
-        return u_new, v_new, a_new, forcing_fn(t + dt, u_new[R]), active, err
+        return StepResult(u=u_new, v=v_new, a=a_new, load=forcing_fn(t + dt, u_new[R]),
+                          active=active, contact_multipliers=lam, error=err)
 
     def run(self, u0: np.ndarray, t0: float, t_end: float, dt0: float,
             forcing_fn: Callable[[float, np.ndarray], np.ndarray],
-            on_step: Callable[[float, np.ndarray, np.ndarray], None],
+            on_step: Callable[[float, np.ndarray, np.ndarray, StepResult | None], None],
             output_times=(), contact: ContactPoints | None = None,
             progress: Callable[[float], None] | None = None) -> None:
-        """Integrate from rest at u0 (t0) to t_end, calling ``on_step(t, u, active)`` at t0 and
-        after each accepted step; each time in ``output_times`` is stepped on exactly.
-        ``forcing_fn(t, u[load_dofs])`` returns the load on ``load_dofs``; ``contact.dofs``
-        index that subset too.
-
-        A rejected step halves dt (or more, as its error asks); a step whose error is below
-        1/8 of the tolerance doubles it (the local error ~ dt^3 then stays within it).
+        """Integrate from rest at u0 (t0) to t_end, calling ``on_step(t, u, active, result)`` at
+        t0 (``result`` None) and after each accepted step (``result`` its
+        :class:`StepResult`); each time in
+        ``output_times`` is stepped on exactly. ``forcing_fn(t, u[load_dofs])`` returns the
+        load on ``load_dofs``; ``contact.dofs`` index that subset too. Step sizes follow
+        :class:`StepSizeController`.
         """
         u, v, a = u0.copy(), np.zeros_like(u0), np.zeros_like(u0)
         f_n = forcing_fn(t0, u[self.load_dofs])
         active = np.zeros(0 if contact is None else len(contact.dofs), dtype=bool)
         t = t0
-        level = max(0, int(np.ceil(np.log2(self.dt_max / min(dt0, self.dt_max)))))
-        max_level = int(np.ceil(np.log2(self.dt_max / self.dt_min)))
+        control = StepSizeController(self.dt_max, self.dt_min, dt0)
         targets = sorted(float(x) for x in output_times if t0 < x < t_end) + [t_end]
-        on_step(t, u, active)
+        on_step(t, u, active, None)
         while t < t_end - 1e-9 * self.dt_max:
             target = next(x for x in targets if x > t + 1e-9 * self.dt_max)
             remaining = target - t
-            while self.dt_max / 2**level > remaining * (1 + 1e-6) and level < max_level:
-                level += 1  # land on the target with the power-of-two steps already in use
-            h = dt = self.dt_max / 2**level
+            control.fit(remaining)  # land on the target with the steps already in use
+            h = dt = control.dt
             if remaining < dt * (1 - 1e-6):
                 h = remaining  # a target off the power-of-two grid: one step of its own
             result = self.step(t, h, u, v, a, f_n, forcing_fn, contact, active)
-            if result is None or result[-1] > 1.0:
+            if result is None or result.error > 1.0:
                 self.stats.rejected += 1
-                if level < max_level:
-                    extra = 1 if result is None else int(np.ceil(np.log2(result[-1]) / 3))
-                    level = min(max_level, level + max(1, extra))
+                if not control.at_floor:
+                    control.reject(None if result is None else result.error)
                     continue
                 if result is None:
                     result = self.step(t, h, u, v, a, f_n, forcing_fn, contact, active,
                                        force=True)
                 else:
                     self.stats.warnings.append(
-                        f"error {result[-1]:.2g} x tolerance at t = {t:.6g} s with the "
+                        f"error {result.error:.2g} x tolerance at t = {t:.6g} s with the "
                         f"smallest step {h:.3g} s")
-            u, v, a, f_n, active, err = result
+            u, v, a, f_n, active = result.u, result.v, result.a, result.load, result.active
             t = target if abs(h - remaining) <= 1e-6 * dt else t + h
             if h != dt:
                 self._levels.pop(h, None)
             self.stats.accepted += 1
             self.stats.smallest_step_s = min(self.stats.smallest_step_s, h)
-            on_step(t, u, active)
+            on_step(t, u, active, result)
             if progress is not None:
                 progress(t)
-            if err < 0.125 and level > 0:
-                level -= 1
+            control.accept(result.error)

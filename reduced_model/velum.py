@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.geometry import validate_outline
 
@@ -91,7 +92,7 @@ class VelumGeometry:
         return float(np.min(face[:, 1] - np.interp(face[:, 0], self.wall[:, 0], self.wall[:, 1])))
 
 
-def default_velum(min_gap_m: float = 5e-3, length_m: float = DEFAULT_LENGTH_M,
+def default_velum(min_gap_m: float = defaults.MIN_GAP_M, length_m: float = DEFAULT_LENGTH_M,
                   root_thickness_m: float = DEFAULT_ROOT_THICKNESS_M,
                   tip_thickness_m: float = DEFAULT_TIP_THICKNESS_M,
                   throat_fraction: float = DEFAULT_THROAT_FRACTION,

@@ -9,7 +9,7 @@ from skfem.models.elasticity import lame_parameters, linear_elasticity
 from reduced_model.fem import (Clamped, Displacement, ElasticBody, Pressure, Roller, Traction,
                                plane_strain_lame)
 
-from reduced_model.fem.verification import (POISSON_RATIOS, cantilever, cantilever_tip_error,
+from verification.fem_report import (POISSON_RATIOS, cantilever, cantilever_tip_error,
                                            cylinder_radial_error, relative_l2_error,
                                            solve_cantilever, solve_thick_cylinder, thick_cylinder)
 

@@ -7,18 +7,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
-from pipeline.channel import ChannelError, channel_from_dict, load_channel
+from channel_format import ChannelError, channel_from_dict, load_channel
 from pipeline.compare import compare
-from pipeline.foam import choose_model, output_change, parse_log, SolverSettings
-from pipeline.mesh import LEVELS, MeshSettings, domain_outline, mesh_channel
+from pipeline.foam import choose_model, output_change, parse_log
+from pipeline.mesh import LEVELS, domain_outline, mesh_channel
 from pipeline.post import zero_crossings
+from pipeline.settings import load_config, mesh_settings, solver_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 CHANNELS = ROOT / "cases" / "channels"
 STRAIGHT = {"lower": [[0, 0], [0.03, 0]], "upper": [[0, 0.002], [0.03, 0.002]],
-            "flow_rate_m3s": 9e-6}
+            "flow_rate_m3s": 9e-6, "depth_m": 0.03,
+            "fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5}}
 
 
 @pytest.mark.parametrize("change, message", [
@@ -32,11 +33,14 @@ STRAIGHT = {"lower": [[0, 0], [0.03, 0]], "upper": [[0, 0.002], [0.03, 0.002]],
     ({"upper": [[0, 0.002], [0.02, 0.002], [0.01, 0.002], [0.03, 0.002]]}, "x decreases"),
     ({"upper": [[0.001, 0.002], [0.03, 0.002]]}, "share x"),
     ({"model": "kEpsilon"}, "model"),
+    ({"depth_m": None}, "depth_m"),
+    ({"fluid": {"density_kg_m3": 1.2}}, "kinematic_viscosity_m2_s"),
 ])
 def test_bad_channel_files_are_refused(change, message):
     raw = {**STRAIGHT, **change}
-    if change.get("flow_rate_m3s", 1) is None:
-        raw.pop("flow_rate_m3s")
+    for key in ("flow_rate_m3s", "depth_m"):
+        if key in change and change[key] is None:
+            raw.pop(key)
     with pytest.raises(ChannelError, match=message):
         channel_from_dict(raw, "test.yaml")
 
@@ -48,7 +52,7 @@ def test_neither_flow_nor_pressure_is_refused():
 
 
 def test_a_step_is_a_valid_channel():
-    step = channel_from_dict({"lower": [[0, 0.005], [0.02, 0.005], [0.02, 0], [0.1, 0]],
+    step = channel_from_dict({**STRAIGHT, "lower": [[0, 0.005], [0.02, 0.005], [0.02, 0], [0.1, 0]],
                               "upper": [[0, 0.01], [0.1, 0.01]], "flow_rate_m3s": 1e-5}, "step")
     assert step.min_gap_m == pytest.approx(0.005) and step.length_m == pytest.approx(0.1)
 
@@ -61,7 +65,7 @@ def test_shipped_channel_files_load():
 
 def test_domain_outline_adds_straight_extensions():
     channel = load_channel(CHANNELS / "cosine_bump_re300.yaml")
-    outline, patches = domain_outline(channel, MeshSettings())
+    outline, patches = domain_outline(channel, mesh_settings())
     assert outline[0, 0] == pytest.approx(-2 * 0.01) and outline[0, 1] == 0
     assert patches.count("inlet") == 1 and patches.count("outlet") == 1
     from reduced_model.geometry import validate_outline
@@ -73,7 +77,7 @@ def test_levels_halve_every_size(tmp_path):
     channel = load_channel(CHANNELS / "poiseuille.yaml")
     sizes = []
     for level in ("small", "medium"):
-        info = mesh_channel(channel, level, tmp_path / f"{level}.msh")
+        info = mesh_channel(channel, level, tmp_path / f"{level}.msh", mesh_settings())
         assert info["sizes_m"]["throat"] == pytest.approx(0.002 / 10 / 2 ** LEVELS[level])
         sizes.append(info["representative_size_m"])
         assert (tmp_path / f"{level}.msh").read_text().startswith("$MeshFormat\n2.2")
@@ -82,7 +86,7 @@ def test_levels_halve_every_size(tmp_path):
 
 def test_auto_model_follows_the_reynolds_threshold():
     channel = load_channel(CHANNELS / "cosine_bump_re300.yaml")
-    settings = SolverSettings()
+    settings = solver_settings()
     assert choose_model(channel, 100, settings) == "laminar"
     assert choose_model(channel, 300, settings) == "kOmegaSST"
 
@@ -146,14 +150,17 @@ def test_poiseuille_pressure_drop_within_one_percent_at_medium(tmp_path):
 
     channel_file = CHANNELS / "poiseuille.yaml"
     channel = load_channel(channel_file)
-    config = yaml.safe_load((ROOT / "pipeline" / "config.yaml").read_text())
+    config = load_config()
     work = tmp_path / "poiseuille" / "medium"
     work.mkdir(parents=True)
     steps.mesh_step(channel_file, "medium", work / "mesh.msh", work / "mesh.json", config)
     steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "case", 2, config)
     steps.solve_step(channel_file, work / "case", 2, work / "solve.json", config)
     steps.post_step(channel_file, work / "case", work / "solve.json", work / "mesh.json",
-                    "medium", work, config)
+                    "medium", work / "summary.json", work / "walls.csv", work / "velocity.png",
+                    config)
+    steps.compare_step(channel_file, work / "summary.json", work / "walls.csv",
+                       work / "comparison.json", work / "errors.csv", work / "wall_pressure.png")
     summary = json.loads((work / "summary.json").read_text())
     assert summary["converged"] and summary["model"] == "laminar"
     mu = channel.kinematic_viscosity_m2_s * channel.density_kg_m3
@@ -164,16 +171,16 @@ def test_poiseuille_pressure_drop_within_one_percent_at_medium(tmp_path):
     shear = sum(summary["walls"][w]["shear_force_n"][0] for w in ("lower", "upper"))
     assert shear == pytest.approx(summary["pressure_drop_pa"] * h * channel.depth_m, rel=2e-3)
     assert summary["walls"]["upper"]["separation_m"] == []
-    for name in ("walls.csv", "wall_pressure.png", "velocity.png"):
+    for name in ("walls.csv", "wall_pressure.png", "velocity.png", "errors.csv"):
         assert (work / name).exists()
 
 
 def test_grid_convergence_index_against_the_nasa_example():
     """NPARC/NASA verification example (grids 1, 2, 4; f = 0.97050, 0.96854, 0.96178):
     p = 1.78618479, f_exact = 0.971300304, GCI_12 = 0.103080 %."""
-    from pipeline.gci import grid_convergence
+    from pipeline.uncertainty import grid_convergence
 
-    result = grid_convergence((1.0, 2.0, 4.0), (0.97050, 0.96854, 0.96178))
+    result = grid_convergence((1.0, 2.0, 4.0), (0.97050, 0.96854, 0.96178), 1.25, 3.0)
     assert result["convergence"] == "monotonic"
     # The published figures come from a single-precision Fortran program: agreement to 1e-5.
     assert result["observed_order"] == pytest.approx(1.78618479, rel=1e-5)
@@ -184,13 +191,13 @@ def test_grid_convergence_index_against_the_nasa_example():
 def test_grid_convergence_index_with_unequal_ratios():
     """A second-order quantity phi = 1 + h^2 on grids with r21 = 1.5, r32 = 1.333: the
     fixed-point iteration recovers p = 2 and phi_ext = 1."""
-    from pipeline.gci import grid_convergence
+    from pipeline.uncertainty import grid_convergence
 
     h = np.array([1.0, 1.5, 2.0])
-    result = grid_convergence(h, 1 + h**2)
+    result = grid_convergence(h, 1 + h**2, 1.25, 3.0)
     assert result["observed_order"] == pytest.approx(2.0, rel=1e-8)
     assert result["extrapolated"] == pytest.approx(1.0, rel=1e-10)
-    oscillating = grid_convergence(h, [1.0, 1.1, 0.95])
+    oscillating = grid_convergence(h, [1.0, 1.1, 0.95], 1.25, 3.0)
     assert oscillating["convergence"] == "oscillatory" and oscillating["observed_order"] is None
 
 
@@ -209,13 +216,16 @@ def test_envelope_constrictions_have_the_named_parameters(tmp_path):
     assert len(grid_names({"reynolds": [1, 2], "gap_ratio": [0.1], "length_ratio": [1, 2, 3]})) == 6
 
 
-def test_uncertainty_verdicts(tmp_path):
+def test_uncertainty_verdicts():
     """An error below the CFD's own uncertainty is reported as such, not as agreement."""
-    from pipeline.steps import attach_uncertainty
+    from pipeline.tables import attach_uncertainty
 
-    table = tmp_path / "gci.csv"
-    table.write_text("channel,metric,converged_all,uncertainty_small\n"
-                     "A,flow_rate_m3s,True,0.05\nA,x_sep_m,True,0.3\nB,x_sep_m,False,0.1\n")
+    table = [{"channel": "A", "metric": "flow_rate_m3s", "converged_all": "True",
+              "uncertainty_small": "0.05"},
+             {"channel": "A", "metric": "x_sep_m", "converged_all": "True",
+              "uncertainty_small": "0.3"},
+             {"channel": "B", "metric": "x_sep_m", "converged_all": "False",
+              "uncertainty_small": "0.1"}]
     rows = [{"channel": "A", "level": "small", "flow_rate_error": 0.02,
              "separation_error_gaps": -0.6},
             {"channel": "B", "level": "small", "separation_error_gaps": 0.05}]

@@ -23,7 +23,7 @@ def integrate(rtol, dt_max, t_end=0.5, rho_inf=0.5):
     times, values = [], []
     integrator.run(np.zeros(1), 0.0, t_end, dt_max,
                    lambda t, u: np.array([FORCE * np.sin(DRIVE_RAD_S * t)]),
-                   lambda t, u, active: (times.append(t), values.append(u[0])))
+                   lambda t, u, active, result: (times.append(t), values.append(u[0])))
     return np.array(times), np.array(values), integrator.stats
 
 
@@ -58,7 +58,7 @@ def test_output_times_are_hit():
                                   dt_max=0.03)
     times = []
     integrator.run(np.zeros(1), 0.0, 0.25, 0.03, lambda t, u: np.array([np.sin(t)]),
-                   lambda t, u, active: times.append(t), output_times=[0.025, 0.1, 0.125])
+                   lambda t, u, active, result: times.append(t), output_times=[0.025, 0.1, 0.125])
     for target in (0.025, 0.1, 0.125, 0.25):
         assert np.min(np.abs(np.array(times) - target)) < 1e-12
 
@@ -73,7 +73,7 @@ def test_spectral_radius_parameters():
 
 def test_contact_holds_a_mass_on_a_wall():
     """A unit mass on a spring pushed by a constant force F toward a wall at gap g0 stops on the
-    wall: u = -g0 exactly, from the first contact on, with the wall's reaction F - k g0."""
+    wall: u = -g0 exactly, from the first contact on, with the wall's reaction -k g0 - F."""
     k, force, g0 = 100.0, -50.0, 0.1  # free equilibrium -0.5 lies beyond the wall at -0.1
     M, D, K = sp.csr_matrix([[0.0, 0.0], [0.0, 1.0]]), sp.csr_matrix((2, 2)), \
         sp.csr_matrix([[k, 0.0], [0.0, k]])
@@ -83,12 +83,50 @@ def test_contact_holds_a_mass_on_a_wall():
     contact = ContactPoints(dofs=np.array([[0, 1]]),
                             gap_fn=lambda u: (np.array([g0 + u[1]]), np.array([0.0])))
     integrator.run(np.zeros(2), 0.0, 1.0, 0.01, lambda t, u: np.array([0.0, force]),
-                   lambda t, u, active: trace.append((t, u[1], bool(active[0]))),
+                   lambda t, u, active, result: trace.append(
+                       (t, u[1], bool(active[0]), result)),
                    contact=contact)
-    t, y, touching = map(np.array, zip(*trace))
+    t, y, touching, results = zip(*trace)
+    t, y, touching = map(np.array, (t, y, touching))
     assert np.all(y >= -g0 - 1e-12)
     assert touching[-1] and y[-1] == pytest.approx(-g0, abs=1e-12)
     # Before contact the motion is free: y = F/k (1 - cos(sqrt(k) t)) until y = -g0.
     t_hit = np.arccos(1 - g0 * k / -force) / np.sqrt(k)
     free = t < 0.9 * t_hit
     assert np.allclose(y[free], force / k * (1 - np.cos(np.sqrt(k) * t[free])), atol=2e-4)
+    # Once the mass rests on the wall (v = a = 0), the wall holds it: K u = F + R at
+    # u = -g0 gives the reaction R = -k g0 - F = 40 (pushing away from the wall), the
+    # multiplier of the step's contact constraint.
+    last = results[-1]
+    assert last.contact_multipliers.shape == (1,)
+    assert last.contact_multipliers[0] == pytest.approx(-k * g0 - force, rel=1e-6)
+
+
+def test_condensed_solve_equals_the_full_solve():
+    """Static condensation onto the load subset (W = A^-1 E_R, S = W[R]) is exact: a chain of
+    springs and masses loaded on two of its unknowns, integrated once condensing from the
+    first step and once never, gives the same history to round-off."""
+    n = 12
+    main = np.full(n, 2.0)
+    K = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1]).tocsr() * 400.0
+    M = sp.identity(n, format="csr") * 0.5
+    D = 0.01 * K
+    R = np.array([3, 8])
+
+    def forcing(t, u_sub):  # depends on the loaded unknowns, so the fixed point iterates
+        return np.array([np.sin(8 * t), np.cos(5 * t)]) - 20.0 * u_sub**2
+
+    histories = []
+    for after in (0, 10**9):
+        integrator = GeneralizedAlpha(M, D, K, error_mask=np.ones(n, bool), load_dofs=R,
+                                      rtol=1e-4, atol=1e-9, dt_max=0.01, rho_inf=0.5,
+                                      condense_after_steps=after)
+        trace = []
+        integrator.run(np.zeros(n), 0.0, 0.5, 0.01, forcing,
+                       lambda t, u, active, result: trace.append(np.concatenate([[t], u])))
+        histories.append(np.array(trace))
+        condensed = [level.condensed for level in integrator._levels.values()]
+        assert all(condensed) if after == 0 else not any(condensed)
+    assert histories[0].shape == histories[1].shape
+    scale = np.abs(histories[1][:, 1:]).max()
+    assert np.max(np.abs(histories[0] - histories[1])) <= 1e-10 * scale

@@ -9,7 +9,8 @@ import sys
 
 import pytest
 
-from pipeline.gate import ROOT, channel_path, check, load_tolerances, result_dir
+from pipeline.channels import channel_path, result_dir
+from pipeline.gate import ROOT, check, load_tolerances
 
 pytestmark = [pytest.mark.tolerances,
               pytest.mark.skipif(shutil.which("simpleFoam") is None,
@@ -19,7 +20,7 @@ pytestmark = [pytest.mark.tolerances,
 @pytest.fixture(scope="module")
 def tolerances():
     tol = load_tolerances()
-    targets = [str(result_dir(name, tol["level"]).relative_to(ROOT) / "summary.json")
+    targets = [str(result_dir(name, tol["level"]) / "summary.json")
                for name in tol["channels"]]
     proc = subprocess.run([sys.executable, "-m", "snakemake", *targets, "--cores", "2",
                            "--quiet", "all"], cwd=ROOT, capture_output=True, text=True)
@@ -43,17 +44,16 @@ def test_an_unconverged_cfd_run_fails_the_gate(tolerances, tmp_path):
     """Copy one result, mark its run unconverged: the gate must refuse it."""
     name = next(iter(tolerances["channels"]))
     level = tolerances["level"]
-    copy_dir = tmp_path / result_dir(name, level).relative_to(ROOT)
-    shutil.copytree(result_dir(name, level), copy_dir,
+    copy_dir = result_dir(name, level, tmp_path)
+    shutil.copytree(result_dir(name, level, ROOT), copy_dir,
                     ignore=shutil.ignore_patterns("case", "*.msh"))
     summary = json.loads((copy_dir / "summary.json").read_text())
     summary["converged"] = False
     summary["status"] = "not_converged"
-    summary["comparison"]["converged"] = False
     (copy_dir / "summary.json").write_text(json.dumps(summary))
-    channel_copy = tmp_path / channel_path(name).relative_to(ROOT)
+    channel_copy = channel_path(name, tmp_path)
     channel_copy.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copy(channel_path(name), channel_copy)
+    shutil.copy(channel_path(name, ROOT), channel_copy)
     one = {"level": level, "channels": {name: tolerances["channels"][name]}}
     failures = check(one, root=tmp_path)
     assert len(failures) == 1 and "did not converge" in failures[0]

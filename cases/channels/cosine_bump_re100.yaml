@@ -68,6 +68,7 @@ upper:
 - [0.0295, 0.009978088]
 - [0.03, 0.01]
 depth_m: 0.03
+fluid: {density_kg_m3: 1.2, kinematic_viscosity_m2_s: 1.5e-5}
 inlet_profile: parabolic
 flow_rate_m3s: 4.4999999999999996e-05
 model: auto

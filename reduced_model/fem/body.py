@@ -16,6 +16,7 @@ import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, asm
 
+from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import forms
 from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_constraints,
@@ -26,11 +27,9 @@ from reduced_model.geometry import outward_normals, validate_outline
 #: Quadrature order: exact for the P2 x P2 mass and the P2 x P1 divergence on straight triangles.
 INTORDER = 4
 
-#: Default Rayleigh damping: ratio ZETA at two frequencies spanning the velum's lowest modes
-#: (3-31 Hz for the 30 x 5 mm body, NOTES.md). Soft tissue loss factors of 0.1-0.3 are usual
-#: at these frequencies (Fung, Biomechanics, 1993, ch. 7), so a damping ratio of 0.1.
-DEFAULT_DAMPING_RATIO = 0.1
-DEFAULT_DAMPING_FREQUENCIES_HZ = (2.0, 40.0)
+#: Default Rayleigh damping (reduced_model.defaults, where its source is given).
+DEFAULT_DAMPING_RATIO = defaults.DAMPING_RATIO
+DEFAULT_DAMPING_FREQUENCIES_HZ = defaults.DAMPING_FREQUENCIES_HZ
 
 
 def plane_strain_lame(youngs_modulus: float, poisson_ratio: float) -> tuple[float, float]:
@@ -76,6 +75,16 @@ class EdgeLoad:
             shape=(2 * self.n, n_total))
         self._interp.sum_duplicates()
         self._assemble = (self._interp.T @ sp.diags(np.tile(self.weights, 2))).tocsr()
+
+    @property
+    def interpolation_matrix(self) -> sp.csr_matrix:
+        """(2n, n_total): the displacement's x components at the n points, then its y ones."""
+        return self._interp
+
+    @property
+    def assembly_matrix(self) -> sp.csr_matrix:
+        """(n_total, 2n): the load vector of a traction given as (x components, y ones)."""
+        return self._assemble
 
     def interpolate(self, u: np.ndarray) -> np.ndarray:
         """Displacement (2, n) at the quadrature points, from a dof vector [u; p] or u."""

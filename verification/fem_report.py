@@ -1,6 +1,6 @@
 """Verification of the elastic body against closed forms: shared by the tests and the report.
 
-    python -m reduced_model.fem.verification --out results/fem
+    python -m verification.fem_report --out results/fem
 
 writes ``closed_form_errors.csv`` (errors per case, Poisson ratio and mesh size),
 ``convergence.png`` (L2 error against h) and ``cantilever.vtu`` (ParaView).
@@ -16,7 +16,7 @@ import numpy as np
 
 from reduced_model.fem.body import ElasticBody, Solution
 from reduced_model.fem.boundary import Displacement, Pressure, Roller, Traction
-from reduced_model.fem.exact import ThickCylinder, TimoshenkoCantilever
+from verification.closed_forms import ThickCylinder, TimoshenkoCantilever
 
 POISSON_RATIOS = (0.3, 0.49, 0.4999)
 

@@ -1,11 +1,12 @@
-"""Channel files: the rigid 2D channels the CFD pipeline solves.
+"""Channel files: the rigid 2D channels the reduced solver exports and the CFD pipeline solves.
 
 A channel file (YAML) holds ``lower`` and ``upper`` (the walls as [x, y] polylines in metres from
 inlet to outlet; x must not decrease, vertical segments such as a step are allowed), ``depth_m``,
-``fluid: {density_kg_m3, kinematic_viscosity_m2_s}`` (air by default), ``inlet_profile``
-(``uniform`` or ``parabolic``), exactly one of ``flow_rate_m3s`` and ``pressure_drop_pa``, and
-``model`` (``laminar``, ``kOmegaSST`` or ``auto``). ``reduced`` (the reduced model's own answer,
-written by ``reduced-model run``) and ``name``/``description`` are informative.
+``fluid: {density_kg_m3, kinematic_viscosity_m2_s}``, ``inlet_profile`` (``uniform`` or
+``parabolic``, default uniform), exactly one of ``flow_rate_m3s`` and ``pressure_drop_pa``, and
+``model`` (``laminar``, ``kOmegaSST`` or ``auto``, default auto). ``reduced`` (the reduced
+model's own answer, written by ``reduced-model run``) and ``name``/``description`` are
+informative. The format states no physical default: a file says its own depth and fluid.
 """
 
 from __future__ import annotations
@@ -15,24 +16,24 @@ from pathlib import Path
 
 import jsonschema
 import numpy as np
+import yaml
 
-from reduced_model.case import CaseError, read_mapping_file
-from reduced_model.geometry import segments_cross
-
-AIR = {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5}
+from channel_format.geometry import segments_cross
+from channel_format.yaml_io import FileFormatError, read_mapping_file
 
 _POINTS = {"type": "array", "minItems": 2,
            "items": {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}}
 
 SCHEMA = {
     "type": "object", "additionalProperties": False,
-    "required": ["lower", "upper"],
+    "required": ["lower", "upper", "depth_m", "fluid"],
     "properties": {
         "name": {"type": "string"},
         "description": {"type": "string"},
         "lower": _POINTS, "upper": _POINTS,
         "depth_m": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
-        "fluid": {"type": "object", "additionalProperties": False, "properties": {
+        "fluid": {"type": "object", "additionalProperties": False,
+                  "required": ["density_kg_m3", "kinematic_viscosity_m2_s"], "properties": {
             "density_kg_m3": {"type": "number", "exclusiveMinimum": 0},
             "kinematic_viscosity_m2_s": {"type": "number", "exclusiveMinimum": 0}}},
         "inlet_profile": {"enum": ["uniform", "parabolic"]},
@@ -44,7 +45,7 @@ SCHEMA = {
 }
 
 
-class ChannelError(CaseError):
+class ChannelError(FileFormatError):
     """A channel file that cannot be meshed or solved."""
 
 
@@ -55,9 +56,9 @@ class Channel:
     name: str
     lower: np.ndarray
     upper: np.ndarray
-    depth_m: float = 0.03
-    density_kg_m3: float = AIR["density_kg_m3"]
-    kinematic_viscosity_m2_s: float = AIR["kinematic_viscosity_m2_s"]
+    depth_m: float
+    density_kg_m3: float
+    kinematic_viscosity_m2_s: float
     inlet_profile: str = "uniform"
     flow_rate_m3s: float | None = None
     pressure_drop_pa: float | None = None
@@ -97,6 +98,10 @@ class Channel:
     @property
     def min_gap_m(self) -> float:
         return float(self.gap_at(self.stations).min())
+
+    def reynolds_number(self, flow_rate_m3s: float) -> float:
+        """Re = q / nu with q = Q / depth the flow per unit depth (the pipeline's definition)."""
+        return float(flow_rate_m3s) / self.depth_m / self.kinematic_viscosity_m2_s
 
     @property
     def x_throat_m(self) -> float:
@@ -170,9 +175,9 @@ def channel_from_dict(raw: dict, source: str, name: str | None = None) -> Channe
     lower = np.asarray(raw["lower"], dtype=float)
     upper = np.asarray(raw["upper"], dtype=float)
     _check_walls(lower, upper, source)
-    fluid = {**AIR, **raw.get("fluid", {})}
+    fluid = raw["fluid"]
     return Channel(name=raw.get("name", name or Path(source).stem), lower=lower, upper=upper,
-                   depth_m=float(raw.get("depth_m", 0.03)),
+                   depth_m=float(raw["depth_m"]),
                    density_kg_m3=float(fluid["density_kg_m3"]),
                    kinematic_viscosity_m2_s=float(fluid["kinematic_viscosity_m2_s"]),
                    inlet_profile=raw.get("inlet_profile", "uniform"),
@@ -183,5 +188,17 @@ def channel_from_dict(raw: dict, source: str, name: str | None = None) -> Channe
 
 def load_channel(path: str | Path, name: str | None = None) -> Channel:
     path = Path(path)
-    raw = read_mapping_file(path, "channel file", "with keys lower, upper, ...")
+    raw = read_mapping_file(path, "channel file", "with keys lower, upper, ...",
+                            error=ChannelError)
     return channel_from_dict(raw, str(path), name=name or path.stem)
+
+
+def write_channel(channel: Channel, path: str | Path) -> Path:
+    """Write ``channel`` as a channel file (coordinates to the nanometre)."""
+    doc = channel.to_dict()
+    doc["lower"] = np.round(channel.lower, 9).tolist()
+    doc["upper"] = np.round(channel.upper, 9).tolist()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    return path

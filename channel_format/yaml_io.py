@@ -1,0 +1,45 @@
+"""YAML files of mappings, with numbers in exponent notation read as numbers (YAML 1.2)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+
+class FileFormatError(ValueError):
+    """A file that cannot be read as what it should be; the message names the file."""
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader reading 1e4 and 1.0e-3 as numbers (YAML 1.2), not strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)$|"
+               r"^[-+]?(?:[0-9][0-9_]*)\.[0-9_]*$|^[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?$|"
+               r"^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
+    list("-+0123456789."))
+
+
+def load_yaml(text: str):
+    """Parse YAML with numbers in exponent notation read as numbers."""
+    return yaml.load(text, Loader=_Loader)
+
+
+def read_mapping_file(path: Path, kind: str, shape: str,
+                      error: type[Exception] = FileFormatError) -> dict:
+    """The YAML mapping in ``path``; ``error`` if it is missing, unreadable or not a mapping
+    (``kind``: 'case file'; ``shape``: what the mapping should hold, for the message)."""
+    path = Path(path)
+    if not path.is_file():
+        raise error(f"{path}: no such {kind}")
+    try:
+        raw = load_yaml(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(raw, dict):
+        raise error(f"{path}: a {kind} is a mapping {shape}")
+    return raw

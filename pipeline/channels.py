@@ -1,0 +1,21 @@
+"""Where a channel's file is: the one rule every part of the pipeline uses.
+
+Channels made by the workflow itself (the reduced solver's baseline shapes, ``baseline_tT``, and
+the envelope's constrictions, ``env_...``) live in ``results/channels/``; every other name is a
+file of ``cases/channels/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+GENERATED_PREFIXES = ("baseline_t", "env_")
+
+
+def channel_path(name: str, root: Path | str = ".") -> Path:
+    folder = "results/channels" if name.startswith(GENERATED_PREFIXES) else "cases/channels"
+    return Path(root) / folder / f"{name}.yaml"
+
+
+def result_dir(name: str, level: str, root: Path | str = ".") -> Path:
+    return Path(root) / "results" / "cfd" / name / level

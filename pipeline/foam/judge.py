@@ -1,0 +1,107 @@
+"""Judging a steady run: initial residuals, SIMPLE's own message and floating-point blow-ups in
+the log, and the stability of the monitored outputs over the last iterations."""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from channel_format import Channel
+from pipeline.settings import SolverSettings
+
+
+@dataclass
+class RunReport:
+    status: str                       # converged | not_converged | diverged | failed
+    converged: bool
+    iterations: int
+    wall_time_s: float
+    final_residuals: dict = field(default_factory=dict)
+    simple_converged: bool = False
+    output_change: float | None = None
+    message: str = ""
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), indent=2)
+
+
+_RESIDUAL = re.compile(r"Solving for (\w+), Initial residual = ([^,]+), Final residual")
+
+
+def parse_log(text: str) -> dict:
+    """Iteration count, last initial residual per field, SIMPLE's message, signs of blow-up."""
+    times = re.findall(r"^Time = (\d+)", text, flags=re.M)
+    residuals: dict[str, float] = {}
+    blocks = [b for b in text.split("\nTime = ") if _RESIDUAL.search(b)]
+    for name, value in _RESIDUAL.findall(blocks[-1] if blocks else ""):
+        try:
+            residuals[name] = float(value)
+        except ValueError:
+            residuals[name] = float("nan")
+    blown = bool(re.search(r"^#\d+ .*sigFpe|Floating point exception \(core|\bnan\b|FOAM FATAL",
+                           text, flags=re.M))
+    return {"iterations": int(times[-1]) if times else 0, "residuals": residuals,
+            "simple_converged": "SIMPLE solution converged" in text, "blown_up": blown}
+
+
+def monitored_series(case: Path) -> dict[str, np.ndarray]:
+    """Per-iteration outputs of the surfaceFieldValue function objects (last column)."""
+    series = {}
+    for name in ("inletFlow", "inletPressure"):
+        files = sorted((case / "postProcessing" / name).glob("*/surfaceFieldValue*.dat"))
+        rows = []
+        for f in files:
+            for line in f.read_text().splitlines():
+                if line.strip() and not line.startswith("#"):
+                    parts = line.split()
+                    try:
+                        rows.append((float(parts[0]), float(parts[-1])))
+                    except ValueError:
+                        continue
+        if rows:
+            series[name] = np.array(sorted(dict(rows).items()))
+    return series
+
+
+def output_change(series: np.ndarray, window: float) -> float | None:
+    """max |y - y_last| / |y_last| over the last ``window`` fraction of the iterations."""
+    if series is None or len(series) < 10:
+        return None
+    n = max(5, int(len(series) * window))
+    tail = series[-n:, 1]
+    last = tail[-1]
+    if last == 0 or not np.all(np.isfinite(tail)):
+        return float("inf")
+    return float(np.max(np.abs(tail - last)) / abs(last))
+
+
+def judge_run(case: Path, channel: Channel, settings: SolverSettings, failed: str,
+              wall_time_s: float) -> RunReport:
+    """The verdict of a finished (or failed, ``failed`` = its error) run in ``case``."""
+    log_file = case / "log.simpleFoam"
+    info = parse_log(log_file.read_text(errors="replace") if log_file.exists() else "")
+    series = monitored_series(case)
+    watched = series.get("inletPressure" if channel.flow_rate_m3s is not None else "inletFlow")
+    change = output_change(watched, settings.stability_window)
+    residuals = info["residuals"]
+    limits = {"p": settings.residual_p, "Ux": settings.residual_u, "Uy": settings.residual_u,
+              "k": settings.residual_turbulence, "omega": settings.residual_turbulence}
+    below = all(residuals.get(k, 0.0) <= v for k, v in limits.items() if k in residuals)
+    stable = change is not None and change <= settings.stability_tolerance
+    if failed or info["blown_up"] or any(not np.isfinite(v) for v in residuals.values()):
+        status = "diverged" if (info["blown_up"] or not failed) else "failed"
+        message = failed.splitlines()[0] if failed else "floating-point blow-up in the log"
+    elif (info["simple_converged"] or below) and stable:
+        status, message = "converged", ""
+    else:
+        status = "not_converged"
+        message = (f"after {info['iterations']} iterations: residuals {residuals}, output change "
+                   f"{change} over the last {settings.stability_window:.0%}")
+    return RunReport(status=status, converged=status == "converged",
+                     iterations=info["iterations"], wall_time_s=wall_time_s,
+                     final_residuals=residuals, simple_converged=info["simple_converged"],
+                     output_change=change, message=message)

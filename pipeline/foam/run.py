@@ -1,0 +1,74 @@
+"""Running OpenFOAM utilities in a case: each in its own process group, its output in a log."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+from channel_format import Channel
+from pipeline.settings import SolverSettings
+
+FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "WM_PROJECT_VERSION": "v1912",
+            "TERM": "dumb", "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+            "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+
+
+class FoamError(RuntimeError):
+    """An OpenFOAM utility failed; the message ends with the tail of its log."""
+
+
+def foam_env() -> dict:
+    return {**os.environ, **FOAM_ENV}
+
+
+def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600) -> Path:
+    """Run an OpenFOAM command in ``case``, its output in ``case/log.<log_name>``.
+
+    The command runs in a process group of its own, killed with it if this call is left by an
+    exception (a timeout, Ctrl-C, a signal turned into an exception), so no orphan keeps
+    running.
+    """
+    log = case / f"log.{log_name}"
+    with open(log, "w") as handle:
+        proc = subprocess.Popen(args, cwd=case, stdout=handle, stderr=subprocess.STDOUT,
+                                env=foam_env(), start_new_session=True)
+        try:
+            returncode = proc.wait(timeout=timeout_s)
+        except BaseException:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            proc.wait()
+            raise
+    if returncode != 0:
+        tail = "".join(log.read_text(errors="replace").splitlines(True)[-25:])
+        raise FoamError(f"{' '.join(args)} failed in {case} (exit {returncode}):\n{tail}")
+    return log
+
+
+def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int = 1):
+    """Run simpleFoam (in parallel with ``threads`` > 1) and judge the run
+    (:func:`pipeline.foam.judge.judge_run`)."""
+    from pipeline.foam.judge import judge_run
+
+    start = time.perf_counter()
+    try:
+        if threads > 1:
+            run_foam(["decomposePar", "-force"], case, "decomposePar")
+            run_foam(["mpirun", "-np", str(threads), "--oversubscribe", "simpleFoam", "-parallel"],
+                     case, "simpleFoam")
+            run_foam(["reconstructPar", "-latestTime"], case, "reconstructPar")
+            for d in case.glob("processor*"):
+                shutil.rmtree(d, ignore_errors=True)
+        else:
+            run_foam(["simpleFoam"], case, "simpleFoam")
+        failed = ""
+    except FoamError as exc:
+        failed = str(exc)
+    wall = time.perf_counter() - start
+    return judge_run(case, channel, settings, failed, wall)

@@ -1,0 +1,98 @@
+"""The pipeline's settings: config/config.yaml completed with the defaults of its schema.
+
+Every default lives in ``workflow/schemas/config.schema.yaml`` (``default:``), nowhere else;
+:func:`complete` fills them in the same way as the workflow's ``validate(config, schema)``, and
+the setting classes below have no defaults of their own.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, fields
+from functools import lru_cache
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA_PATH = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+CONFIG_PATH = ROOT / "config" / "config.yaml"
+
+
+@lru_cache(maxsize=1)
+def schema() -> dict:
+    return yaml.safe_load(SCHEMA_PATH.read_text())
+
+
+def _fill(node: dict, sub: dict) -> dict:
+    for key, prop in sub.get("properties", {}).items():
+        if key not in node and "default" in prop:
+            node[key] = copy.deepcopy(prop["default"])
+        if isinstance(node.get(key), dict) and prop.get("type") == "object":
+            _fill(node[key], prop)
+    return node
+
+
+def complete(config: dict | None = None) -> dict:
+    """``config`` validated against the schema, with every missing key at its default."""
+    filled = _fill(copy.deepcopy(config or {}), schema())
+    jsonschema.Draft202012Validator(schema()).validate(filled)
+    return filled
+
+
+def load_config(path: Path = CONFIG_PATH) -> dict:
+    """The repository's configuration, completed."""
+    return complete(yaml.safe_load(Path(path).read_text()) or {})
+
+
+def _section(cls, config: dict, key: str):
+    values = complete(config)[key]
+    return cls(**{f.name: values[f.name] for f in fields(cls)})
+
+
+@dataclass(frozen=True)
+class MeshSettings:
+    """Sizes at level ``small`` (each finer level halves them all); see the schema's
+    descriptions."""
+
+    inlet_extension_heights: float
+    outlet_extension_heights: float
+    cells_across_throat: float
+    cells_across_inlet: float
+    wall_refinement: float
+    throat_zone_gaps: float
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """simpleFoam settings and the bounds of the convergence verdict; see the schema."""
+
+    laminar_max_reynolds: float
+    max_iterations: int
+    residual_p: float
+    residual_u: float
+    residual_turbulence: float
+    stability_tolerance: float
+    stability_window: float
+    turbulence_intensity: float
+
+
+@dataclass(frozen=True)
+class GciSettings:
+    """Safety factors of the grid uncertainty (Celik et al. 2008; Roache 1998)."""
+
+    safety_factor: float
+    fallback_safety_factor: float
+
+
+def mesh_settings(config: dict | None = None) -> MeshSettings:
+    return _section(MeshSettings, config or {}, "mesh")
+
+
+def solver_settings(config: dict | None = None) -> SolverSettings:
+    return _section(SolverSettings, config or {}, "solver")
+
+
+def gci_settings(config: dict | None = None) -> GciSettings:
+    return _section(GciSettings, config or {}, "gci")

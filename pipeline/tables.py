@@ -1,0 +1,108 @@
+"""The pipeline's tables: reduced-vs-CFD errors (CSV and Markdown), grid convergence, and the
+errors set against the CFD's own grid uncertainty."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+ERROR_COLUMNS = [
+    "channel", "level", "status", "converged", "model", "reynolds", "cells", "iterations",
+    "wall_time_s", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
+    "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
+    "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
+    "velum_force_reduced_n", "velum_force_error"]
+UNCERTAINTY_COLUMNS = ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
+                       "separation_cfd_uncertainty_gaps", "separation_verdict"]
+GCI_COLUMNS = ["channel", "metric", "observed_order", "extrapolated", "gci_fine", "convergence",
+               "converged_all", "phi_coarse", "phi_medium", "phi_fine", "uncertainty_small",
+               "uncertainty_medium", "uncertainty_fine", "r21", "r32", "h_small_m",
+               "h_medium_m", "h_fine_m"]
+
+
+def fmt(value) -> str:
+    if value is None or value == "":
+        return ""
+    if isinstance(value, bool):
+        return "yes" if value else "NO"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+
+
+def read_csv(path: Path) -> list[dict]:
+    with open(path) as handle:
+        return list(csv.DictReader(handle))
+
+
+def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
+                       with_uncertainty: bool = False) -> None:
+    """errors.csv and errors.md; an unconverged run is flagged in both and in its status."""
+    columns = ERROR_COLUMNS + (UNCERTAINTY_COLUMNS if with_uncertainty else [])
+    write_csv(rows, columns, csv_path)
+    shown = ["channel", "level", "status", "converged", "model", "reynolds", "cells",
+             "wall_time_s", "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
+             "pressure_rms_error", "pressure_max_error", "velum_force_error"]
+    text = ("Errors of the reduced flow theory at the CFD's own pressure drop "
+            "(pipeline/compare.py). Rows whose CFD did not converge are marked **NO** and must "
+            "not be read as agreement.")
+    if with_uncertainty:
+        shown += UNCERTAINTY_COLUMNS
+        text += (" The uncertainty columns hold the CFD's own discretization uncertainty at the "
+                 "row's level, from the grid-convergence study (results/convergence/gci.csv); "
+                 "an error within it is not evidence of agreement, and where they are empty "
+                 "that uncertainty was not measured.")
+    lines = ["# Reduced model vs CFD", "", text, "",
+             "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
+    for row in rows:
+        cells = [fmt(row.get(k)) for k in shown]
+        if not row.get("converged"):
+            cells[0] = f"**{cells[0]}**"
+        lines.append("| " + " | ".join(cells) + " |")
+    md_path.parent.mkdir(parents=True, exist_ok=True)
+    md_path.write_text("\n".join(lines) + "\n")
+
+
+def write_gci_tables(rows: list[dict], out_csv: Path, out_md: Path) -> None:
+    write_csv(rows, GCI_COLUMNS, out_csv)
+    lines = ["# Grid convergence (Celik et al. 2008)", "",
+             "small, medium, fine: every cell size halved; h = sqrt(A/N). uncertainty_small: "
+             "relative error estimate of the small level (x_sep in minimum gaps).", "",
+             "| channel | metric | p | extrapolated | GCI fine | convergence | all converged | "
+             "uncertainty small |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append("| " + " | ".join(fmt(r.get(k)) for k in (
+            "channel", "metric", "observed_order", "extrapolated", "gci_fine", "convergence",
+            "converged_all", "uncertainty_small")) + " |")
+    out_md.write_text("\n".join(lines) + "\n")
+
+
+def attach_uncertainty(rows: list[dict], gci_rows: list[dict]) -> None:
+    """Add ``flow_rate_cfd_uncertainty`` / ``separation_cfd_uncertainty_gaps`` and a verdict:
+    'beyond CFD uncertainty' when |error| exceeds it, 'within CFD uncertainty' otherwise (an
+    error that small is not evidence of agreement). ``gci_rows`` as read from gci.csv."""
+    table = {(r["channel"], r["metric"]): r for r in gci_rows}
+    for row in rows:
+        for metric, error_key, key in (("flow_rate_m3s", "flow_rate_error", "flow_rate"),
+                                       ("x_sep_m", "separation_error_gaps", "separation")):
+            entry = table.get((row["channel"], metric))
+            level = row.get("level")
+            if not entry or not entry.get(f"uncertainty_{level}") or row.get(error_key) is None:
+                continue
+            if str(entry.get("converged_all")) != "True":
+                row[f"{key}_verdict"] = "CFD uncertainty unknown (a grid level did not converge)"
+                continue
+            u = float(entry[f"uncertainty_{level}"])
+            suffix = "_gaps" if key == "separation" else ""
+            row[f"{key}_cfd_uncertainty{suffix}"] = u
+            row[f"{key}_verdict"] = ("beyond CFD uncertainty" if abs(row[error_key]) > u
+                                     else "within CFD uncertainty")

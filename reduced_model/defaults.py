@@ -1,0 +1,43 @@
+"""Every default of the production model, stated once.
+
+Case files (:mod:`reduced_model.case`), the coupled model's parameters, the flow theory's keyword
+defaults and the default velum all read their defaults from here; the CFD pipeline's comparison
+reads the flow theory's options through :func:`reduced_model.production_flow_options`, so what
+it judges is what ``reduced-model run`` uses.
+"""
+
+#: E of the velum: "a 10 kPa value was taken for the Young modulus" (seed paper, sec. 3).
+YOUNGS_MODULUS_PA = 10e3
+#: "a value close to 0.5 was chosen for the Poisson ratio" (seed paper, sec. 3).
+POISSON_RATIO = 0.49
+#: Soft tissue, mostly water.
+TISSUE_DENSITY_KG_M3 = 1000.0
+#: Rayleigh damping ratio at DAMPING_FREQUENCIES_HZ, spanning the velum's lowest modes (3-31 Hz
+#: for the 30 x 5 mm body). Soft-tissue loss factors of 0.1-0.3 are usual at these frequencies
+#: (Fung, Biomechanics, 1993, ch. 7).
+DAMPING_RATIO = 0.1
+DAMPING_FREQUENCIES_HZ = (2.0, 40.0)
+#: FE element size; the baseline's outputs change < 0.1 % from 1.25 to 0.6 mm (README).
+MESH_SIZE_M = 1.0e-3
+#: Pressure on the velum's non-airway faces (README, "The model").
+OTHER_FACES_PRESSURE = "upstream"
+#: Initial minimum gap of the default outline (README, "The paper's baseline").
+MIN_GAP_M = 5e-3
+#: Frontal width over which pressure forces are integrated: "a 30-mm value" (seed paper, sec. 3).
+DEPTH_M = 0.030
+#: Air at room temperature.
+AIR_DENSITY_KG_M3 = 1.2
+AIR_KINEMATIC_VISCOSITY_M2_S = 1.5e-5
+#: Separation "at the point where the area reaches 1.2 times the minimum area" (seed, sec. 4).
+SEPARATION_RATIO = 1.2
+#: Drive dp(t) = pmax sin(2 pi f t): the seed's pmax sin(4 pi t) with pmax = 800 Pa over its
+#: half period (sec. 5).
+PMAX_PA = 800.0
+FREQUENCY_HZ = 2.0
+DURATION_S = 0.25
+#: Time integration: local error tolerance, absolute displacement floor, spectral radius.
+RTOL = 1e-3
+ATOL_M = 1e-6
+RHO_INF = 0.5
+#: Interval of the exported shapes, VTU files and snapshots.
+SHAPE_INTERVAL_S = 0.025

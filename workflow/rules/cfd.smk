@@ -1,0 +1,68 @@
+# One CFD run of a channel at a level: mesh (gmsh), solve (OpenFOAM), post-process (pyvista).
+
+rule mesh:
+    input:
+        channel=channel_file,
+        code=MESH_CODE,
+    output:
+        msh="results/cfd/{name}/{level}/mesh.msh",
+        info="results/cfd/{name}/{level}/mesh.json",
+    params:
+        settings={"mesh": config["mesh"]},
+    resources:
+        mem_mb=2000,
+    log:
+        "results/logs/cfd/{name}/{level}/mesh.log",
+    run:
+        with steps.logged(log[0]):
+            steps.mesh_step(Path(input.channel), wildcards.level, Path(output.msh),
+                            Path(output.info), params.settings)
+
+
+rule solve:
+    input:
+        channel=channel_file,
+        msh="results/cfd/{name}/{level}/mesh.msh",
+        info="results/cfd/{name}/{level}/mesh.json",
+        code=SOLVE_CODE,
+    output:
+        case=directory("results/cfd/{name}/{level}/case"),
+        report="results/cfd/{name}/{level}/solve.json",
+    params:
+        settings={"solver": config["solver"]},
+    threads: THREADS
+    resources:
+        mem_mb=4000,
+        runtime=120,
+    log:
+        "results/logs/cfd/{name}/{level}/solve.log",
+    run:
+        with steps.logged(log[0]):
+            steps.case_step(Path(input.channel), Path(input.msh), Path(input.info),
+                            Path(output.case), threads, params.settings)
+            steps.solve_step(Path(input.channel), Path(output.case), threads,
+                             Path(output.report), params.settings)
+
+
+rule post:
+    input:
+        channel=channel_file,
+        case="results/cfd/{name}/{level}/case",
+        report="results/cfd/{name}/{level}/solve.json",
+        info="results/cfd/{name}/{level}/mesh.json",
+        code=POST_CODE,
+    output:
+        summary="results/cfd/{name}/{level}/summary.json",
+        walls="results/cfd/{name}/{level}/walls.csv",
+        velocity=report("results/cfd/{name}/{level}/velocity.png",
+                        caption="../report/velocity.rst", category="Velocity fields",
+                        labels={"channel": "{name}", "level": "{level}"}),
+    params:
+        settings={"mesh": config["mesh"]},
+    log:
+        "results/logs/cfd/{name}/{level}/post.log",
+    run:
+        with steps.logged(log[0]):
+            steps.post_step(Path(input.channel), Path(input.case), Path(input.report),
+                            Path(input.info), wildcards.level, Path(output.summary),
+                            Path(output.walls), Path(output.velocity), params.settings)

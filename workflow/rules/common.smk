@@ -1,0 +1,51 @@
+# Names, paths and the code each rule depends on. Every file a rule reads is one of its inputs:
+# the channel file, the results of the rules before it, and the source code of what it runs,
+# so a change to the code or the settings reruns exactly what depends on it (settings are rule
+# params; Snakemake reruns a job whose params or input files changed, and a rewritten channel
+# file with the same content reruns nothing after it).
+
+from glob import glob
+from pathlib import Path
+
+from pipeline import envelope as envelope_grid
+from pipeline import steps
+from pipeline.channels import channel_path
+
+BASE = config["baseline"]
+BASELINE_NAMES = [f"baseline_t{t:.4f}" for t in BASE["shape_times_s"]]
+VERIFY = list(config["verify_channels"]) + BASELINE_NAMES
+CONVERGENCE = list(config["convergence_channels"])
+ENVELOPE = envelope_grid.grid_names(config["envelope"])
+LEVEL = config["verify_level"]
+LEVELS = ["small", "medium", "fine"]
+THREADS = int(config["threads_per_case"])
+
+
+def code(*patterns):
+    return sorted(f for p in patterns for f in glob(p, recursive=True))
+
+
+CHANNEL_CODE = code("channel_format/*.py")
+SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py",
+                     "workflow/schemas/config.schema.yaml")
+REDUCED_CODE = code("reduced_model/**/*.py")
+MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py")
+SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
+                                                 "pipeline/foam/templates/*/*")
+POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/plots.py",
+                                                "pipeline/mesh.py")
+COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
+    "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py")
+TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",
+                                  "pipeline/envelope.py")
+
+wildcard_constraints:
+    level="small|medium|fine",
+    name=r"[A-Za-z0-9_.\-]+",
+
+
+def channel_file(wildcards):
+    """The channel's file; the baseline's shapes come out of the reduced_baseline checkpoint."""
+    if wildcards.name.startswith("baseline_t"):
+        checkpoints.reduced_baseline.get()
+    return str(channel_path(wildcards.name))

@@ -1,0 +1,41 @@
+# Grid convergence of the CFD (Celik et al. 2008) and the verification table set against it.
+
+rule gci_table:
+    input:
+        channels=[str(channel_path(n)) for n in CONVERGENCE],
+        summaries=expand("results/cfd/{name}/{level}/summary.json", name=CONVERGENCE,
+                         level=LEVELS),
+        code=TABLE_CODE,
+    output:
+        csv=report("results/convergence/gci.csv", caption="../report/gci.rst",
+                   category="Grid convergence", labels={"table": "GCI (Celik et al. 2008)"}),
+        md="results/convergence/gci.md",
+    params:
+        settings={"gci": config["gci"]},
+    log:
+        "results/logs/gci_table.log",
+    run:
+        with steps.logged(log[0]):
+            steps.gci_step(dict(zip(CONVERGENCE, map(Path, input.channels))),
+                           {(n, lv): Path(f"results/cfd/{n}/{lv}/summary.json")
+                            for n in CONVERGENCE for lv in LEVELS},
+                           params.settings, Path(output.csv), Path(output.md))
+
+
+rule uncertainty_table:
+    input:
+        comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
+                           level=LEVEL),
+        gci="results/convergence/gci.csv",
+        code=TABLE_CODE,
+    output:
+        csv=report("results/convergence/errors.csv", caption="../report/errors_uncertainty.rst",
+                   category="Error tables",
+                   labels={"table": "reduced vs CFD against the CFD's grid uncertainty"}),
+        md="results/convergence/errors.md",
+    log:
+        "results/logs/uncertainty_table.log",
+    run:
+        with steps.logged(log[0]):
+            steps.uncertainty_step([Path(f) for f in input.comparisons], Path(input.gci),
+                                   Path(output.csv), Path(output.md))

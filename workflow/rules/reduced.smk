@@ -1,0 +1,37 @@
+# The channels the workflow makes itself: the paper baseline's shapes, run by the reduced
+# solver with its production defaults, and the envelope's cosine-bump constrictions.
+
+checkpoint reduced_baseline:
+    input:
+        case=BASE["case"],
+        code=REDUCED_CODE + CHANNEL_CODE + SETTINGS_CODE,
+    output:
+        run=directory("results/reduced/baseline"),
+        channels=[str(channel_path(n)) for n in BASELINE_NAMES],
+    params:
+        duration_s=BASE["duration_s"],
+        shape_interval_s=BASE["shape_interval_s"],
+        shape_times_s=BASE["shape_times_s"],
+    log:
+        "results/logs/reduced_baseline.log",
+    run:
+        with steps.logged(log[0]):
+            steps.reduced_baseline_step(Path(input.case), params.duration_s,
+                                        params.shape_interval_s, params.shape_times_s,
+                                        BASELINE_NAMES, Path(output.run),
+                                        [Path(f) for f in output.channels])
+
+
+rule envelope_channel:
+    input:
+        code=CHANNEL_CODE + code("pipeline/envelope.py"),
+    output:
+        "results/channels/env_{spec}.yaml",
+    params:
+        height_m=config["envelope"]["height_m"],
+    log:
+        "results/logs/channels/env_{spec}.log",
+    run:
+        with steps.logged(log[0]):
+            envelope_grid.write_constriction(f"env_{wildcards.spec}", params.height_m,
+                                             Path(output[0]))

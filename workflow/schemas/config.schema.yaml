@@ -1,0 +1,151 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Settings of the CFD verification pipeline (config/config.yaml). Every default is stated here,
+  once: the workflow fills missing keys from these defaults (snakemake.utils.validate with
+  set_default), and pipeline.settings builds the mesh and solver settings from the same defaults.
+type: object
+additionalProperties: false
+properties:
+  threads_per_case:
+    description: threads of one OpenFOAM run (decomposePar + mpirun when > 1)
+    type: integer
+    minimum: 1
+    maximum: 64
+    default: 1
+  verify_level: {enum: [small, medium, fine], default: small}
+  verify_channels:
+    description: channels of `snakemake verify`, files in cases/channels/ by name
+    type: array
+    items: {type: string}
+    default: [poiseuille, cosine_bump_re100, cosine_bump_re300, cosine_bump_re2000]
+  convergence_channels:
+    description: channels of `snakemake convergence`, at small, medium and fine
+    type: array
+    minItems: 1
+    items: {type: string}
+    default: [baseline_t0.0025, baseline_t0.0175, baseline_t0.0200]
+  baseline:
+    description: the paper's baseline run by the reduced solver; its shapes become channels
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      case: {type: string, default: cases/paper/baseline.yaml}
+      duration_s: {type: number, exclusiveMinimum: 0, default: 0.02}
+      shape_interval_s: {type: number, exclusiveMinimum: 0, default: 0.0025}
+      shape_times_s:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        default: [0.0025, 0.0075, 0.0125, 0.0175, 0.02]
+  envelope:
+    description: cosine-bump constrictions of a channel of height H over Re = q/nu, h0/H, L/H
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      height_m: {type: number, exclusiveMinimum: 0, default: 0.01}
+      reynolds:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
+        default: [100, 500, 2000]
+      gap_ratio:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: [0.2, 0.4]
+      length_ratio:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
+        default: [1.5, 3.0]
+  mesh:
+    description: sizes at level small; each finer level halves them all (pipeline/mesh.py)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      inlet_extension_heights:
+        description: straight inlet, in inlet heights
+        type: number
+        minimum: 0
+        default: 2.0
+      outlet_extension_heights:
+        description: straight outlet, in outlet heights (the jet)
+        type: number
+        minimum: 0
+        default: 8.0
+      cells_across_throat:
+        description: minimum gap / cell size at the throat
+        type: number
+        exclusiveMinimum: 1
+        default: 10.0
+      cells_across_inlet:
+        description: inlet height / cell size far from walls and throat
+        type: number
+        exclusiveMinimum: 1
+        default: 12.0
+      wall_refinement:
+        description: cells at the walls are this much smaller
+        type: number
+        minimum: 1
+        default: 2.5
+      throat_zone_gaps:
+        description: throat sizes hold within this many gaps of it
+        type: number
+        exclusiveMinimum: 0
+        default: 4.0
+  solver:
+    description: simpleFoam settings and the convergence verdict (pipeline/foam/)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      laminar_max_reynolds:
+        description: >
+          model auto: laminar up to this Re = q/nu, kOmegaSST above. Measured: steady laminar
+          converges at Re = 100 and not at 300 on these meshes (the jet flaps; NOTES.md saw 300
+          converge on a structured mesh and 500-2000 fail), so the bound sits between them.
+        type: number
+        exclusiveMinimum: 0
+        default: 200.0
+      max_iterations: {type: integer, minimum: 10, default: 3000}
+      residual_p:
+        description: converged = last initial residuals at most these and the outputs stable
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-3
+      residual_u: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
+      residual_turbulence:
+        description: k and omega plateau near 1e-4-1e-3 with wall functions while the outputs no longer move
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0e-3
+      stability_tolerance:
+        description: relative change of the monitored output allowed over the last stability_window
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0e-3
+      stability_window: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
+      turbulence_intensity:
+        description: inlet turbulence intensity of kOmegaSST runs
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.05
+  gci:
+    description: grid uncertainty (Celik et al. 2008, pipeline/uncertainty.py)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      safety_factor:
+        description: Fs of the three-grid GCI with an observed order (Celik et al. 2008, 1.25)
+        type: number
+        minimum: 1
+        default: 1.25
+      fallback_safety_factor:
+        description: Fs without an observed order (oscillatory or divergent), on the difference of the two finest grids (Roache 1998, 3)
+        type: number
+        minimum: 1
+        default: 3.0
