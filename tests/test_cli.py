@@ -26,14 +26,21 @@ def test_run_writes_every_output(run_dir):
     with open(run_dir / "timeseries.csv") as handle:
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == TIMESERIES_COLUMNS
-    for column in ("t_s", "dp_pa", "flow_m3s", "a_min_m2", "x_min_m", "x_sep_m", "contact"):
-        assert column in rows[0]
-    assert float(rows[-1]["t_s"]) == pytest.approx(0.05)
+    t = np.array([float(r["t_s"]) for r in rows])
+    dp = np.array([float(r["dp_pa"]) for r in rows])
+    assert t[0] == 0 and np.all(np.diff(t) > 0) and t[-1] == pytest.approx(0.05)
+    # the drive is the seed's dp = pmax sin(4 pi t), pmax = 800 Pa, at every recorded step
+    assert np.allclose(dp, 800 * np.sin(4 * np.pi * t), rtol=0, atol=1e-9)
     summary = json.loads((run_dir / "summary.json").read_text())
     for key in ("peak_flow_m3s", "rigid_peak_flow_m3s", "negative_effort_dependence",
                 "volume_ratio", "min_gap_m", "classification", "wall_time_s"):
         assert key in summary
-    assert summary["classification"] in ("normal", "flow-limited", "hypopnea", "apnea")
+    # The velum reaches the wall at t ~ 21 ms (README) and the airway stays shut for most of
+    # these 50 ms: measured volume ratio 0.20, closed 83 % of the time, so a hypopnea
+    # (0.1 < volume ratio <= 0.5) with full flow limitation.
+    assert summary["classification"] == "hypopnea"
+    assert 0.1 < summary["volume_ratio"] <= 0.5 and summary["min_gap_m"] == 0.0
+    assert summary["negative_effort_dependence"] == pytest.approx(1.0)
     assert summary["parameters"]["drive"]["duration_s"] == 0.05
     shapes = sorted((run_dir / "shapes").glob("*.yaml"))
     assert len(shapes) == 3  # t = 0, 0.025, 0.05 at the default 0.025 s interval

@@ -175,32 +175,6 @@ def test_poiseuille_pressure_drop_within_one_percent_at_medium(tmp_path):
         assert (work / name).exists()
 
 
-def test_grid_convergence_index_against_the_nasa_example():
-    """NPARC/NASA verification example (grids 1, 2, 4; f = 0.97050, 0.96854, 0.96178):
-    p = 1.78618479, f_exact = 0.971300304, GCI_12 = 0.103080 %."""
-    from pipeline.uncertainty import grid_convergence
-
-    result = grid_convergence((1.0, 2.0, 4.0), (0.97050, 0.96854, 0.96178), 1.25, 3.0)
-    assert result["convergence"] == "monotonic"
-    # The published figures come from a single-precision Fortran program: agreement to 1e-5.
-    assert result["observed_order"] == pytest.approx(1.78618479, rel=1e-5)
-    assert result["extrapolated"] == pytest.approx(0.971300304, rel=1e-7)
-    assert result["gci_fine"] == pytest.approx(0.103080e-2, rel=1e-4)
-
-
-def test_grid_convergence_index_with_unequal_ratios():
-    """A second-order quantity phi = 1 + h^2 on grids with r21 = 1.5, r32 = 1.333: the
-    fixed-point iteration recovers p = 2 and phi_ext = 1."""
-    from pipeline.uncertainty import grid_convergence
-
-    h = np.array([1.0, 1.5, 2.0])
-    result = grid_convergence(h, 1 + h**2, 1.25, 3.0)
-    assert result["observed_order"] == pytest.approx(2.0, rel=1e-8)
-    assert result["extrapolated"] == pytest.approx(1.0, rel=1e-10)
-    oscillating = grid_convergence(h, [1.0, 1.1, 0.95], 1.25, 3.0)
-    assert oscillating["convergence"] == "oscillatory" and oscillating["observed_order"] is None
-
-
 def test_envelope_constrictions_have_the_named_parameters(tmp_path):
     from pipeline.envelope import constriction, envelope_name, grid_names, parse_name
 

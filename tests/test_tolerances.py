@@ -40,6 +40,17 @@ def test_a_broken_reduced_model_fails_the_gate(tolerances, broken):
     assert failures, f"the gate let {broken} through"
 
 
+def test_a_changed_production_default_fails_the_gate(tolerances, monkeypatch):
+    """The gate judges the model users run: change the production default of the separation
+    ratio (the case defaults every run starts from) to 1.5 and the gate must fail."""
+    from reduced_model.case import DEFAULTS
+
+    assert check(tolerances) == []
+    monkeypatch.setitem(DEFAULTS["flow"], "separation_ratio", 1.5)
+    failures = check(tolerances)
+    assert failures, "the gate did not notice a changed production default"
+
+
 def test_an_unconverged_cfd_run_fails_the_gate(tolerances, tmp_path):
     """Copy one result, mark its run unconverged: the gate must refuse it."""
     name = next(iter(tolerances["channels"]))

@@ -1,0 +1,31 @@
+"""Every default stated once: the case defaults, the model's parameters, the flow theory's
+keyword defaults and what the CFD comparison judges all come from reduced_model.defaults."""
+
+import inspect
+
+from reduced_model import defaults, production_flow_options
+from reduced_model.case import DEFAULTS, load_case
+from reduced_model.coupling import ModelParameters
+from reduced_model.flow import bernoulli_flow
+from reduced_model.runner import build_parameters
+
+
+def test_case_defaults_are_the_defaults_module():
+    assert DEFAULTS["flow"]["separation_ratio"] == defaults.SEPARATION_RATIO
+    assert DEFAULTS["airway"]["depth_m"] == defaults.DEPTH_M
+    assert DEFAULTS["velum"]["youngs_modulus_pa"] == defaults.YOUNGS_MODULUS_PA
+    assert DEFAULTS["fluid"]["density_kg_m3"] == defaults.AIR_DENSITY_KG_M3
+    keywords = inspect.signature(bernoulli_flow).parameters
+    assert keywords["separation_ratio"].default == defaults.SEPARATION_RATIO
+    assert keywords["depth_m"].default == defaults.DEPTH_M
+    assert ModelParameters().separation_ratio == defaults.SEPARATION_RATIO
+
+
+def test_the_comparison_judges_what_a_run_uses(monkeypatch):
+    """production_flow_options (what pipeline.compare evaluates) follows the case defaults a
+    run starts from, at call time: change the default and both move."""
+    run_ratio = build_parameters(load_case(raw={})).separation_ratio
+    assert production_flow_options() == {"separation_ratio": run_ratio}
+    monkeypatch.setitem(DEFAULTS["flow"], "separation_ratio", 1.5)
+    assert build_parameters(load_case(raw={})).separation_ratio == 1.5
+    assert production_flow_options() == {"separation_ratio": 1.5}

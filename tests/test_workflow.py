@@ -1,0 +1,102 @@
+"""The workflow's bookkeeping: tables follow the code, no input depends on what happens to be
+on disk, every file a rule reads is declared. Runs Snakemake in a copy of the repository (so
+that its source can be edited) on a small verification set."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+COPIED = ("channel_format", "pipeline", "reduced_model", "workflow", "config", "cases",
+          "profiles")
+SMALL_SET = {"verify_channels": ["poiseuille"],
+             "convergence_channels": ["baseline_t0.0025"],
+             "baseline": {"case": "cases/paper/baseline.yaml", "shape_times_s": [0.0025]}}
+
+needs_openfoam = pytest.mark.skipif(shutil.which("simpleFoam") is None,
+                                    reason="OpenFOAM is installed by make test; run through it")
+
+
+def snakemake(repo: Path, *args: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(repo)}
+    proc = subprocess.run([sys.executable, "-m", "snakemake", *args, "--cores", "2"],
+                          cwd=repo, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return proc.stdout + proc.stderr
+
+
+def planned(output: str) -> dict[str, list[str]]:
+    """Rule name -> the wildcard lines of its planned (or run) jobs."""
+    jobs: dict[str, list[str]] = {}
+    for block in re.split(r"\n(?=(?:local)?(?:rule|checkpoint) )", output):
+        head = re.match(r"(?:local)?(?:rule|checkpoint) (\w+):", block)
+        if head:
+            wildcards = re.search(r"wildcards: (.*)", block)
+            jobs.setdefault(head.group(1), []).append(wildcards.group(1) if wildcards else "")
+    return jobs
+
+
+def job_inputs(output: str, rule: str) -> list[str]:
+    block = re.search(rf"(?:rule|checkpoint) {rule}:\n(.*?)\n\n", output + "\n\n", re.S)
+    assert block, f"no {rule} job in the plan"
+    line = re.search(r"input: (.*)", block.group(1))
+    return [f.strip() for f in line.group(1).split(",")] if line else []
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory):
+    """A copy of the repository with the small set run through `snakemake verify`."""
+    copy = tmp_path_factory.mktemp("repo")
+    for name in COPIED:
+        shutil.copytree(ROOT / name, copy / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    (copy / "config" / "config.yaml").write_text(yaml.safe_dump(SMALL_SET))
+    snakemake(copy, "verify", "--quiet", "all")
+    return copy
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_editing_the_flow_theory_reruns_the_comparison_and_no_cfd_of_a_channel_file(repo):
+    assert "Nothing to be done" in snakemake(repo, "verify", "-n")
+    with open(repo / "reduced_model" / "flow.py", "a") as handle:
+        handle.write("# an edit that changes no result\n")
+    plan = planned(snakemake(repo, "verify", "-n"))
+    assert {"compare", "verify_table", "reduced_baseline"} <= set(plan), plan
+    assert any("poiseuille" in w for w in plan["compare"]), plan
+    for rule in ("mesh", "solve", "post"):
+        assert not any("poiseuille" in w for w in plan.get(rule, [])), (rule, plan)
+    # The baseline's shapes depend on the reduced solver: they are recomputed, and since their
+    # content is unchanged, nothing of their CFD is redone.
+    ran = planned(snakemake(repo, "verify"))
+    assert {"compare", "verify_table", "reduced_baseline"} <= set(ran), ran
+    assert not {"mesh", "solve", "post"} & set(ran), ran
+    assert "Nothing to be done" in snakemake(repo, "verify", "-n")
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_no_input_depends_on_what_is_on_disk(repo):
+    """The verify table's inputs are the same with and without a grid-convergence table on
+    disk, and the grid-convergence table declares the channel files it reads."""
+    before = job_inputs(snakemake(repo, "results/verify/errors.csv", "-n", "--forcerun",
+                                  "verify_table"), "verify_table")
+    fake = repo / "results" / "convergence" / "gci.csv"
+    fake.parent.mkdir(parents=True, exist_ok=True)
+    fake.write_text("channel,metric\n")
+    try:
+        after = job_inputs(snakemake(repo, "results/verify/errors.csv", "-n", "--forcerun",
+                                     "verify_table"), "verify_table")
+    finally:
+        fake.unlink()
+    assert before == after and not any("convergence" in f for f in after)
+    gci_inputs = job_inputs(snakemake(repo, "results/convergence/gci.csv", "-n"), "gci_table")
+    assert "results/channels/baseline_t0.0025.yaml" in gci_inputs
+    assert all(f"results/cfd/baseline_t0.0025/{lv}/summary.json" in gci_inputs
+               for lv in ("small", "medium", "fine"))
