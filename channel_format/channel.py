@@ -97,7 +97,12 @@ class Channel:
 
     @property
     def min_gap_m(self) -> float:
-        return float(self.gap_at(self.stations).min())
+        """The smallest gap, either side of a vertical piece included (a step's inlet)."""
+        x = self.stations
+        eps = 1e-9 * self.length_m
+        probes = np.clip(np.concatenate([x, x - eps, x + eps]), self.x_inlet, self.x_outlet)
+        return float(min(self.gap_at(probes).min(), self.inlet_height_m,
+                         self.outlet_height_m))
 
     def reynolds_number(self, flow_rate_m3s: float) -> float:
         """Re = q / nu with q = Q / depth the flow per unit depth (the pipeline's definition)."""

@@ -51,7 +51,12 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **mod
            "status": summary.get("status"), "converged": summary.get("converged"),
            "model": summary.get("model"), "reynolds": summary.get("reynolds"),
            "cells": summary.get("cells"), "iterations": summary.get("iterations"),
-           "wall_time_s": summary.get("wall_time_s")}
+           "wall_time_s": summary.get("wall_time_s"), "mesh_kind": summary.get("mesh_kind")}
+    walls = summary.get("walls") or {}
+    roughness = [w.get("pressure_roughness") for w in walls.values()]
+    y_plus = [w.get("y_plus_max") for w in walls.values()]
+    row["pressure_roughness"] = max((r for r in roughness if r is not None), default=None)
+    row["y_plus_max"] = max((y for y in y_plus if y is not None), default=None)
     if not dp or dp <= 0 or summary.get("flow_rate_m3s") is None:
         return row
     reduced = reduced_answer(channel, dp, **model)

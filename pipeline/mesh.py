@@ -14,6 +14,8 @@ import gmsh
 import numpy as np
 
 from channel_format import Channel
+from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, refine, vertical_pieces,
+                             wall_y)
 from pipeline.settings import MeshSettings
 
 LEVELS = {"small": 0, "medium": 1, "fine": 2}
@@ -45,9 +47,176 @@ def cell_sizes(channel: Channel, settings: MeshSettings, level: str) -> dict:
 
 
 def mesh_channel(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
-    """Write the mesh of ``channel`` at ``level`` to ``out_msh``; returns sizes and counts."""
+    """Write the mesh of ``channel`` at ``level`` to ``out_msh``: structured where the walls
+    can be blocked (:mod:`pipeline.blocks`), else (or with ``settings.structured`` off)
+    unstructured, and the returned info says which and why."""
     if level not in LEVELS:
         raise ValueError(f"level must be one of {list(LEVELS)}, got {level!r}")
+    reason = "structured meshing switched off in the settings"
+    if settings.structured:
+        try:
+            return structured_mesh(channel, level, out_msh, settings)
+        except NotBlockable as exc:
+            reason = str(exc)
+    info = unstructured_mesh(channel, level, out_msh, settings)
+    return {**info, "mesh_kind": "unstructured", "fallback_reason": reason}
+
+
+def domain_walls(channel: Channel, settings: MeshSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper walls with the straight inlet and outlet extensions, inlet to outlet."""
+    outline, patches = domain_outline(channel, settings)
+    n_lower = patches.count("lowerWall") + 1
+    return outline[:n_lower], outline[n_lower:][::-1]
+
+
+def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
+    """Mapped quadrilaterals: the columns and rows of :func:`pipeline.blocks.block_channel`,
+    one gmsh transfinite surface each, extruded one cell thick. The walls between mesh nodes
+    are the smooth walls through the channel file's vertices (:class:`SmoothWall`); every node
+    of a finer level lies on them too, so the levels share one geometry."""
+    lower, upper = domain_walls(channel, settings)
+    x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
+    steps = [x for x, _, _ in vertical_pieces(lower) + vertical_pieces(upper)]
+    x_separated = channel.x_throat_m + settings.separated_zone_gaps * channel.min_gap_m
+    cuts = sorted({x_start, channel.x_inlet, channel.x_outlet, x_end, channel.x_throat_m, *steps}
+                  | ({x_separated} if x_separated < x_end else set()))
+    keep = [cuts[0]]
+    for x in cuts[1:]:
+        if x - keep[-1] > 1e-6 * (x_end - x_start):
+            keep.append(x)
+    cuts = keep
+
+    def gap(x, side):
+        return wall_y(upper, x, side) - wall_y(lower, x, side)
+
+    breaks = np.unique(np.concatenate([lower[:, 0], upper[:, 0]]))
+    sizes = []
+    for k, x in enumerate(cuts):
+        local = min(gap(x, "left") if k > 0 else gap(x, "right"),
+                    gap(x, "right") if k < len(cuts) - 1 else gap(x, "left"))
+        if k == 0:
+            sizes.append(settings.inlet_end_size_gaps * local)
+        elif k == len(cuts) - 1 or x > x_separated + 1e-12:
+            sizes.append(settings.outlet_end_size_gaps * local)
+        else:  # no coarser than twice the throat (the jet, the separated region), nor than
+            # a few times the wall's own vertex spacing next to the cut
+            spacing = breaks[np.abs(breaks - x) > 1e-12 * (x_end - x_start)]
+            near = np.min(np.abs(spacing - x)) if spacing.size else np.inf
+            sizes.append(min(min(local, 2 * channel.min_gap_m) / settings.cells_along_gap,
+                             3.0 * near))
+    columns = refine(block_channel(lower, upper, cuts, sizes, settings.first_cell_fraction,
+                                   settings.max_growth), LEVELS[level])
+    smooth_lower, smooth_upper = SmoothWall(lower), SmoothWall(upper)
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add(channel.name)
+        geo = gmsh.model.geo
+        point_tags: dict[tuple, int] = {}
+        line_tags: dict[tuple, int] = {}
+
+        def point(x, y):
+            key = (round(float(x), 13), round(float(y), 13))
+            if key not in point_tags:
+                point_tags[key] = geo.addPoint(float(x), float(y), 0.0)
+            return point_tags[key]
+
+        def line(a, b):
+            if (a, b) not in line_tags:
+                line_tags[(a, b)] = geo.addLine(a, b)
+            return line_tags[(a, b)]
+
+        roles: dict[int, str] = {}
+        surfaces = []
+        inlet_y = None
+        for c_index, col in enumerate(columns):
+            xs = np.concatenate([a + (b - a) * np.arange(col.x_split) / col.x_split
+                                 for a, b in zip(col.x_nodes[:-1], col.x_nodes[1:])]
+                                + [col.x_nodes[-1:]])
+            lo = np.array([smooth_lower(x, "right" if x == col.x0 else "left") for x in xs])
+            hi = np.array([smooth_upper(x, "right" if x == col.x0 else "left") for x in xs])
+            divisions = []
+            for k, eta in enumerate(col.etas):
+                ys = lo + eta * (hi - lo)
+                tags = [point(x, y) for x, y in zip(xs, ys)]
+                segments = [line(a, b) for a, b in zip(tags[:-1], tags[1:])]
+                for segment in segments:
+                    geo.mesh.setTransfiniteCurve(segment, 2)
+                    if k == 0:
+                        roles[segment] = "lowerWall"
+                    elif k == len(col.etas) - 1:
+                        roles[segment] = "upperWall"
+                divisions.append((tags, segments))
+            for r, row in enumerate(col.rows):
+                (b_tags, bottom), (t_tags, top) = divisions[r], divisions[r + 1]
+                left = line(b_tags[0], t_tags[0])
+                right = line(b_tags[-1], t_tags[-1])
+                for side in (left, right):
+                    geo.mesh.setTransfiniteCurve(side, row.cells + 1, "Progression", row.ratio)
+                if c_index == 0:
+                    roles[left] = "inlet"
+                elif r in col.face_rows:
+                    roles[left] = "lowerWall" if r < len(col.rows) // 2 else "upperWall"
+                if c_index == len(columns) - 1:
+                    roles[right] = "outlet"
+                boundary = [*bottom, right, *[-t for t in reversed(top)], -left]
+                loop = geo.addCurveLoop(boundary)
+                surface = geo.addPlaneSurface([loop])
+                geo.mesh.setTransfiniteSurface(surface, cornerTags=[
+                    b_tags[0], b_tags[-1], t_tags[-1], t_tags[0]])
+                geo.mesh.setRecombine(2, surface)
+                surfaces.append((surface, [abs(c) for c in boundary]))
+        extruded_laterals: dict[int, int] = {}
+        volumes, tops = [], []
+        out = geo.extrude([(2, surface) for surface, _ in surfaces], 0, 0, channel.depth_m,
+                          numElements=[1], recombine=True)
+        start = 0
+        for surface, curves in surfaces:
+            # top, volume, then one lateral per boundary curve, in the loop's order
+            chunk = out[start: start + 2 + len(curves)]
+            start += 2 + len(curves)
+            tops.append(chunk[0][1])
+            volumes.append(chunk[1][1])
+            for curve, lateral in zip(curves, chunk[2:]):
+                extruded_laterals.setdefault(curve, lateral[1])
+        geo.synchronize()
+        by_patch: dict[str, list[int]] = {p: [] for p in PATCHES}
+        for curve, patch in roles.items():
+            by_patch[patch].append(extruded_laterals[curve])
+        by_patch["frontAndBack"] = [s for s, _ in surfaces] + tops
+        for name, tags in by_patch.items():
+            gmsh.model.addPhysicalGroup(2, sorted(set(tags)), name=name)
+        gmsh.model.addPhysicalGroup(3, volumes, name="fluid")
+        gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
+        gmsh.option.setNumber("Mesh.Binary", 0)
+        gmsh.model.mesh.generate(3)
+        types, tags, _ = gmsh.model.mesh.getElements(3)
+        cells = int(sum(len(t) for t in tags))
+        inlet_curves = [c for c, p in roles.items() if p == "inlet"]
+        ys = []
+        for curve in inlet_curves:
+            _, coords, _ = gmsh.model.mesh.getNodes(1, curve, includeBoundary=True)
+            ys.append(np.asarray(coords).reshape(-1, 3)[:, 1])
+        inlet_y = np.unique(np.round(np.concatenate(ys), 13))
+        out_msh.parent.mkdir(parents=True, exist_ok=True)
+        gmsh.write(str(out_msh))
+    finally:
+        gmsh.finalize()
+    outline, _ = domain_outline(channel, settings)
+    area = _polygon_area(outline)
+    first = settings.first_cell_fraction / 2 ** LEVELS[level]
+    return {"level": level, "cells": cells, "mesh_kind": "structured", "fallback_reason": "",
+            "sizes_m": {"throat_first_cell": first * channel.min_gap_m,
+                        "throat_along": min(sizes[1:-1]) / 2 ** LEVELS[level]},
+            "blocks": sum(len(c.rows) for c in columns),
+            "cells_x": int(sum(c.cells for c in columns)),
+            "representative_size_m": float(np.sqrt(area / cells)),
+            "domain_x_m": [x_start, x_end], "inlet_nodes_y_m": inlet_y.tolist()}
+
+
+def unstructured_mesh(channel: Channel, level: str, out_msh: Path,
+                      settings: MeshSettings) -> dict:
+    """Frontal-Delaunay quads refined to the walls and the throat (the fallback)."""
     outline, patches = domain_outline(channel, settings)
     sizes = cell_sizes(channel, settings, level)
     n = len(outline)

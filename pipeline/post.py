@@ -72,10 +72,24 @@ def wall_profile(patch, polyline: np.ndarray, wall: str, density: float) -> dict
     # OpenFOAM's wallShearStress is the stress on the fluid: the wall is dragged by its opposite.
     shear_on_wall = -np.asarray(patch.cell_data["wallShearStress"])[:, :2] * density
     tau_t = np.einsum("ij,ij->i", shear_on_wall, tangent)
+    y_plus = (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
+              else np.full(len(p), np.nan))
     return {k: v[order] for k, v in {
         "s_m": s, "x_m": centres[:, 0], "y_m": centres[:, 1], "p_pa": p, "tau_t_pa": tau_t,
         "area_m2": area, "nx": into_wall[:, 0], "ny": into_wall[:, 1],
-        "shear_x_pa": shear_on_wall[:, 0], "shear_y_pa": shear_on_wall[:, 1]}.items()}
+        "shear_x_pa": shear_on_wall[:, 0], "shear_y_pa": shear_on_wall[:, 1],
+        "y_plus": y_plus}.items()}
+
+
+def pressure_roughness(profile: dict, x_range: tuple[float, float], dp_pa: float) -> float | None:
+    """RMS of the second difference of the wall pressure from face to face along the wall
+    inside ``x_range``, over ``dp_pa``: node-to-node noise (a smooth field resolved by the mesh
+    gives well under 1 %, NOTES.md)."""
+    inside = (profile["x_m"] >= x_range[0]) & (profile["x_m"] <= x_range[1])
+    p = profile["p_pa"][inside]
+    if len(p) < 3 or not dp_pa:
+        return None
+    return float(np.sqrt(np.mean(np.diff(p, 2) ** 2)) / abs(dp_pa))
 
 
 def zero_crossings(x: np.ndarray, tau: np.ndarray) -> tuple[list[float], list[float]]:
@@ -137,10 +151,16 @@ def postprocess(case: Path, channel: Channel, settings: MeshSettings) -> dict:
         prof["p_pa"] = prof["p_pa"] - p_out  # gauge: the channel's outlet section is zero
         profiles[wall] = prof
         sep, reat = zero_crossings(prof["x_m"], prof["tau_t_pa"])
-        forces = wall_force(prof, (channel.x_inlet, channel.x_outlet))
+        inside = (channel.x_inlet, channel.x_outlet)
+        forces = wall_force(prof, inside)
+        in_channel = (prof["x_m"] >= inside[0]) & (prof["x_m"] <= inside[1])
+        y_plus = prof["y_plus"][in_channel]
         walls[wall.replace("Wall", "")] = {
             "separation_m": sep, "reattachment_m": reat, **forces,
-            "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]]}
+            "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]],
+            "pressure_roughness": pressure_roughness(prof, inside, p_in - p_out),
+            "y_plus_max": float(np.max(y_plus)) if np.isfinite(y_plus).any() else None,
+            "y_plus_mean": float(np.mean(y_plus)) if np.isfinite(y_plus).any() else None}
     return {"time": time_value, "flow_rate_m3s": flow, "pressure_drop_pa": p_in - p_out,
             "p_inlet_section_pa": p_in - p_out,
             "reynolds": channel.reynolds_number(flow),
@@ -152,9 +172,10 @@ def write_wall_csv(profiles: dict, path: Path) -> None:
 
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["wall", "s_m", "x_m", "y_m", "p_pa", "tau_t_pa"])
+        writer.writerow(["wall", "s_m", "x_m", "y_m", "p_pa", "tau_t_pa", "y_plus"])
         for wall, prof in profiles.items():
-            for row in zip(prof["s_m"], prof["x_m"], prof["y_m"], prof["p_pa"], prof["tau_t_pa"]):
+            for row in zip(prof["s_m"], prof["x_m"], prof["y_m"], prof["p_pa"], prof["tau_t_pa"],
+                           prof["y_plus"]):
                 writer.writerow([wall, *(f"{v:.9g}" for v in row)])
 
 

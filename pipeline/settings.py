@@ -62,6 +62,13 @@ class MeshSettings:
     cells_across_inlet: float
     wall_refinement: float
     throat_zone_gaps: float
+    structured: bool
+    first_cell_fraction: float
+    max_growth: float
+    cells_along_gap: float
+    inlet_end_size_gaps: float
+    outlet_end_size_gaps: float
+    separated_zone_gaps: float
 
 
 @dataclass(frozen=True)

@@ -107,6 +107,8 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
                "status": report["status"], "status_message": report["message"],
                "model": setup["model"], "iterations": report["iterations"],
                "wall_time_s": report["wall_time_s"], "cells": setup.get("cells", info["cells"]),
+               "mesh_kind": info.get("mesh_kind"),
+               "mesh_fallback_reason": info.get("fallback_reason", ""),
                "mesh": {k: info[k] for k in ("cells", "representative_size_m", "sizes_m")},
                "final_residuals": report["final_residuals"],
                "output_change": report["output_change"]}
@@ -206,3 +208,26 @@ def uncertainty_step(comparison_files: list[Path], gci_csv: Path, out_csv: Path,
     rows = [json.loads(Path(f).read_text()) for f in comparison_files]
     tables.attach_uncertainty(rows, tables.read_csv(gci_csv))
     tables.write_error_tables(rows, out_csv, out_md, with_uncertainty=True)
+
+
+BFS_COLUMNS = ["channel", "level", "reynolds", "status", "converged", "cells", "iterations",
+               "wall_time_s", "x_r_over_s", "erturk_2008", "error"]
+
+
+def bfs_step(channel_files: list[Path], summary_files: list[Path], out_csv: Path,
+             out_md: Path) -> None:
+    """The backward-facing steps' reattachment lengths against Erturk (2008)."""
+    from pipeline.benchmarks import bfs_rows
+
+    rows = bfs_rows(channel_files, summary_files)
+    tables.write_csv(rows, BFS_COLUMNS, out_csv)
+    lines = ["# Laminar backward-facing step (expansion ratio 2) against Erturk (2008)", "",
+             "x_r / S: reattachment length of the primary vortex in step heights; error: "
+             "relative to Erturk's. Unconverged runs are marked **NO**.", "",
+             "| " + " | ".join(BFS_COLUMNS) + " |", "|" + "---|" * len(BFS_COLUMNS)]
+    for row in rows:
+        cells = [tables.fmt(row.get(k)) for k in BFS_COLUMNS]
+        if not row["converged"]:
+            cells[0] = f"**{cells[0]}**"
+        lines.append("| " + " | ".join(cells) + " |")
+    out_md.write_text("\n".join(lines) + "\n")

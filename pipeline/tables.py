@@ -7,8 +7,8 @@ import csv
 from pathlib import Path
 
 ERROR_COLUMNS = [
-    "channel", "level", "status", "converged", "model", "reynolds", "cells", "iterations",
-    "wall_time_s", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
+    "channel", "level", "status", "converged", "model", "reynolds", "mesh_kind", "cells",
+    "iterations", "wall_time_s", "pressure_roughness", "y_plus_max", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
     "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
     "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
     "velum_force_reduced_n", "velum_force_error"]
@@ -49,8 +49,9 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
     """errors.csv and errors.md; an unconverged run is flagged in both and in its status."""
     columns = ERROR_COLUMNS + (UNCERTAINTY_COLUMNS if with_uncertainty else [])
     write_csv(rows, columns, csv_path)
-    shown = ["channel", "level", "status", "converged", "model", "reynolds", "cells",
-             "wall_time_s", "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
+    shown = ["channel", "level", "status", "converged", "model", "reynolds", "mesh_kind",
+             "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
+             "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
              "pressure_rms_error", "pressure_max_error", "velum_force_error"]
     text = ("Errors of the reduced flow theory at the CFD's own pressure drop "
             "(pipeline/compare.py). Rows whose CFD did not converge are marked **NO** and must "

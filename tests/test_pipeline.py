@@ -207,3 +207,49 @@ def test_uncertainty_verdicts():
     assert rows[0]["flow_rate_verdict"] == "within CFD uncertainty"
     assert rows[0]["separation_verdict"] == "beyond CFD uncertainty"
     assert "unknown" in rows[1]["separation_verdict"]
+
+
+def test_a_run_ended_by_a_signal_is_never_a_result(tmp_path, monkeypatch):
+    """A solver killed by a signal raises FoamKilled out of solve(), so the rule fails and
+    Snakemake removes its outputs (the solve is redone), while an ordinary failure is judged
+    and reported as failed."""
+    from pipeline.foam import run as foam_run
+    from pipeline.foam.run import FoamError, FoamKilled, run_foam
+    from pipeline.settings import solver_settings
+
+    with pytest.raises(FoamKilled):
+        run_foam(["bash", "-c", "kill -KILL $$"], tmp_path, "killed")
+    with pytest.raises(FoamError) as failure:
+        run_foam(["bash", "-c", "exit 3"], tmp_path, "failed")
+    assert not isinstance(failure.value, FoamKilled)
+    channel = load_channel(CHANNELS / "poiseuille.yaml")
+    monkeypatch.setattr(foam_run, "run_foam", lambda *a, **k: run_foam(
+        ["bash", "-c", "kill -TERM $$"], tmp_path, "simpleFoam"))
+    with pytest.raises(FoamKilled):
+        foam_run.solve(tmp_path, channel, solver_settings())
+    monkeypatch.setattr(foam_run, "run_foam", lambda *a, **k: run_foam(
+        ["bash", "-c", "exit 1"], tmp_path, "simpleFoam"))
+    assert foam_run.solve(tmp_path, channel, solver_settings()).status == "failed"
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_laminar_backward_facing_step_reattaches_where_erturk_2008_says(tmp_path):
+    """Expansion ratio 2, Re = U H / nu = 100, structured mesh at level medium: steady
+    laminar converges and the primary vortex reattaches within 2 % of Erturk (2008,
+    Computers & Fluids 37:633, Table 1): x_r / S = 2.922."""
+    import subprocess
+    import sys
+
+    from pipeline.benchmarks import ERTURK_2008_REATTACHMENT_S, reattachment_length
+
+    target = "results/cfd/bfs_re100/medium/summary.json"
+    proc = subprocess.run([sys.executable, "-m", "snakemake", target, "--cores", "2",
+                           "--config", "threads_per_case=2", "--quiet", "all"], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    summary = json.loads((ROOT / target).read_text())
+    assert summary["converged"] and summary["model"] == "laminar"
+    assert summary["mesh_kind"] == "structured"
+    x_r = reattachment_length(summary, load_channel(CHANNELS / "bfs_re100.yaml"))
+    assert x_r == pytest.approx(ERTURK_2008_REATTACHMENT_S[100], rel=0.02)

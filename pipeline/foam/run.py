@@ -21,6 +21,16 @@ class FoamError(RuntimeError):
     """An OpenFOAM utility failed; the message ends with the tail of its log."""
 
 
+class FoamKilled(FoamError):
+    """An OpenFOAM utility was ended by a signal (a kill, Ctrl-C, a scheduler's time limit):
+    not a result of the run, so nothing may record it as one."""
+
+
+#: Exit statuses of a process ended by a signal: negative (Python's view of a direct child)
+#: or 128 + the signal (mpirun's and a shell's), for SIGINT, SIGKILL and SIGTERM.
+KILLED_STATUSES = {128 + signal.SIGINT, 128 + signal.SIGKILL, 128 + signal.SIGTERM}
+
+
 def foam_env() -> dict:
     return {**os.environ, **FOAM_ENV}
 
@@ -45,6 +55,8 @@ def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600
                 pass
             proc.wait()
             raise
+    if returncode < 0 or returncode in KILLED_STATUSES:
+        raise FoamKilled(f"{' '.join(args)} in {case} was ended by a signal (exit {returncode})")
     if returncode != 0:
         tail = "".join(log.read_text(errors="replace").splitlines(True)[-25:])
         raise FoamError(f"{' '.join(args)} failed in {case} (exit {returncode}):\n{tail}")
@@ -68,6 +80,8 @@ def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int =
         else:
             run_foam(["simpleFoam"], case, "simpleFoam")
         failed = ""
+    except FoamKilled:
+        raise  # the rule fails and Snakemake removes its outputs: the solve is redone
     except FoamError as exc:
         failed = str(exc)
     wall = time.perf_counter() - start

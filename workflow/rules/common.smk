@@ -29,11 +29,11 @@ CHANNEL_CODE = code("channel_format/*.py")
 SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py",
                      "workflow/schemas/config.schema.yaml")
 REDUCED_CODE = code("reduced_model/**/*.py")
-MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py")
+MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py")
 SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
                                                  "pipeline/foam/templates/*/*")
 POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/plots.py",
-                                                "pipeline/mesh.py")
+                                                "pipeline/mesh.py", "pipeline/blocks.py")
 COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
     "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py")
 TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",

@@ -39,3 +39,22 @@ rule uncertainty_table:
         with steps.logged(log[0]):
             steps.uncertainty_step([Path(f) for f in input.comparisons], Path(input.gci),
                                    Path(output.csv), Path(output.md))
+
+
+rule bfs_table:
+    input:
+        channels=[str(channel_path(n)) for n in config["bfs_channels"]],
+        summaries=expand("results/cfd/{name}/{level}/summary.json",
+                         name=config["bfs_channels"], level=config["bfs_level"]),
+        code=TABLE_CODE + code("pipeline/benchmarks.py"),
+    output:
+        csv=report("results/benchmarks/bfs.csv", caption="../report/bfs.rst",
+                   category="Validation", labels={"table": "backward-facing step vs Erturk"}),
+        md="results/benchmarks/bfs.md",
+    log:
+        "results/logs/bfs_table.log",
+    run:
+        with steps.logged(log[0]):
+            steps.bfs_step([Path(f) for f in input.channels],
+                           [Path(f) for f in input.summaries], Path(output.csv),
+                           Path(output.md))

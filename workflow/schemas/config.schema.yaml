@@ -13,6 +13,12 @@ properties:
     maximum: 64
     default: 1
   verify_level: {enum: [small, medium, fine], default: small}
+  bfs_channels:
+    description: laminar backward-facing steps against Erturk (2008), `snakemake bfs`
+    type: array
+    items: {type: string}
+    default: [bfs_re100, bfs_re200, bfs_re300, bfs_re400]
+  bfs_level: {enum: [small, medium, fine], default: medium}
   verify_channels:
     description: channels of `snakemake verify`, files in cases/channels/ by name
     type: array
@@ -60,11 +66,62 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         default: [1.5, 3.0]
   mesh:
-    description: sizes at level small; each finer level halves them all (pipeline/mesh.py)
+    description: >
+      sizes at level small; each finer level halves them all (pipeline/mesh.py). Structured
+      meshes (pipeline/blocks.py) use structured, first_cell_fraction, max_growth,
+      cells_along_gap and the end sizes; the unstructured fallback the other keys.
     type: object
     additionalProperties: false
     default: {}
     properties:
+      structured:
+        description: mapped (transfinite) quadrilaterals where the walls can be blocked
+        type: boolean
+        default: true
+      first_cell_fraction:
+        description: >
+          height of the wall cells over the local gap at level small (halved per level).
+          Measured on the baseline shapes (kOmegaSST, low-Re wall treatment): 0.02 gives
+          y+ max about 5 at small, 2.5 at medium, 1.3 at fine (reported per run); 0.003 gives
+          y+ below 1 at small, but then the steady runs' pressure residual stalls near 5e-3
+          (pipeline README)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.25
+        default: 0.02
+      max_growth:
+        description: largest ratio of neighbouring cell heights across the channel at level small
+        type: number
+        exclusiveMinimum: 1
+        maximum: 2
+        default: 1.15
+      cells_along_gap:
+        description: >
+          cells along the channel per local gap (at most twice the minimum gap) at the cuts
+          inside the domain (channel inlet and outlet, throat, steps)
+        type: number
+        exclusiveMinimum: 0
+        default: 8.0
+      inlet_end_size_gaps:
+        description: cell length at the start of the inlet extension, in inlet gaps
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      outlet_end_size_gaps:
+        description: >
+          cell length at the end of the outlet extension (and at any cut past the separated
+          zone), in local gaps
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+      separated_zone_gaps:
+        description: >
+          the fine cells along the channel reach this many minimum gaps past the throat (the
+          jet, its separation and reattachment: a laminar step at Re 400 reattaches 8.2 step
+          heights downstream, Erturk 2008), then grow to the outlet
+        type: number
+        exclusiveMinimum: 0
+        default: 10.0
       inlet_extension_heights:
         description: straight inlet, in inlet heights
         type: number
@@ -109,7 +166,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 200.0
-      max_iterations: {type: integer, minimum: 10, default: 3000}
+      max_iterations: {type: integer, minimum: 10, default: 5000}
       residual_p:
         description: converged = last initial residuals at most these and the outputs stable
         type: number

@@ -1,0 +1,53 @@
+"""Published benchmarks the CFD reference is validated on.
+
+Laminar flow over a backward-facing step of expansion ratio 2 (inlet height = step height
+S = H/2), Re = U H / nu with U the mean inlet velocity: the primary vortex's reattachment
+length on the lower wall, in step heights, from Erturk (2008, Computers & Fluids 37:633,
+Table 1), computed on a very fine grid with the inlet at the step and a parabolic profile.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from channel_format import Channel, load_channel
+
+ERTURK_2008_REATTACHMENT_S = {100: 2.922, 200: 4.982, 300: 6.761, 400: 8.237, 500: 9.420,
+                              600: 10.349, 800: 11.834, 1000: 13.121}
+
+
+def step_of(channel: Channel) -> tuple[float, float]:
+    """(x, height S) of the lower wall's first vertical piece that widens the channel."""
+    for a, b in zip(channel.lower[:-1], channel.lower[1:]):
+        if a[0] == b[0] and b[1] < a[1]:
+            return float(a[0]), float(a[1] - b[1])
+    raise ValueError(f"{channel.name}: no backward-facing step on the lower wall")
+
+
+def reattachment_length(summary: dict, channel: Channel) -> float | None:
+    """x_r / S: the first reattachment on the lower wall downstream of the step."""
+    if not summary.get("walls"):
+        return None
+    x_step, height = step_of(channel)
+    points = [x for x in summary["walls"]["lower"]["reattachment_m"] if x > x_step + 1e-9]
+    return (min(points) - x_step) / height if points else None
+
+
+def bfs_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict]:
+    rows = []
+    for channel_file, summary_file in zip(channel_files, summary_files):
+        channel = load_channel(channel_file)
+        summary = json.loads(Path(summary_file).read_text())
+        reynolds = round(channel.flow_rate_m3s / (channel.depth_m * channel.inlet_height_m)
+                         * (channel.inlet_height_m + step_of(channel)[1])
+                         / channel.kinematic_viscosity_m2_s)
+        x_r = reattachment_length(summary, channel)
+        reference = ERTURK_2008_REATTACHMENT_S.get(reynolds)
+        rows.append({"channel": channel.name, "level": summary.get("level"),
+                     "reynolds": reynolds, "status": summary["status"],
+                     "converged": summary["converged"], "cells": summary["cells"],
+                     "iterations": summary["iterations"], "wall_time_s": summary["wall_time_s"],
+                     "x_r_over_s": x_r, "erturk_2008": reference,
+                     "error": (x_r - reference) / reference if x_r and reference else None})
+    return rows

@@ -1,0 +1,101 @@
+"""Structured meshes (pipeline/blocks.py, pipeline/mesh.py): progressions, exact refinement by
+2 in both directions, steps, the fallback, and the wall-pressure roughness measure."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from channel_format import channel_from_dict, load_channel
+from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, end_sizes_cells,
+                             geometric_cells, refine)
+from pipeline.mesh import mesh_channel
+from pipeline.post import pressure_roughness
+from pipeline.settings import complete, mesh_settings
+
+ROOT = Path(__file__).resolve().parents[1]
+AIR = {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5}
+
+
+def test_geometric_progression_fills_the_length():
+    """n cells from `first` with ratio q fill L = first (q^n - 1) / (q - 1) exactly."""
+    n, q = geometric_cells(0.5, 0.02, 1.15)
+    assert q <= 1.15 and 0.02 * (q**n - 1) / (q - 1) == pytest.approx(0.5, rel=1e-9)
+    assert 0.02 * ((1.15 ** (n - 1)) - 1) / 0.15 < 0.5  # n is the fewest such cells
+
+
+def test_end_sizes_progression_keeps_the_first_size():
+    for s0, s1 in ((1.0, 4.0), (4.0, 1.0), (2.0, 2.0)):
+        n, q = end_sizes_cells(40.0, s0, s1)
+        sizes = s0 * q ** np.arange(n)
+        assert sizes.sum() == pytest.approx(40.0, rel=1e-9)
+        assert sizes[-1] == pytest.approx(s1, rel=0.35)
+
+
+def test_refinement_splits_every_cell_in_two_in_both_directions(tmp_path):
+    """Each level doubles every count (and takes the square root of every ratio), so the
+    cell count grows by exactly 4 and sqrt(A/N) halves exactly (Celik et al. 2008: r = 2)."""
+    channel = load_channel(ROOT / "cases" / "channels" / "cosine_bump_re100.yaml")
+    cells = [mesh_channel(channel, level, tmp_path / f"{level}.msh", mesh_settings())
+             for level in ("small", "medium")]
+    assert all(info["mesh_kind"] == "structured" for info in cells)
+    assert cells[1]["cells"] == 4 * cells[0]["cells"]
+    assert cells[0]["representative_size_m"] / cells[1]["representative_size_m"] == \
+        pytest.approx(2.0, rel=1e-12)
+    lower, upper = channel.lower, channel.upper
+    columns = block_channel(lower, upper, [0.0, 0.015, 0.03], [1e-3, 2e-4, 1e-3], 0.02, 1.15)
+    fine = refine(columns, 1)
+    for c, f in zip(columns, fine):
+        assert f.cells == 2 * c.cells
+        for r, rf in zip(c.rows, f.rows):
+            assert rf.cells == 2 * r.cells and rf.ratio**2 == pytest.approx(r.ratio)
+
+
+def test_a_backward_facing_step_gets_rows_on_its_face(tmp_path):
+    step = load_channel(ROOT / "cases" / "channels" / "bfs_re100.yaml")
+    info = mesh_channel(step, "small", tmp_path / "bfs.msh", mesh_settings())
+    # two rows before the step, four (two more on its face) in every column after it
+    assert info["mesh_kind"] == "structured" and (info["blocks"] - 2) % 4 == 0
+    assert step.min_gap_m == pytest.approx(0.005)  # the inlet, before the step
+
+
+def test_a_forward_facing_step_falls_back_to_an_unstructured_mesh(tmp_path):
+    """A channel that narrows at a vertical piece cannot be blocked; it is meshed
+    unstructured and the mesh info says why."""
+    channel = channel_from_dict({
+        "lower": [[0, 0], [0.02, 0], [0.02, 0.003], [0.05, 0.003]],
+        "upper": [[0, 0.006], [0.05, 0.006]], "depth_m": 0.03, "fluid": AIR,
+        "flow_rate_m3s": 1e-5}, "forward_step")
+    with pytest.raises(NotBlockable, match="narrows"):
+        block_channel(channel.lower, channel.upper, [0.0, 0.02, 0.05], [1e-3] * 3, 0.02, 1.15)
+    info = mesh_channel(channel, "small", tmp_path / "ffs.msh", mesh_settings())
+    assert info["mesh_kind"] == "unstructured" and "narrows" in info["fallback_reason"]
+    off = mesh_channel(channel, "small", tmp_path / "off.msh",
+                       mesh_settings(complete({"mesh": {"structured": False}})))
+    assert off["mesh_kind"] == "unstructured"
+
+
+def test_smooth_wall_passes_through_every_vertex_and_keeps_straight_pieces_straight():
+    x = np.linspace(0, 1, 11)
+    wall = np.column_stack([x, np.cos(np.pi * x)])
+    smooth = SmoothWall(wall)
+    assert all(smooth(a) == pytest.approx(b, abs=1e-15) for a, b in wall)
+    # between vertices it is closer to the sampled curve than the polyline's chord
+    mid = 0.05
+    assert abs(smooth(mid) - math.cos(np.pi * mid)) < abs(
+        np.interp(mid, x, wall[:, 1]) - math.cos(np.pi * mid))
+    step = SmoothWall(np.array([[0, 1.0], [1, 1.0], [1, 0.0], [3, 0.0]]))
+    assert step(0.5) == 1.0 and step(2.0) == 0.0 and step(1.0, "right") == 0.0
+
+
+def test_roughness_of_a_smooth_field_is_its_second_difference():
+    """p = a x^2 on a uniform grid has the constant second difference 2 a dx^2: the measure
+    is 2 a dx^2 / dp for a smooth field (under 1 % once the grid resolves it), and noise of
+    amplitude e on top adds about sqrt(6) e (the second difference of white noise)."""
+    x = np.linspace(0, 1, 101)
+    dx, a, dp = x[1] - x[0], 3.0, 1.0
+    smooth = {"x_m": x, "p_pa": a * x**2}
+    assert pressure_roughness(smooth, (0, 1), dp) == pytest.approx(2 * a * dx**2 / dp)
+    noisy = {"x_m": x, "p_pa": a * x**2 + 0.01 * np.random.default_rng(1).standard_normal(101)}
+    assert pressure_roughness(noisy, (0, 1), dp) == pytest.approx(math.sqrt(6) * 0.01, rel=0.2)
