@@ -26,11 +26,14 @@ def step_of(channel: Channel) -> tuple[float, float]:
 
 
 def reattachment_length(summary: dict, channel: Channel) -> float | None:
-    """x_r / S: the first reattachment on the lower wall downstream of the step."""
+    """x_r / S of the primary vortex: its reattachment on the lower wall, the first one more
+    than S/2 downstream of the step (the corner's secondary eddy, 0.11-0.14 S long at Re
+    100-400 here, has its own separation and reattachment closer to the step)."""
     if not summary.get("walls"):
         return None
     x_step, height = step_of(channel)
-    points = [x for x in summary["walls"]["lower"]["reattachment_m"] if x > x_step + 1e-9]
+    points = [x for x in summary["walls"]["lower"]["reattachment_m"]
+              if x > x_step + 0.5 * height]
     return (min(points) - x_step) / height if points else None
 
 

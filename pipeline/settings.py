@@ -83,6 +83,7 @@ class SolverSettings:
     stability_tolerance: float
     stability_window: float
     turbulence_intensity: float
+    continuity_tolerance: float
 
 
 @dataclass(frozen=True)

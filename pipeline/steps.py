@@ -111,6 +111,7 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
                "mesh_fallback_reason": info.get("fallback_reason", ""),
                "mesh": {k: info[k] for k in ("cells", "representative_size_m", "sizes_m")},
                "final_residuals": report["final_residuals"],
+               "continuity_error": report.get("continuity_error"),
                "output_change": report["output_change"]}
     summary_json.parent.mkdir(parents=True, exist_ok=True)
     if report["status"] in ("converged", "not_converged"):

@@ -13,7 +13,7 @@ from pipeline.compare import compare
 from pipeline.foam import choose_model, output_change, parse_log
 from pipeline.mesh import LEVELS, domain_outline, mesh_channel
 from pipeline.post import zero_crossings
-from pipeline.settings import load_config, mesh_settings, solver_settings
+from pipeline.settings import complete, load_config, mesh_settings, solver_settings
 
 ROOT = Path(__file__).resolve().parents[1]
 CHANNELS = ROOT / "cases" / "channels"
@@ -72,12 +72,15 @@ def test_domain_outline_adds_straight_extensions():
     validate_outline(outline)  # simple and counter-clockwise
 
 
-def test_levels_halve_every_size(tmp_path):
-    """A refinement ratio of 2 everywhere: the representative size sqrt(A/N) halves."""
+def test_levels_halve_every_size_of_the_unstructured_fallback(tmp_path):
+    """The unstructured fallback halves every target size per level: sqrt(A/N) halves to 5 %
+    (the structured mesh halves it exactly, tests/test_blocks.py)."""
     channel = load_channel(CHANNELS / "poiseuille.yaml")
+    settings = mesh_settings(complete({"mesh": {"structured": False}}))
     sizes = []
     for level in ("small", "medium"):
-        info = mesh_channel(channel, level, tmp_path / f"{level}.msh", mesh_settings())
+        info = mesh_channel(channel, level, tmp_path / f"{level}.msh", settings)
+        assert info["mesh_kind"] == "unstructured"
         assert info["sizes_m"]["throat"] == pytest.approx(0.002 / 10 / 2 ** LEVELS[level])
         sizes.append(info["representative_size_m"])
         assert (tmp_path / f"{level}.msh").read_text().startswith("$MeshFormat\n2.2")
@@ -98,7 +101,7 @@ def test_log_parsing_and_stability():
            "\nSIMPLE solution converged in 2 iterations\n")
     info = parse_log(log)
     assert info == {"iterations": 2, "residuals": {"Ux": 1e-6, "p": 2e-5},
-                    "simple_converged": True, "blown_up": False}
+                    "simple_converged": True, "blown_up": False, "continuity_sum_local": None}
     assert parse_log(log + "Time = 3\n#0  Foam::sigFpe::sigHandler(int) at ??\n")["blown_up"]
     steady = np.column_stack([np.arange(100), np.full(100, 2.0)])
     assert output_change(steady, 0.1) == 0.0
@@ -253,3 +256,28 @@ def test_laminar_backward_facing_step_reattaches_where_erturk_2008_says(tmp_path
     assert summary["mesh_kind"] == "structured"
     x_r = reattachment_length(summary, load_channel(CHANNELS / "bfs_re100.yaml"))
     assert x_r == pytest.approx(ERTURK_2008_REATTACHMENT_S[100], rel=0.02)
+
+
+
+@pytest.mark.parametrize("sum_local, status", [(1e-3, "converged"), (10.0, "not_converged")])
+def test_mass_conservation_stands_in_for_a_stalled_pressure_residual(tmp_path, sum_local,
+                                                                     status):
+    """p residual 5e-3 (above its 1e-3 bound), U residuals and outputs converged: the run has
+    converged if mass is conserved, relative continuity error = sum local h0 / (Q/(w h0))
+    <= 1e-4 (here 1e-3 * 0.002 / (9e-6 / 6e-5) = 1.3e-5), and not if it is not (0.13)."""
+    from pipeline.foam.judge import judge_run
+
+    channel = load_channel(CHANNELS / "poiseuille.yaml")
+    log = "".join(f"Time = {i}\nsmoothSolver:  Solving for Ux, Initial residual = 1e-6, Final "
+                  f"residual = 1e-8\nGAMG:  Solving for p, Initial residual = 5e-3, Final "
+                  f"residual = 1e-5\ntime step continuity errors : sum local = {sum_local}, "
+                  f"global = 0, cumulative = 0\n" for i in range(1, 101))
+    (tmp_path / "log.simpleFoam").write_text(log)
+    for name, value in (("inletFlow", -9e-6), ("inletPressure", 0.25)):
+        folder = tmp_path / "postProcessing" / name / "0"
+        folder.mkdir(parents=True)
+        (folder / "surfaceFieldValue.dat").write_text(
+            "# Time value\n" + "".join(f"{i} {value}\n" for i in range(1, 101)))
+    report = judge_run(tmp_path, channel, solver_settings(), "", 1.0)
+    assert report.status == status
+    assert report.continuity_error == pytest.approx(sum_local * 0.002 / (9e-6 / (0.03 * 0.002)))

@@ -23,6 +23,7 @@ class RunReport:
     final_residuals: dict = field(default_factory=dict)
     simple_converged: bool = False
     output_change: float | None = None
+    continuity_error: float | None = None
     message: str = ""
 
     def to_json(self) -> str:
@@ -44,8 +45,25 @@ def parse_log(text: str) -> dict:
             residuals[name] = float("nan")
     blown = bool(re.search(r"^#\d+ .*sigFpe|Floating point exception \(core|\bnan\b|FOAM FATAL",
                            text, flags=re.M))
+    continuity = re.findall(r"continuity errors : sum local = ([^,\s]+)", text)
+    try:
+        sum_local = float(continuity[-1]) if continuity else None
+    except ValueError:
+        sum_local = float("nan")
     return {"iterations": int(times[-1]) if times else 0, "residuals": residuals,
-            "simple_converged": "SIMPLE solution converged" in text, "blown_up": blown}
+            "simple_converged": "SIMPLE solution converged" in text, "blown_up": blown,
+            "continuity_sum_local": sum_local}
+
+
+def relative_continuity_error(sum_local: float | None, flow_rate_m3s: float | None,
+                              channel: Channel) -> float | None:
+    """simpleFoam's "sum local" continuity error (the volume average of |div U|, 1/s, at
+    deltaT = 1) over the throat's rate U0 / h0, U0 = Q / (depth h0): the mean mass imbalance
+    of a cell as a fraction of the throat flux through it."""
+    if sum_local is None or not flow_rate_m3s:
+        return None
+    h0 = channel.min_gap_m
+    return float(sum_local) * h0 / (abs(flow_rate_m3s) / (channel.depth_m * h0))
 
 
 def monitored_series(case: Path) -> dict[str, np.ndarray]:
@@ -88,9 +106,17 @@ def judge_run(case: Path, channel: Channel, settings: SolverSettings, failed: st
     watched = series.get("inletPressure" if channel.flow_rate_m3s is not None else "inletFlow")
     change = output_change(watched, settings.stability_window)
     residuals = info["residuals"]
+    flow = series.get("inletFlow")
+    q = float(flow[-1, 1]) if flow is not None and len(flow) else channel.flow_rate_m3s
+    continuity = relative_continuity_error(info["continuity_sum_local"], q, channel)
     limits = {"p": settings.residual_p, "Ux": settings.residual_u, "Uy": settings.residual_u,
               "k": settings.residual_turbulence, "omega": settings.residual_turbulence}
-    below = all(residuals.get(k, 0.0) <= v for k, v in limits.items() if k in residuals)
+    # The pressure equation's normalised residual stalls, or creeps up, at a state whose
+    # outputs no longer move on meshes with curved walls (its normalisation shrinks with the
+    # source it normalises): mass conservation itself then decides for p.
+    mass_conserved = continuity is not None and continuity <= settings.continuity_tolerance
+    below = all(residuals.get(k, 0.0) <= v or (k == "p" and mass_conserved)
+                for k, v in limits.items() if k in residuals)
     stable = change is not None and change <= settings.stability_tolerance
     if failed or info["blown_up"] or any(not np.isfinite(v) for v in residuals.values()):
         status = "diverged" if (info["blown_up"] or not failed) else "failed"
@@ -99,9 +125,10 @@ def judge_run(case: Path, channel: Channel, settings: SolverSettings, failed: st
         status, message = "converged", ""
     else:
         status = "not_converged"
-        message = (f"after {info['iterations']} iterations: residuals {residuals}, output change "
-                   f"{change} over the last {settings.stability_window:.0%}")
+        message = (f"after {info['iterations']} iterations: residuals {residuals}, continuity "
+                   f"error {continuity}, output change {change} over the last "
+                   f"{settings.stability_window:.0%}")
     return RunReport(status=status, converged=status == "converged",
                      iterations=info["iterations"], wall_time_s=wall_time_s,
                      final_residuals=residuals, simple_converged=info["simple_converged"],
-                     output_change=change, message=message)
+                     output_change=change, continuity_error=continuity, message=message)

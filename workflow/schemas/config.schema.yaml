@@ -184,6 +184,15 @@ properties:
         exclusiveMinimum: 0
         default: 2.0e-3
       stability_window: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
+      continuity_tolerance:
+        description: >
+          mass conservation that stands in for the pressure residual: simpleFoam's continuity
+          error over the throat's rate U0/h0 (pipeline/foam/judge.py). Measured at level
+          small: 1e-8 to 4e-5 on the verify channels once their outputs had stopped moving,
+          while the normalised p residual of the curved-wall ones stalled at 1e-3 to 9e-3
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
       turbulence_intensity:
         description: inlet turbulence intensity of kOmegaSST runs
         type: number
