@@ -19,7 +19,7 @@ import numpy as np
 import yaml
 
 from channel_format.geometry import segments_cross
-from channel_format.yaml_io import FileFormatError, read_mapping_file
+from channel_format.yaml_io import FileFormatError, first_non_finite, read_mapping_file
 
 _POINTS = {"type": "array", "minItems": 2,
            "items": {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}}
@@ -163,7 +163,11 @@ def _check_walls(lower: np.ndarray, upper: np.ndarray, source: str) -> None:
 
 
 def channel_from_dict(raw: dict, source: str, name: str | None = None) -> Channel:
-    """Validate a channel mapping: schema, exactly one of flow rate and pressure drop, walls."""
+    """Validate a channel mapping: finite numbers, schema, exactly one of flow rate and
+    pressure drop, walls."""
+    bad = first_non_finite(raw)
+    if bad:
+        raise ChannelError(f"{source}: key '{bad[0]}': {bad[1]!r} is not a finite number")
     errors = sorted(jsonschema.Draft202012Validator(SCHEMA).iter_errors(raw),
                     key=lambda e: list(e.absolute_path))
     if errors:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -43,3 +44,22 @@ def read_mapping_file(path: Path, kind: str, shape: str,
     if not isinstance(raw, dict):
         raise error(f"{path}: a {kind} is a mapping {shape}")
     return raw
+
+
+def first_non_finite(node, path: tuple = ()) -> tuple[str, float] | None:
+    """(dotted key, value) of the first NaN or infinite number in a mapping read from YAML
+    (``.nan``, ``.inf``), or None. JSON Schema's ``minimum``/``maximum`` let NaN through (every
+    comparison with NaN is false), so files are checked for them before their schema."""
+    if isinstance(node, float) and not math.isfinite(node):
+        return ".".join(str(p) for p in path) or "(top level)", node
+    if isinstance(node, dict):
+        items = node.items()
+    elif isinstance(node, list):
+        items = enumerate(node)
+    else:
+        return None
+    for key, value in items:
+        found = first_non_finite(value, path + (key,))
+        if found:
+            return found
+    return None

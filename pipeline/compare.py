@@ -57,6 +57,7 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **mod
     y_plus = [w.get("y_plus_max") for w in walls.values()]
     row["pressure_roughness"] = max((r for r in roughness if r is not None), default=None)
     row["y_plus_max"] = max((y for y in y_plus if y is not None), default=None)
+    row["validity_warnings"] = "; ".join(summary.get("validity_warnings") or [])
     if not dp or dp <= 0 or summary.get("flow_rate_m3s") is None:
         return row
     reduced = reduced_answer(channel, dp, **model)

@@ -127,8 +127,35 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
         write_wall_csv({}, walls_csv)
         plots.no_solution_picture(channel.name, report["status"], report["message"],
                                   velocity_png)
+    summary["validity_warnings"] = validity_warnings(channel, summary.get("flow_rate_m3s"))
     summary["case_foam"] = str(case / "case.foam")
     summary_json.write_text(json.dumps(summary, indent=2, default=float))
+
+
+#: Beyond these the suite checks nothing it means to: incompressible flow (Mach 0.3, where
+#: density changes reach about 5 %), and the airway's Reynolds numbers (a few hundred to a few
+#: thousand, NOTES.md: 1e5 is far beyond any of them).
+MACH_LIMIT = 0.3
+REYNOLDS_LIMIT = 1e5
+SPEED_OF_SOUND_M_S = 343.0
+
+
+def validity_warnings(channel: Channel, flow_rate_m3s: float | None) -> list[str]:
+    """Warnings for a channel far outside what the models claim (the summary and every
+    table carry them)."""
+    q = abs(flow_rate_m3s) if flow_rate_m3s else None
+    if q is None:
+        return []
+    out = []
+    speed = q / (channel.depth_m * channel.min_gap_m)
+    if speed / SPEED_OF_SOUND_M_S > MACH_LIMIT:
+        out.append(f"Mach {speed / SPEED_OF_SOUND_M_S:.2f} at the throat (> {MACH_LIMIT}): "
+                   "compressible, outside the incompressible CFD and the reduced theory")
+    reynolds = channel.reynolds_number(q)
+    if reynolds > REYNOLDS_LIMIT:
+        out.append(f"Re = q/nu = {reynolds:.3g} (> {REYNOLDS_LIMIT:g}): far beyond the airway's "
+                   "and the envelope's Reynolds numbers")
+    return out
 
 
 def compare_step(channel_file: Path, summary_json: Path, walls_csv: Path, comparison_json: Path,

@@ -11,7 +11,7 @@ ERROR_COLUMNS = [
     "iterations", "wall_time_s", "pressure_roughness", "y_plus_max", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
     "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
     "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
-    "velum_force_reduced_n", "velum_force_error"]
+    "velum_force_reduced_n", "velum_force_error", "validity_warnings"]
 UNCERTAINTY_COLUMNS = ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
                        "separation_cfd_uncertainty_gaps", "separation_verdict"]
 GCI_COLUMNS = ["channel", "metric", "observed_order", "extrapolated", "gci_fine", "convergence",
@@ -53,6 +53,8 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
              "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
              "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
              "pressure_rms_error", "pressure_max_error", "velum_force_error"]
+    if any(row.get("validity_warnings") for row in rows):
+        shown.append("validity_warnings")
     text = ("Errors of the reduced flow theory at the CFD's own pressure drop "
             "(pipeline/compare.py). Rows whose CFD did not converge are marked **NO** and must "
             "not be read as agreement.")

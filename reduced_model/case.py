@@ -15,7 +15,7 @@ import jsonschema
 import numpy as np
 import yaml
 
-from channel_format.yaml_io import load_yaml
+from channel_format.yaml_io import first_non_finite, load_yaml
 from channel_format.yaml_io import read_mapping_file as _read_mapping_file
 
 from reduced_model import defaults as D
@@ -40,7 +40,8 @@ DEFAULTS = {
               "kinematic_viscosity_m2_s": D.AIR_KINEMATIC_VISCOSITY_M2_S},
     "flow": {"separation_ratio": D.SEPARATION_RATIO},
     "drive": {"pmax_pa": D.PMAX_PA, "frequency_hz": D.FREQUENCY_HZ, "duration_s": D.DURATION_S},
-    "solver": {"rtol": D.RTOL, "atol_m": D.ATOL_M, "rho_inf": D.RHO_INF},
+    "solver": {"rtol": D.RTOL, "atol_m": D.ATOL_M, "rho_inf": D.RHO_INF,
+               "max_steps": D.MAX_STEPS},
     "output": {"shape_interval_s": D.SHAPE_INTERVAL_S},
 }
 
@@ -97,7 +98,8 @@ SCHEMA = {
         "solver": {"type": "object", "additionalProperties": False, "properties": {
             "rtol": _number(exclusive_min=0, maximum=0.1),
             "atol_m": _number(exclusive_min=0, maximum=1e-3),
-            "rho_inf": _number(minimum=0, maximum=1)}},
+            "rho_inf": _number(minimum=0, maximum=1),
+            "max_steps": {"type": "integer", "minimum": 10, "maximum": 10_000_000}}},
         "output": {"type": "object", "additionalProperties": False, "properties": {
             "shape_interval_s": _number(exclusive_min=0, maximum=60)}},
     },
@@ -138,8 +140,25 @@ def _merge(base: dict, update: dict) -> dict:
     return out
 
 
+def _schema_of(dotted: str) -> dict:
+    node = SCHEMA
+    for part in dotted.split("."):
+        props = node.get("properties") if isinstance(node, dict) else None
+        if not props or part not in props:
+            return {}
+        node = props[part]
+    return node
+
+
 def validate(raw: dict, source: str) -> None:
-    """Raise CaseError for the first schema violation, naming file, key and allowed values."""
+    """Raise CaseError for the first non-finite number or schema violation, naming file, key
+    and allowed values."""
+    bad = first_non_finite(raw)
+    if bad:
+        key, value = bad
+        allowed = _allowed(_schema_of(key)) if _schema_of(key) else "a finite number"
+        raise CaseError(f"{source}: key '{key}': {value!r} is not a finite number; "
+                        f"allowed: {allowed}")
     validator = jsonschema.Draft202012Validator(SCHEMA)
     errors = sorted(validator.iter_errors(raw), key=lambda e: list(e.absolute_path))
     if not errors:

@@ -15,16 +15,22 @@ def _run(args) -> int:
     from tqdm import tqdm
 
     from reduced_model.case import load_case
-    from reduced_model.output import write_run
+    from reduced_model.output import check_destination, output_lock, write_run
     from reduced_model.runner import run_case
 
     case = load_case(args.case, overrides=args.set)
+    out = Path(args.out)
+    check_destination(out)
     duration = case.get("drive.duration_s")
-    with tqdm(total=duration, desc=case.config["name"], unit="s sim",
-              disable=args.quiet, bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}]") \
-            as bar:
-        result = run_case(case, progress=lambda t: bar.update(t - bar.n))
-    write_run(result, Path(args.out), figures=not args.no_figures)
+    with output_lock(out):
+        with tqdm(total=duration, desc=case.config["name"], unit="s sim", disable=args.quiet,
+                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}]") as bar:
+            result = run_case(case, progress=lambda t: bar.update(t - bar.n))
+        write_run(result, out, figures=not args.no_figures)
+    if result.run.stats.stopped:
+        print(f"error: {result.run.stats.warnings[-1]}; wrote {out} with status 'stopped' "
+              "(raise solver.max_steps to go on)", file=sys.stderr)
+        return 1
     m = result.measures
     print(f"{case.config['name']}: {result.classification}; airflow left "
           f"{m['volume_ratio'] or 0:.2f} of the rigid airway's, peak flow "
@@ -35,10 +41,14 @@ def _run(args) -> int:
 
 
 def _sweep(args) -> int:
+    from reduced_model.output import check_destination, output_lock
     from reduced_model.sweep import load_sweep, run_sweep
 
     plan = load_sweep(Path(args.sweep))
-    rows = run_sweep(plan, Path(args.out), jobs=args.jobs, progress=not args.quiet)
+    out = Path(args.out)
+    check_destination(out)
+    with output_lock(out):
+        rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet)
     failed = [r for r in rows if r["status"] != "ok"]
     for row in rows:
         values = ", ".join(f"{k}={row[k]}" for k in plan.keys)
@@ -70,6 +80,9 @@ def main(argv=None) -> int:
     except (InputError, FileFormatError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: nothing was written", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -126,14 +126,14 @@ class CoupledModel:
     # -- time integration ------------------------------------------------------------------
     def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
             atol_m: float = defaults.ATOL_M, output_times=(), progress=None,
-            rho_inf: float = defaults.RHO_INF) -> Run:
+            rho_inf: float = defaults.RHO_INF, max_steps: int = defaults.MAX_STEPS) -> Run:
         """Integrate from rest over [0, duration_s]; one Record per accepted step."""
         start = time.perf_counter()
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
         face = self.solid.face_operators()
         integrator = GeneralizedAlpha(M, D, K, error_mask=mask, load_dofs=face.R, rtol=rtol,
                                       atol=atol_m, dt_max=self.largest_step(drive, output_times),
-                                      rho_inf=rho_inf)
+                                      rho_inf=rho_inf, max_steps=max_steps)
         run = Run()
         T = self.solid.T
 

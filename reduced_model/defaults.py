@@ -39,5 +39,13 @@ DURATION_S = 0.25
 RTOL = 1e-3
 ATOL_M = 1e-6
 RHO_INF = 0.5
+#: Steps (accepted and rejected) after which a run stops with status "stopped": the baseline
+#: takes about 550, the slowest of 60 random valid cases about 5,000 (issue 10's survey).
+MAX_STEPS = 50_000
+#: Limits of the resource estimate made before a run: FE triangles (the baseline has about
+#: 600; 8.4k unknowns cost 13 ms a step) and output times (each writes a VTU and a channel).
+MAX_ELEMENTS = 40_000
+MAX_OUTPUTS = 2_000
+
 #: Interval of the exported shapes, VTU files and snapshots.
 SHAPE_INTERVAL_S = 0.025

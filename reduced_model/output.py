@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import tempfile
 from contextlib import contextmanager
@@ -17,17 +18,80 @@ import numpy as np
 
 from channel_format import Channel, write_channel
 from reduced_model import __version__
+from reduced_model.errors import InputError
 
 TIMESERIES_COLUMNS = ["t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "a_min_m2", "min_gap_m",
                       "x_min_m", "x_sep_m", "contact", "closed", "tip_ux_m", "tip_uy_m"]
 
 
+def check_destination(out: Path) -> None:
+    """Refuse, before any work, an output folder that cannot be one: an existing file, or a
+    place where no folder can be made or written."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: an existing file, not a folder; give a folder (an "
+                         "existing result folder is replaced as a whole, a file never)")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.mkdtemp(prefix=f".{out.name}.probe-", dir=out.parent)
+        os.rmdir(probe)
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+
+
+@contextmanager
+def output_lock(out: Path):
+    """Hold ``.NAME.lock`` beside the output folder for the whole run: a second run writing
+    the same folder is refused (unless the first one's process is gone: a stale lock)."""
+    out = Path(out)
+    lock = out.parent / f".{out.name}.lock"
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            break
+        except FileExistsError:
+            try:
+                pid = int(lock.read_text().strip() or 0)
+            except (OSError, ValueError):
+                pid = 0
+            if pid and _alive(pid):
+                raise InputError(f"--out {out}: another run (process {pid}) is writing this "
+                                 f"folder; wait for it or choose another (lock {lock})") from None
+            lock.unlink(missing_ok=True)
+    else:
+        raise InputError(f"--out {out}: cannot take the lock {lock}")
+    with os.fdopen(fd, "w") as handle:
+        handle.write(str(os.getpid()))
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextmanager
 def staged_directory(out: Path):
-    """Yield a temporary folder that replaces ``out`` only if the block succeeds."""
+    """Yield a temporary folder that replaces ``out`` only if the block succeeds; it gets the
+    user's usual permissions (0777 less the umask), not mkdtemp's 0700."""
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    check_destination(out)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    os.chmod(stage, 0o777 & ~_umask())
     try:
         yield stage
     except BaseException:
@@ -98,6 +162,7 @@ def summary_document(result) -> dict:
                         "deformation as qualitative")
     return {
         "case": result.case.config["name"], "version": __version__,
+        "status": "stopped" if stats.stopped else "completed",
         "classification": result.classification,
         **result.measures,
         "initial_min_gap_m": float(gaps[0]), "min_gap_m": float(gaps.min()),

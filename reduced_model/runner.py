@@ -106,9 +106,33 @@ def output_times(case: Case) -> np.ndarray:
     return np.round(np.arange(count + 1) * interval, 12)
 
 
+def estimate_resources(case: Case, geometry: VelumGeometry) -> dict:
+    """Before any work: FE triangles from the outline's area and velum.mesh_size_m (an
+    equilateral triangle of side h has area sqrt(3)/4 h^2), and the number of output times;
+    CaseError above the documented limits (reduced_model.defaults)."""
+    from reduced_model.geometry import signed_area
+
+    h = case.get("velum.mesh_size_m")
+    triangles = signed_area(geometry.outline) / (np.sqrt(3) / 4 * h**2)
+    if triangles > defaults.MAX_ELEMENTS:
+        smallest = np.sqrt(signed_area(geometry.outline) / (np.sqrt(3) / 4
+                                                            * defaults.MAX_ELEMENTS))
+        raise CaseError(f"{case.source}: key 'velum.mesh_size_m': {h} m would make about "
+                        f"{triangles:,.0f} triangles, more than {defaults.MAX_ELEMENTS:,}; "
+                        f"allowed for this outline: at least {smallest:.3g} m")
+    outputs = len(output_times(case))
+    if outputs > defaults.MAX_OUTPUTS:
+        raise CaseError(f"{case.source}: key 'output.shape_interval_s': "
+                        f"{case.get('output.shape_interval_s')} s makes {outputs:,} output "
+                        f"times, more than {defaults.MAX_OUTPUTS:,}; allowed: at least "
+                        f"{case.get('drive.duration_s') / defaults.MAX_OUTPUTS:.3g} s")
+    return {"triangles": int(triangles), "outputs": outputs}
+
+
 def run_case(case: Case, progress=None) -> CaseResult:
     """Build and integrate the coupled model of ``case``."""
     geometry = build_geometry(case)
+    estimate_resources(case, geometry)
     try:
         model = CoupledModel(geometry, build_parameters(case))
     except InputError as exc:
@@ -118,11 +142,13 @@ def run_case(case: Case, progress=None) -> CaseResult:
     solver = case.config["solver"]
     run = model.run(drive, case.get("drive.duration_s"), rtol=solver["rtol"],
                     atol_m=solver["atol_m"], rho_inf=solver["rho_inf"], output_times=times,
-                    progress=progress)
+                    progress=progress, max_steps=solver["max_steps"])
     records = run.records
     measures = breath_measures([r.t_s for r in records], [r.dp_pa for r in records],
                                [r.flow.flow_m3s for r in records],
                                [r.rigid_flow_m3s for r in records],
                                [r.flow.closed for r in records])
+    # A run stopped by its step budget covers only part of the drive: no verdict on it.
+    classification = "stopped" if run.stats.stopped else classify(measures)
     return CaseResult(case=case, model=model, drive=drive, run=run, output_times=times,
-                      measures=measures, classification=classify(measures))
+                      measures=measures, classification=classification)

@@ -61,7 +61,12 @@ def load_sweep(path: Path) -> SweepPlan:
     cases = []
     for combo in combinations:
         overrides = common + [f"{k}={json.dumps(v)}" for k, v in zip(keys, combo)]
-        cases.append(load_case(base, overrides=overrides))
+        try:
+            cases.append(load_case(base, overrides=overrides))
+        except CaseError as exc:
+            values = ", ".join(f"{k}={v!r}" for k, v in zip(keys, combo))
+            raise CaseError(f"{source}: the combination {values} (of 'vary', with 'set') is "
+                            f"refused: {exc}") from None
     return SweepPlan(name=str(raw.get("name", path.stem)), keys=keys,
                      combinations=combinations, cases=cases)
 

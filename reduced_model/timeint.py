@@ -44,6 +44,7 @@ class IntegratorStats:
     solves: int = 0
     fixed_point_iterations: int = 0
     smallest_step_s: float = np.inf
+    stopped: bool = False
     warnings: list[str] = field(default_factory=list)
 
 
@@ -164,7 +165,8 @@ class GeneralizedAlpha:
                  rtol: float = 1e-3, atol: float = 1e-6, dt_min: float = 1e-7,
                  dt_max: float = 1e-2, rho_inf: float = 0.8, max_fixed_point: int = 25,
                  fixed_point_tol: float = 0.1,
-                 condense_after_steps: int = CONDENSE_AFTER_STEPS):
+                 condense_after_steps: int = CONDENSE_AFTER_STEPS,
+                 max_steps: int | None = None):
         self.M, self.D, self.K = M.tocsr(), D.tocsr(), K.tocsr()
         self.mask = np.asarray(error_mask, dtype=bool)
         n = self.K.shape[0]
@@ -175,6 +177,7 @@ class GeneralizedAlpha:
         self.max_fixed_point = max_fixed_point
         self.fixed_point_tol = fixed_point_tol
         self.condense_after_steps = condense_after_steps
+        self.max_steps = max_steps
         self.stats = IntegratorStats()
         self._levels: dict[float, _Level] = {}
 
@@ -314,6 +317,12 @@ class GeneralizedAlpha:
         targets = sorted(float(x) for x in output_times if t0 < x < t_end) + [t_end]
         on_step(t, u, active, None)
         while t < t_end - 1e-9 * self.dt_max:
+            if self.max_steps is not None and \
+                    self.stats.accepted + self.stats.rejected >= self.max_steps:
+                self.stats.stopped = True
+                self.stats.warnings.append(
+                    f"stopped at t = {t:.6g} s after {self.max_steps} steps (solver.max_steps)")
+                break
             target = next(x for x in targets if x > t + 1e-9 * self.dt_max)
             remaining = target - t
             control.fit(remaining)  # land on the target with the steps already in use

@@ -140,5 +140,118 @@ def test_sweep_with_a_bad_value_runs_nothing(tmp_path, capsys):
     sweep.write_text(yaml.safe_dump({"base": str(BASELINE),
                                      "vary": {"velum.poisson_ratio": [0.3, 0.7]}}))
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    assert "velum.poisson_ratio" in capsys.readouterr().err
+    error = capsys.readouterr().err
+    # the sweep file that holds the bad value is named first, then the key and its range
+    assert error.startswith(f"error: {sweep}:") and "velum.poisson_ratio=0.7" in error
+    assert "[0, 0.5)" in error
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("target", ["file", "inside_a_file", "unwritable"])
+def test_an_output_place_that_cannot_be_a_folder_is_refused_before_any_work(tmp_path, capsys,
+                                                                            target):
+    existing = tmp_path / "notes.txt"
+    existing.write_text("keep me")
+    out = {"file": existing, "inside_a_file": existing / "sub",
+           "unwritable": Path("/proc/no-such-dir/run")}[target]
+    assert main(["run", str(BASELINE), "--out", str(out), "--quiet"]) == 2
+    assert f"--out {out}" in capsys.readouterr().err
+    assert existing.read_text() == "keep me"  # never moved aside, never replaced
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_a_second_writer_of_the_same_folder_is_refused_and_a_stale_lock_is_not(tmp_path,
+                                                                               capsys):
+    import os
+
+    out = tmp_path / "run"
+    lock = tmp_path / ".run.lock"
+    lock.write_text(str(os.getpid()))  # a live process holds it
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 2
+    assert "another run" in capsys.readouterr().err and not out.exists()
+    lock.write_text("999999999")  # no such process: a stale lock left by a hard kill
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT, "--no-figures"]) == 0
+    assert out.is_dir() and not lock.exists()
+
+
+def test_ctrl_c_stops_with_one_line_exit_130_and_writes_nothing(tmp_path):
+    """SIGINT during the run: exit status 130, a one-line message, no folder, no partial."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "reduced_model", "run", str(BASELINE),
+                             "--out", str(out), "--quiet", "--set", "drive.duration_s=2.0"],
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == ["interrupted: nothing was written"]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_result_folders_get_the_users_permissions(tmp_path):
+    import os
+    import stat
+
+    previous = os.umask(0o022)
+    try:
+        out = tmp_path / "run"
+        assert main(["run", str(BASELINE), "--out", str(out), *SHORT, "--no-figures"]) == 0
+    finally:
+        os.umask(previous)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o755
+
+
+@pytest.mark.parametrize("key", ["drive.frequency_hz", "drive.duration_s",
+                                 "output.shape_interval_s", "velum.damping_ratio",
+                                 "fluid.kinematic_viscosity_m2_s", "solver.rtol",
+                                 "drive.pmax_pa", "velum.density_kg_m3", "airway.depth_m",
+                                 "flow.separation_ratio"])
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
+def test_non_finite_numbers_are_refused_with_file_and_key(tmp_path, capsys, key, value):
+    out = tmp_path / "out"
+    assert main(["run", str(BASELINE), "--out", str(out), "--quiet", "--set",
+                 f"{key}={value}"]) == 2
+    error = capsys.readouterr().err
+    assert str(BASELINE) in error and f"'{key}'" in error and "not a finite number" in error
+    assert "allowed:" in error and not out.exists()
+
+
+@pytest.mark.parametrize("override, key", [("velum.mesh_size_m=1e-6", "velum.mesh_size_m"),
+                                           ("output.shape_interval_s=1e-6",
+                                            "output.shape_interval_s")])
+def test_runs_that_would_hang_are_refused_before_any_work(tmp_path, capsys, override, key):
+    """1e-6 m elements (3.5e8 triangles) or 250,001 output times: refused at once, naming
+    the key and the smallest value allowed."""
+    import time
+
+    start = time.perf_counter()
+    assert main(["run", str(BASELINE), "--out", str(tmp_path / "o"), "--quiet",
+                 "--set", override]) == 2
+    assert time.perf_counter() - start < 5.0, "the refusal came after real work"
+    error = capsys.readouterr().err
+    assert f"'{key}'" in error and "allowed" in error
+
+
+def test_a_run_out_of_step_budget_stops_and_says_so(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", str(BASELINE), "--out", str(out), "--quiet", "--no-figures",
+                 "--set", "solver.max_steps=50"]) == 1
+    assert "solver.max_steps" in capsys.readouterr().err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "stopped" and summary["classification"] == "stopped"
+    assert summary["steps_accepted"] + summary["steps_rejected"] == 50
+
+
+def test_zero_poisson_ratio_runs(tmp_path):
+    """nu = 0 is inside the documented range [0, 0.5) and runs (it ended in a
+    ZeroDivisionError before)."""
+    out = tmp_path / "out"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT, "--no-figures",
+                 "--set", "velum.poisson_ratio=0"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and np.isfinite(summary["volume_ratio"])

@@ -26,6 +26,16 @@ def test_timoshenko_cantilever_tip_deflection(nu):
     assert relative_l2_error(body, solution, case.displacement) < 1e-3
 
 
+def test_timoshenko_cantilever_at_zero_poisson_ratio():
+    """nu = 0 (lambda = 0: no pressure) is inside the case range and must run: the limit of
+    the mixed form matches the closed form as well as the other ratios."""
+    case = cantilever(0.0)
+    body, solution = solve_cantilever(case, mesh_size=2.0)
+    assert cantilever_tip_error(case, solution) < 1e-3
+    assert relative_l2_error(body, solution, case.displacement) < 1e-3
+    assert np.max(np.abs(solution.p)) < 1e-9 * case.youngs_modulus
+
+
 @pytest.mark.parametrize("nu", [0.3, 0.4999])
 def test_cantilever_mesh_convergence_order(nu):
     """P2 displacements converge as h^3 in L2 (Brenner & Scott, 2008, thm. 5.4.8 with

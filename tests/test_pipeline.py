@@ -281,3 +281,14 @@ def test_mass_conservation_stands_in_for_a_stalled_pressure_residual(tmp_path, s
     report = judge_run(tmp_path, channel, solver_settings(), "", 1.0)
     assert report.status == status
     assert report.continuity_error == pytest.approx(sum_local * 0.002 / (9e-6 / (0.03 * 0.002)))
+
+
+def test_a_channel_far_outside_the_models_is_flagged():
+    """Re = 1e7 in a 2 mm gap: Mach ~ 44 and Re far beyond the envelope, both said."""
+    from pipeline.steps import validity_warnings
+
+    channel = load_channel(CHANNELS / "poiseuille.yaml")
+    q = 1e7 * channel.kinematic_viscosity_m2_s * channel.depth_m
+    warnings = validity_warnings(channel, q)
+    assert len(warnings) == 2 and "Mach" in warnings[0] and "Re = q/nu" in warnings[1]
+    assert validity_warnings(channel, channel.flow_rate_m3s) == []

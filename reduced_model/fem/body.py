@@ -27,6 +27,9 @@ from reduced_model.geometry import outward_normals, validate_outline
 #: Quadrature order: exact for the P2 x P2 mass and the P2 x P1 divergence on straight triangles.
 INTORDER = 4
 
+#: |lambda| / mu below which the mixed form takes its nu -> 0 limit (see stiffness_matrix).
+LAMBDA_FLOOR = 1e-12
+
 #: Default Rayleigh damping (reduced_model.defaults, where its source is given).
 DEFAULT_DAMPING_RATIO = defaults.DAMPING_RATIO
 DEFAULT_DAMPING_FREQUENCIES_HZ = defaults.DAMPING_FREQUENCIES_HZ
@@ -149,10 +152,17 @@ class ElasticBody:
 
     @cached_property
     def stiffness_matrix(self) -> sp.csr_matrix:
-        """Mixed stiffness [[A, -B^T], [-B, -C/lambda]], (n_dofs, n_dofs), symmetric indefinite."""
+        """Mixed stiffness [[A, -B^T], [-B, -C/lambda]], (n_dofs, n_dofs), symmetric indefinite.
+
+        At nu = 0 (lambda = 0) the pressure vanishes: the limit lambda -> 0+ of the second
+        equation is p = 0, taken with |lambda| floored at LAMBDA_FLOOR mu (p then is of order
+        1e-12 mu div u, and the displacement that of pure shear stiffness)."""
         B = asm(BilinearForm(forms.divergence), self.displacement_basis, self.pressure_basis)
         C = asm(BilinearForm(forms.pressure_mass), self.pressure_basis)
-        return sp.bmat([[self.shear_stiffness, -B.T], [-B, -C / self.lame_lambda]]).tocsr()
+        lam = self.lame_lambda
+        if abs(lam) < LAMBDA_FLOOR * self.lame_mu:
+            lam = LAMBDA_FLOOR * self.lame_mu
+        return sp.bmat([[self.shear_stiffness, -B.T], [-B, -C / lam]]).tocsr()
 
     def mass_matrix(self, density: float) -> sp.csr_matrix:
         """Consistent mass int rho u.v in the displacement block, zero pressure block."""
