@@ -40,8 +40,10 @@ RTOL = 1e-3
 ATOL_M = 1e-6
 RHO_INF = 0.5
 #: Steps (accepted and rejected) after which a run stops with status "stopped": the baseline
-#: takes about 550, the slowest of 60 random valid cases about 5,000 (issue 10's survey).
-MAX_STEPS = 50_000
+#: takes about 550, an undamped one (damping_ratio 0) 4,600, the slowest of 1,000 random valid
+#: cases (benchmarks/stress_reduced.py) a few thousand; at 3-12 ms a step this bounds a run
+#: to a few minutes.
+MAX_STEPS = 20_000
 #: Limits of the resource estimate made before a run: FE triangles (the baseline has about
 #: 600; 8.4k unknowns cost 13 ms a step) and output times (each writes a VTU and a channel).
 MAX_ELEMENTS = 40_000

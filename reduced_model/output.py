@@ -156,6 +156,11 @@ def summary_document(result) -> dict:
     length = float(np.ptp(model.geometry.outline[:, 0]))
     max_disp = max(float(np.linalg.norm(r.dofs[model.face_dofs], axis=1).max()) for r in records)
     warnings = list(stats.warnings)
+    mesh_size = float(result.case.config["velum"]["mesh_size_m"])
+    if gaps[0] < mesh_size:
+        warnings.append(f"the initial minimum gap ({gaps[0] * 1e3:.3g} mm) is below the velum's "
+                        f"element size ({mesh_size * 1e3:.3g} mm): the face between its "
+                        "vertices, and so the contact, is resolved more coarsely than the gap")
     if max_disp > SMALL_STRAIN_LIMIT * length:
         warnings.append(f"the velum moves {max_disp * 1e3:.1f} mm, {max_disp / length:.0%} of its "
                         "length: beyond the small-strain model's validity (10 %); read the "

@@ -255,3 +255,11 @@ def test_zero_poisson_ratio_runs(tmp_path):
                  "--set", "velum.poisson_ratio=0"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "completed" and np.isfinite(summary["volume_ratio"])
+
+
+def test_a_gap_below_the_element_size_is_flagged(tmp_path):
+    out = tmp_path / "out"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT, "--no-figures",
+                 "--set", "airway.min_gap_m=0.0005", "--set", "drive.duration_s=0.01"]) == 0
+    warnings = json.loads((out / "summary.json").read_text())["warnings"]
+    assert any("below the velum's element size" in w for w in warnings)

@@ -292,3 +292,36 @@ def test_a_channel_far_outside_the_models_is_flagged():
     warnings = validity_warnings(channel, q)
     assert len(warnings) == 2 and "Mach" in warnings[0] and "Re = q/nu" in warnings[1]
     assert validity_warnings(channel, channel.flow_rate_m3s) == []
+
+
+def test_a_hard_kill_of_the_pipeline_leaves_no_solver_running(tmp_path):
+    """SIGKILL the Python process that runs an OpenFOAM utility: the utility dies with it
+    (PR_SET_PDEATHSIG), no orphan keeps the case busy."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = ("import sys; from pathlib import Path; from pipeline.foam.run import run_foam; "
+              "run_foam(['sleep', '300'], Path(sys.argv[1]), 'sleep')")
+    parent = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)])
+    for _ in range(100):
+        children = subprocess.run(["pgrep", "-P", str(parent.pid)], capture_output=True,
+                                  text=True).stdout.split()
+        if children:
+            break
+        time.sleep(0.05)
+    assert children, "the utility did not start"
+    child = int(children[0])
+    os.kill(parent.pid, signal.SIGKILL)
+    parent.wait()
+    for _ in range(100):
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(child, signal.SIGKILL)
+        pytest.fail("the utility outlived the process that started it")

@@ -35,6 +35,19 @@ def foam_env() -> dict:
     return {**os.environ, **FOAM_ENV}
 
 
+def _die_with_parent() -> None:
+    """In the child, before exec: its own session (so a kill of the group reaches every rank)
+    and SIGKILL when the process that started it dies, however it dies (Linux prctl
+    PR_SET_PDEATHSIG): a hard kill of the pipeline leaves no solver running."""
+    os.setsid()
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
 def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600) -> Path:
     """Run an OpenFOAM command in ``case``, its output in ``case/log.<log_name>``.
 
@@ -45,7 +58,7 @@ def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600
     log = case / f"log.{log_name}"
     with open(log, "w") as handle:
         proc = subprocess.Popen(args, cwd=case, stdout=handle, stderr=subprocess.STDOUT,
-                                env=foam_env(), start_new_session=True)
+                                env=foam_env(), preexec_fn=_die_with_parent)
         try:
             returncode = proc.wait(timeout=timeout_s)
         except BaseException:
