@@ -185,7 +185,13 @@ def test_ctrl_c_stops_with_one_line_exit_130_and_writes_nothing(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "reduced_model", "run", str(BASELINE),
                              "--out", str(out), "--quiet", "--set", "drive.duration_s=2.0"],
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+    lock = tmp_path / ".run.lock"  # taken once the case is read and the run begins
+    for _ in range(600):
+        if lock.exists() or proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    assert lock.exists(), "the run never started"
+    time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
