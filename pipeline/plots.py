@@ -14,10 +14,19 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
 def velocity_picture(internal, channel: Channel, path: Path) -> None:
-    """|U| on the mid-plane, the channel and a few gaps downstream, as a PNG."""
+    """|U| on the mid-plane, the channel and a few heights downstream, as a PNG."""
     import pyvista as pv
 
     mid = internal.slice(normal="z", origin=(0, 0, 0.5 * channel.depth_m))
+    # the channel and its jet: from one inlet height upstream to at most four channel
+    # heights past the outlet (a long outlet extension would make the picture a thin strip)
+    height = max(channel.inlet_height_m, channel.outlet_height_m,
+                 float(np.ptp(np.concatenate([channel.lower[:, 1], channel.upper[:, 1]]))))
+    x0 = channel.x_inlet - channel.inlet_height_m
+    x1 = min(channel.x_outlet + 4 * height, x0 + 12 * height)
+    ys = np.concatenate([channel.lower[:, 1], channel.upper[:, 1]])
+    mid = mid.clip_box([x0, x1, float(ys.min()) - height, float(ys.max()) + height, -1.0,
+                        1.0 + channel.depth_m], invert=False)
     speed = np.linalg.norm(np.asarray(mid.point_data["U"]), axis=1)
     mid.point_data["|U| (m/s)"] = speed
     plotter = pv.Plotter(off_screen=True, window_size=(1600, 500))
