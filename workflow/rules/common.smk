@@ -26,8 +26,9 @@ def code(*patterns):
 
 
 CHANNEL_CODE = code("channel_format/*.py")
-SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py",
-                     "workflow/schemas/config.schema.yaml")
+# The settings themselves (defaults from the schema filled in) are each rule's params, so the
+# schema file is no input: editing a description or an unrelated default reruns nothing.
+SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py")
 REDUCED_CODE = code("reduced_model/**/*.py")
 MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py")
 SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
