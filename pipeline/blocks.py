@@ -65,14 +65,18 @@ def geometric_cells(length: float, first: float, growth: float) -> tuple[int, fl
     if first >= length:
         return 1, 1.0
     n = max(1, math.ceil(math.log(1 + length * (growth - 1) / first) / math.log(growth)))
-    lo, hi = 1.0 + 1e-12, growth
-    f = lambda q: first * (q**n - 1) / (q - 1) - length  # noqa: E731
-    if f(lo) > 0:  # uniform cells already overfill: take uniform
+    if first * n >= length:  # uniform cells already fill it: take uniform
         return n, 1.0
+    return n, _filling_ratio(first, n, length, 1.0 + 1e-12, growth)
+
+
+def _filling_ratio(first: float, n: int, length: float, lo: float, hi: float) -> float:
+    """The ratio q in [lo, hi] with first (q^n - 1) / (q - 1) = length (bisection: the sum
+    grows with q)."""
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
-    return n, 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if first * (mid**n - 1) / (mid - 1) < length else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def end_sizes_cells(length: float, s0: float, s1: float) -> tuple[int, float]:
@@ -87,11 +91,7 @@ def end_sizes_cells(length: float, s0: float, s1: float) -> tuple[int, float]:
     # the ratio for this n that keeps s0 and fills the length
     bound = (s1 / s0) ** (1 / max(n - 1, 1))
     lo, hi = (1.0 + 1e-12, 1.5 * bound) if s1 > s0 else (bound / 1.5, 1.0 - 1e-12)
-    f = lambda r: s0 * (r**n - 1) / (r - 1) - length  # noqa: E731
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)  # f grows with r
-    return n, 0.5 * (lo + hi)
+    return n, _filling_ratio(s0, n, length, lo, hi)
 
 
 def wall_y(wall: np.ndarray, x: float, side: str) -> float:
@@ -115,11 +115,6 @@ def vertical_pieces(wall: np.ndarray) -> list[tuple[float, float, float]]:
     return out
 
 
-def half_row(first_fraction: float, growth: float) -> tuple[int, float]:
-    """A half of the gap graded from the wall: first cell ``first_fraction`` of the gap."""
-    return geometric_cells(0.5, first_fraction, growth)
-
-
 def block_channel(lower: np.ndarray, upper: np.ndarray, cuts: list[float],
                   x_sizes: list[float], first_fraction: float, growth: float) -> list[Column]:
     """Columns between consecutive ``cuts`` (sorted, the domain's ends included), the cells of
@@ -128,20 +123,18 @@ def block_channel(lower: np.ndarray, upper: np.ndarray, cuts: list[float],
     for name, wall in (("lower", lower), ("upper", upper)):
         if np.any(np.diff(wall[:, 0]) < 0):
             raise NotBlockable(f"the {name} wall runs back in x")
-    pieces = {("lower", x): (a, b) for x, a, b in vertical_pieces(lower)}
-    pieces.update({("upper", x): (a, b) for x, a, b in vertical_pieces(upper)})
-    for (_, x), _ in pieces.items():
+    steps = {x for x, _, _ in vertical_pieces(lower) + vertical_pieces(upper)}
+    for x in steps:
         if not any(abs(x - c) <= 1e-12 for c in cuts):
             raise NotBlockable(f"a vertical piece at x = {x} is not on a cut")
-    n_half, q_half = half_row(first_fraction, growth)
+    # half the gap graded from each wall, first cell first_fraction of the gap
+    n_half, q_half = geometric_cells(0.5, first_fraction, growth)
     etas = [0.0, 0.5, 1.0]
     rows = [Row(n_half, q_half), Row(n_half, 1 / q_half)]
     columns = []
     for i, (x0, x1) in enumerate(zip(cuts[:-1], cuts[1:])):
         face_rows = []
-        lo_step = pieces.get(("lower", x0))
-        hi_step = pieces.get(("upper", x0))
-        if i > 0 and (lo_step or hi_step):
+        if i > 0 and x0 in steps:
             y_lo_l, y_hi_l = wall_y(lower, x0, "left"), wall_y(upper, x0, "left")
             y_lo_r, y_hi_r = wall_y(lower, x0, "right"), wall_y(upper, x0, "right")
             if y_lo_r > y_lo_l + 1e-15 or y_hi_r < y_hi_l - 1e-15:

@@ -128,7 +128,6 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
 
         roles: dict[int, str] = {}
         surfaces = []
-        inlet_y = None
         for c_index, col in enumerate(columns):
             xs = np.concatenate([a + (b - a) * np.arange(col.x_split) / col.x_split
                                  for a, b in zip(col.x_nodes[:-1], col.x_nodes[1:])]

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from channel_format import Channel
-from pipeline.mesh import domain_outline
+from pipeline.mesh import domain_walls
 from pipeline.settings import MeshSettings
 
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -33,15 +33,6 @@ def read_latest(case: Path):
     reader.cell_to_point_creation = True
     data = reader.read()
     return data["internalMesh"], data["boundary"], float(times[-1])
-
-
-def wall_polylines(channel: Channel, settings: MeshSettings) -> dict[str, np.ndarray]:
-    """The walls with their extensions, inlet to outlet."""
-    outline, patches = domain_outline(channel, settings)
-    n_lower = patches.count("lowerWall") + 1
-    lower = outline[:n_lower]
-    upper = outline[n_lower:][::-1]
-    return {"lowerWall": lower, "upperWall": upper}
 
 
 def _project(points: np.ndarray, polyline: np.ndarray):
@@ -141,7 +132,8 @@ def inlet_flow_rate(boundary) -> float:
 def postprocess(case: Path, channel: Channel, settings: MeshSettings) -> dict:
     """Everything the summary needs, from the latest time of ``case``."""
     internal, boundary, time_value = read_latest(case)
-    polylines = wall_polylines(channel, settings)
+    lower, upper = domain_walls(channel, settings)
+    polylines = {"lowerWall": lower, "upperWall": upper}
     flow = inlet_flow_rate(boundary)
     p_in = section_pressure(internal, channel, channel.x_inlet, channel.density_kg_m3)
     p_out = section_pressure(internal, channel, channel.x_outlet, channel.density_kg_m3)

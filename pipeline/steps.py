@@ -11,11 +11,10 @@ import json
 import shutil
 import time
 import traceback
+from dataclasses import replace
 from pathlib import Path
 
-import yaml
-
-from channel_format import Channel, ChannelError, channel_from_dict, load_channel, write_channel
+from channel_format import Channel, ChannelError, load_channel, write_channel
 from pipeline import plots, tables
 from pipeline.compare import compare, first_separation_after, reduced_answer
 from pipeline.foam import import_mesh, solve, write_case
@@ -61,10 +60,7 @@ def reduced_baseline_step(case_file: Path, duration_s: float, shape_interval_s: 
         if not matches:
             raise ChannelError(f"{run_dir / 'shapes'}: no shape at t = {time_s} s "
                                f"(files end in {tag})")
-        raw = yaml.safe_load(matches[0].read_text())
-        raw.pop("reduced", None)
-        raw["name"] = name
-        write_channel(channel_from_dict(raw, str(matches[0]), name=name), out)
+        write_channel(replace(load_channel(matches[0]), name=name, reduced={}), out)
 
 
 def mesh_step(channel_file: Path, level: str, msh: Path, info_json: Path, config: dict) -> None:

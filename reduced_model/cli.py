@@ -15,12 +15,11 @@ def _run(args) -> int:
     from tqdm import tqdm
 
     from reduced_model.case import load_case
-    from reduced_model.output import check_destination, output_lock, write_run
+    from reduced_model.output import output_lock, write_run
     from reduced_model.runner import run_case
 
     case = load_case(args.case, overrides=args.set)
     out = Path(args.out)
-    check_destination(out)
     duration = case.get("drive.duration_s")
     with output_lock(out):
         with tqdm(total=duration, desc=case.config["name"], unit="s sim", disable=args.quiet,
@@ -41,12 +40,11 @@ def _run(args) -> int:
 
 
 def _sweep(args) -> int:
-    from reduced_model.output import check_destination, output_lock
+    from reduced_model.output import output_lock
     from reduced_model.sweep import load_sweep, run_sweep
 
     plan = load_sweep(Path(args.sweep))
     out = Path(args.out)
-    check_destination(out)
     with output_lock(out):
         rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet)
     failed = [r for r in rows if r["status"] != "ok"]

@@ -41,9 +41,11 @@ def check_destination(out: Path) -> None:
 
 @contextmanager
 def output_lock(out: Path):
-    """Hold ``.NAME.lock`` beside the output folder for the whole run: a second run writing
-    the same folder is refused (unless the first one's process is gone: a stale lock)."""
+    """Check the output place (:func:`check_destination`), then hold ``.NAME.lock`` beside it
+    for the whole run: a second run writing the same folder is refused (unless the first
+    one's process is gone: a stale lock)."""
     out = Path(out)
+    check_destination(out)
     lock = out.parent / f".{out.name}.lock"
     for _ in range(2):
         try:
