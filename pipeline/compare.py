@@ -48,6 +48,7 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **mod
     or of the variant ``model`` (options of :func:`reduced_answer`)."""
     dp = summary.get("pressure_drop_pa")
     row = {"channel": channel.name, "level": summary.get("level"),
+           "reference": summary.get("reference", "auto"),
            "status": summary.get("status"), "converged": summary.get("converged"),
            "model": summary.get("model"), "reynolds": summary.get("reynolds"),
            "cells": summary.get("cells"), "iterations": summary.get("iterations"),
@@ -58,6 +59,9 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **mod
     row["pressure_roughness"] = max((r for r in roughness if r is not None), default=None)
     row["y_plus_max"] = max((y for y in y_plus if y is not None), default=None)
     row["validity_warnings"] = "; ".join(summary.get("validity_warnings") or [])
+    flow_stats = (summary.get("average") or {}).get("flow_rate_m3s")
+    if flow_stats and flow_stats.get("mean"):
+        row["flow_rate_fluctuation"] = flow_stats["rms"] / abs(flow_stats["mean"])
     if not dp or dp <= 0 or summary.get("flow_rate_m3s") is None:
         return row
     reduced = reduced_answer(channel, dp, **model)

@@ -23,16 +23,46 @@ from pipeline.settings import MeshSettings
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
-def read_latest(case: Path):
+#: The time averages of a transient run (OpenFOAM's fieldAverage) that stand in for the fields
+#: of a steady one.
+MEAN_FIELDS = {"p": "pMean", "U": "UMean", "wallShearStress": "wallShearStressMean"}
+
+
+def _use_means(dataset) -> None:
+    for data in (dataset.cell_data, dataset.point_data):
+        for name, mean in MEAN_FIELDS.items():
+            if mean in data.keys():
+                data[name] = np.asarray(data[mean])
+        if "pPrime2Mean" in data.keys():
+            data["p_rms"] = np.sqrt(np.clip(np.asarray(data["pPrime2Mean"]), 0, None))
+
+
+def _reader(case: Path):
     import pyvista as pv
 
     reader = pv.POpenFOAMReader(str(case / "case.foam"))
-    times = reader.time_values
-    reader.set_active_time_value(times[-1])
     reader.enable_all_patch_arrays()
     reader.cell_to_point_creation = True
+    return reader
+
+
+def read_at(reader, time_value: float, averaged: bool = False):
+    """(internal mesh, boundary blocks) at ``time_value``; with ``averaged``, the time averages
+    under the names of the fields (p, U, wallShearStress) and p_rms, the RMS fluctuation."""
+    reader.set_active_time_value(time_value)
     data = reader.read()
-    return data["internalMesh"], data["boundary"], float(times[-1])
+    internal, boundary = data["internalMesh"], data["boundary"]
+    if averaged:
+        for block in [internal, *[boundary[name] for name in boundary.keys()]]:
+            _use_means(block)
+    return internal, boundary
+
+
+def read_latest(case: Path, averaged: bool = False):
+    reader = _reader(case)
+    times = reader.time_values
+    internal, boundary = read_at(reader, times[-1], averaged)
+    return internal, boundary, float(times[-1])
 
 
 def _project(points: np.ndarray, polyline: np.ndarray):
@@ -65,11 +95,13 @@ def wall_profile(patch, polyline: np.ndarray, wall: str, density: float) -> dict
     tau_t = np.einsum("ij,ij->i", shear_on_wall, tangent)
     y_plus = (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
               else np.full(len(p), np.nan))
+    p_rms = (np.asarray(patch.cell_data["p_rms"]) * density if "p_rms" in patch.cell_data.keys()
+             else np.zeros(len(p)))
     return {k: v[order] for k, v in {
         "s_m": s, "x_m": centres[:, 0], "y_m": centres[:, 1], "p_pa": p, "tau_t_pa": tau_t,
         "area_m2": area, "nx": into_wall[:, 0], "ny": into_wall[:, 1],
         "shear_x_pa": shear_on_wall[:, 0], "shear_y_pa": shear_on_wall[:, 1],
-        "y_plus": y_plus}.items()}
+        "y_plus": y_plus, "p_rms_pa": p_rms}.items()}
 
 
 def pressure_roughness(profile: dict, x_range: tuple[float, float], dp_pa: float) -> float | None:
@@ -129,15 +161,54 @@ def inlet_flow_rate(boundary) -> float:
     return float(np.sum(np.asarray(inlet.cell_data["U"])[:, 0] * area))
 
 
-def postprocess(case: Path, channel: Channel, settings: MeshSettings) -> dict:
-    """Everything the summary needs, from the latest time of ``case``."""
-    internal, boundary, time_value = read_latest(case)
+def first_separations(boundary, channel: Channel, polylines: dict) -> dict[str, float | None]:
+    """The first separation point past the throat on each wall of one solution."""
+    out = {}
+    for wall in ("lowerWall", "upperWall"):
+        prof = wall_profile(boundary[wall], polylines[wall], wall, channel.density_kg_m3)
+        sep, _ = zero_crossings(prof["x_m"], prof["tau_t_pa"])
+        after = [x for x in sep if x >= channel.x_throat_m]
+        out[wall.replace("Wall", "")] = min(after) if after else None
+    return out
+
+
+def separation_fluctuation(case: Path, channel: Channel, polylines: dict,
+                           start_s: float) -> dict:
+    """Per wall, the mean and amplitude ((max - min) / 2) of the first separation point past
+    the throat over the instantaneous solutions written inside the averaging window, and the
+    fraction of them that separate at all."""
+    reader = _reader(case)
+    times = [t for t in reader.time_values if t >= start_s]
+    points: dict[str, list] = {"lower": [], "upper": []}
+    for t in times:
+        _, boundary = read_at(reader, t)
+        for wall, x in first_separations(boundary, channel, polylines).items():
+            points[wall].append(x)
+    out = {}
+    for wall, xs in points.items():
+        found = [x for x in xs if x is not None]
+        out[wall] = {"snapshots": len(xs),
+                     "separated_fraction": len(found) / len(xs) if xs else None,
+                     "mean_m": float(np.mean(found)) if found else None,
+                     "amplitude_m": float(0.5 * (max(found) - min(found))) if found else None}
+    return out
+
+
+def postprocess(case: Path, channel: Channel, settings: MeshSettings,
+                average_start_s: float | None = None) -> dict:
+    """Everything the summary needs, from the latest time of ``case``: its solution, or with
+    ``average_start_s`` (a transient run) its time averages, with the RMS fluctuation of the
+    wall pressure and the fluctuation of the separation points."""
+    averaged = average_start_s is not None
+    internal, boundary, time_value = read_latest(case, averaged)
     lower, upper = domain_walls(channel, settings)
     polylines = {"lowerWall": lower, "upperWall": upper}
     flow = inlet_flow_rate(boundary)
     p_in = section_pressure(internal, channel, channel.x_inlet, channel.density_kg_m3)
     p_out = section_pressure(internal, channel, channel.x_outlet, channel.density_kg_m3)
     walls, profiles = {}, {}
+    fluctuation = (separation_fluctuation(case, channel, polylines, average_start_s)
+                   if averaged else {})
     for wall in ("lowerWall", "upperWall"):
         prof = wall_profile(boundary[wall], polylines[wall], wall, channel.density_kg_m3)
         prof["p_pa"] = prof["p_pa"] - p_out  # gauge: the channel's outlet section is zero
@@ -147,12 +218,16 @@ def postprocess(case: Path, channel: Channel, settings: MeshSettings) -> dict:
         forces = wall_force(prof, inside)
         in_channel = (prof["x_m"] >= inside[0]) & (prof["x_m"] <= inside[1])
         y_plus = prof["y_plus"][in_channel]
-        walls[wall.replace("Wall", "")] = {
+        name = wall.replace("Wall", "")
+        walls[name] = {
             "separation_m": sep, "reattachment_m": reat, **forces,
             "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]],
             "pressure_roughness": pressure_roughness(prof, inside, p_in - p_out),
             "y_plus_max": float(np.max(y_plus)) if np.isfinite(y_plus).any() else None,
             "y_plus_mean": float(np.mean(y_plus)) if np.isfinite(y_plus).any() else None}
+        if averaged:
+            walls[name]["pressure_rms_max_pa"] = float(np.max(prof["p_rms_pa"][in_channel]))
+            walls[name]["first_separation_fluctuation"] = fluctuation[name]
     return {"time": time_value, "flow_rate_m3s": flow, "pressure_drop_pa": p_in - p_out,
             "p_inlet_section_pa": p_in - p_out,
             "reynolds": channel.reynolds_number(flow),
@@ -164,10 +239,10 @@ def write_wall_csv(profiles: dict, path: Path) -> None:
 
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["wall", "s_m", "x_m", "y_m", "p_pa", "tau_t_pa", "y_plus"])
+        writer.writerow(["wall", "s_m", "x_m", "y_m", "p_pa", "tau_t_pa", "y_plus", "p_rms_pa"])
         for wall, prof in profiles.items():
             for row in zip(prof["s_m"], prof["x_m"], prof["y_m"], prof["p_pa"], prof["tau_t_pa"],
-                           prof["y_plus"]):
+                           prof["y_plus"], prof["p_rms_pa"]):
                 writer.writerow([wall, *(f"{v:.9g}" for v in row)])
 
 

@@ -77,6 +77,9 @@ class SolverSettings:
 
     laminar_max_reynolds: float
     max_iterations: int
+    stop_tolerance: float
+    stop_window: int
+    initialise_from_coarser: bool
     residual_p: float
     residual_u: float
     residual_turbulence: float
@@ -84,6 +87,16 @@ class SolverSettings:
     stability_window: float
     turbulence_intensity: float
     continuity_tolerance: float
+
+
+@dataclass(frozen=True)
+class TransientSettings:
+    """pimpleFoam runs and their time average; see the schema."""
+
+    max_courant: float
+    startup_flow_throughs: float
+    average_flow_throughs: float
+    settle_tolerance: float
 
 
 @dataclass(frozen=True)
@@ -100,6 +113,10 @@ def mesh_settings(config: dict | None = None) -> MeshSettings:
 
 def solver_settings(config: dict | None = None) -> SolverSettings:
     return _section(SolverSettings, config or {}, "solver")
+
+
+def transient_settings(config: dict | None = None) -> TransientSettings:
+    return _section(TransientSettings, config or {}, "transient")
 
 
 def gci_settings(config: dict | None = None) -> GciSettings:

@@ -17,10 +17,10 @@ from pathlib import Path
 from channel_format import Channel, ChannelError, load_channel, write_channel
 from pipeline import plots, tables
 from pipeline.compare import compare, first_separation_after, reduced_answer
-from pipeline.foam import import_mesh, solve, write_case
+from pipeline.foam import import_mesh, map_fields, solve, write_case
 from pipeline.mesh import mesh_channel
 from pipeline.post import postprocess, read_wall_csv, write_wall_csv
-from pipeline.settings import gci_settings, mesh_settings, solver_settings
+from pipeline.settings import gci_settings, mesh_settings, solver_settings, transient_settings
 from pipeline.uncertainty import grid_convergence, level_uncertainties
 
 
@@ -69,9 +69,19 @@ def mesh_step(channel_file: Path, level: str, msh: Path, info_json: Path, config
     info_json.write_text(json.dumps(info, indent=2))
 
 
+#: The references a channel can be run with: ``auto`` (the model of
+#: :func:`pipeline.foam.choose_model`, steady, transient laminar where steady laminar does not
+#: converge) and ``laminar_transient`` (transient laminar, time-averaged, whatever the Re).
+REFERENCES = ("auto", "laminar_transient")
+
+
 def case_step(channel_file: Path, msh: Path, info_json: Path, case: Path, threads: int,
-              config: dict) -> None:
-    """OpenFOAM case: imported mesh (checkMesh must pass) and dictionaries."""
+              config: dict, reference: str = "auto", initial_case: Path | None = None) -> None:
+    """OpenFOAM case: imported mesh (checkMesh must pass), dictionaries and initial fields
+    (mapped from ``initial_case``, a solved case of the same channel on a coarser mesh, when
+    given)."""
+    if reference not in REFERENCES:
+        raise ValueError(f"reference {reference!r}: one of {REFERENCES}")
     channel = load_channel(channel_file)
     if case.exists():
         shutil.rmtree(case)
@@ -80,15 +90,40 @@ def case_step(channel_file: Path, msh: Path, info_json: Path, case: Path, thread
         raise ChannelError(f"{case}: checkMesh failed: {check['failed_checks']} "
                            f"(see {case / 'log.checkMesh'})")
     info = json.loads(info_json.read_text())
+    forced = reference == "laminar_transient"
     setup = write_case(channel, case, solver_settings(config), threads=threads,
-                       inlet_nodes_y=info.get("inlet_nodes_y_m"))
-    (case / "setup.json").write_text(json.dumps({**setup, **check}, indent=2))
+                       inlet_nodes_y=info.get("inlet_nodes_y_m"),
+                       transient=transient_settings(config) if forced else None,
+                       model="laminar" if forced else None)
+    if initial_case is not None:
+        map_fields(Path(initial_case), case)
+        setup["initialised_from"] = str(initial_case)
+    (case / "setup.json").write_text(json.dumps({**setup, **check, "reference": reference},
+                                                indent=2))
 
 
 def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
                config: dict) -> None:
+    """Run the case as set up; a steady laminar run that does not converge (but does not blow
+    up) is run again transient and time-averaged, and its report says so."""
     channel = load_channel(channel_file)
-    report = solve(case, channel, solver_settings(config), threads=threads)
+    settings, transient = solver_settings(config), transient_settings(config)
+    setup = json.loads((case / "setup.json").read_text())
+    report = solve(case, channel, settings, threads=threads,
+                   transient=transient if setup["transient"] else None)
+    if not setup["transient"] and setup["model"] == "laminar" \
+            and report.status == "not_converged":
+        steady = report
+        (case / "log.simpleFoam").rename(case / "log.simpleFoam.steady")
+        setup.update(write_case(channel, case, settings, threads=threads,
+                                inlet_nodes_y=setup.get("inlet_nodes_y_m"),
+                                transient=transient, model="laminar"))
+        (case / "setup.json").write_text(json.dumps(setup, indent=2))
+        report = solve(case, channel, settings, threads=threads, transient=transient)
+        report.wall_time_s += steady.wall_time_s
+        report.message = "; ".join(m for m in (
+            f"steady laminar did not converge in {steady.iterations} iterations "
+            f"({steady.message})", report.message) if m)
     report_json.write_text(report.to_json())
 
 
@@ -108,10 +143,13 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
                "mesh": {k: info[k] for k in ("cells", "representative_size_m", "sizes_m")},
                "final_residuals": report["final_residuals"],
                "continuity_error": report.get("continuity_error"),
-               "output_change": report["output_change"]}
+               "output_change": report["output_change"],
+               "reference": setup.get("reference", "auto"), "transient": setup["transient"],
+               "average": report.get("average") or None}
     summary_json.parent.mkdir(parents=True, exist_ok=True)
-    if report["status"] in ("converged", "not_converged"):
-        result = postprocess(case, channel, mesh_settings(config))
+    if report["status"] in ("steady", "time_averaged", "not_converged"):
+        result = postprocess(case, channel, mesh_settings(config),
+                             setup.get("average_start_s") if setup["transient"] else None)
         profiles = result.pop("profiles")
         internal = result.pop("internal")
         summary.update(result)
@@ -226,11 +264,14 @@ def gci_step(channels: dict[str, Path], summaries: dict[tuple[str, str], Path], 
 
 
 def uncertainty_step(comparison_files: list[Path], gci_csv: Path, out_csv: Path,
-                     out_md: Path) -> None:
+                     out_md: Path, laminar_files: list[Path] = ()) -> None:
     """The error table with each flow-rate and separation error set against the CFD's own
-    grid uncertainty at the row's level."""
+    grid uncertainty at the row's level and, where a second (laminar) reference of the same
+    channel and level exists, against that one too, with the spread of the two references
+    (their model-form uncertainty)."""
     rows = [json.loads(Path(f).read_text()) for f in comparison_files]
     tables.attach_uncertainty(rows, tables.read_csv(gci_csv))
+    tables.attach_model_form(rows, [json.loads(Path(f).read_text()) for f in laminar_files])
     tables.write_error_tables(rows, out_csv, out_md, with_uncertainty=True)
 
 

@@ -7,13 +7,16 @@ import csv
 from pathlib import Path
 
 ERROR_COLUMNS = [
-    "channel", "level", "status", "converged", "model", "reynolds", "mesh_kind", "cells",
-    "iterations", "wall_time_s", "pressure_roughness", "y_plus_max", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
+    "channel", "level", "reference", "status", "converged", "model", "reynolds", "mesh_kind",
+    "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
+    "flow_rate_fluctuation", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
     "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
     "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
     "velum_force_reduced_n", "velum_force_error", "validity_warnings"]
 UNCERTAINTY_COLUMNS = ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
-                       "separation_cfd_uncertainty_gaps", "separation_verdict"]
+                       "separation_cfd_uncertainty_gaps", "separation_verdict",
+                       "status_laminar", "flow_rate_error_laminar", "model_form_flow_uncertainty",
+                       "separation_error_gaps_laminar", "model_form_separation_gaps"]
 GCI_COLUMNS = ["channel", "metric", "observed_order", "extrapolated", "gci_fine", "convergence",
                "converged_all", "phi_coarse", "phi_medium", "phi_fine", "uncertainty_small",
                "uncertainty_medium", "uncertainty_fine", "r21", "r32", "h_small_m",
@@ -51,6 +54,7 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
     write_csv(rows, columns, csv_path)
     shown = ["channel", "level", "status", "converged", "model", "reynolds", "mesh_kind",
              "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
+             "flow_rate_fluctuation",
              "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
              "pressure_rms_error", "pressure_max_error", "velum_force_error"]
     if any(row.get("validity_warnings") for row in rows):
@@ -63,7 +67,11 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
         text += (" The uncertainty columns hold the CFD's own discretization uncertainty at the "
                  "row's level, from the grid-convergence study (results/convergence/gci.csv); "
                  "an error within it is not evidence of agreement, and where they are empty "
-                 "that uncertainty was not measured.")
+                 "that uncertainty was not measured. The *_laminar columns judge the reduced "
+                 "model against the second reference (transient laminar, time-averaged, on "
+                 "the same mesh); model_form_* is the spread of the two references, "
+                 "|laminar - primary| (flow over the primary's, separation in minimum gaps): "
+                 "the reference's own model-form uncertainty.")
     lines = ["# Reduced model vs CFD", "", text, "",
              "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
     for row in rows:
@@ -109,3 +117,25 @@ def attach_uncertainty(rows: list[dict], gci_rows: list[dict]) -> None:
             row[f"{key}_cfd_uncertainty{suffix}"] = u
             row[f"{key}_verdict"] = ("beyond CFD uncertainty" if abs(row[error_key]) > u
                                      else "within CFD uncertainty")
+
+
+def attach_model_form(rows: list[dict], laminar_rows: list[dict]) -> None:
+    """Add the second (laminar) reference's errors to the primary rows of the same channel and
+    level, and the spread of the two references: ``model_form_flow_uncertainty`` =
+    |Q_laminar - Q_primary| / |Q_primary|, ``model_form_separation_gaps`` = |x_laminar -
+    x_primary| / h0 (from the separation errors, which share the reduced model's point)."""
+    table = {(r["channel"], r["level"]): r for r in laminar_rows}
+    for row in rows:
+        other = table.get((row["channel"], row["level"]))
+        if other is None:
+            continue
+        row["status_laminar"] = other.get("status")
+        row["flow_rate_error_laminar"] = other.get("flow_rate_error")
+        row["separation_error_gaps_laminar"] = other.get("separation_error_gaps")
+        usable = row.get("converged") and other.get("converged")
+        q1, q2 = row.get("flow_rate_cfd_m3s"), other.get("flow_rate_cfd_m3s")
+        if usable and q1 and q2 is not None:
+            row["model_form_flow_uncertainty"] = abs(q2 - q1) / abs(q1)
+        s1, s2 = row.get("separation_error_gaps"), other.get("separation_error_gaps")
+        if usable and s1 is not None and s2 is not None:
+            row["model_form_separation_gaps"] = abs(s1 - s2)

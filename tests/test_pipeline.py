@@ -90,8 +90,11 @@ def test_levels_halve_every_size_of_the_unstructured_fallback(tmp_path):
 def test_auto_model_follows_the_reynolds_threshold():
     channel = load_channel(CHANNELS / "cosine_bump_re300.yaml")
     settings = solver_settings()
-    assert choose_model(channel, 100, settings) == "laminar"
-    assert choose_model(channel, 300, settings) == "kOmegaSST"
+    # schema default laminar_max_reynolds = 1000 (below sustained turbulence in a plane
+    # channel, Patel & Head 1969)
+    assert choose_model(channel, 300, settings) == "laminar"
+    assert choose_model(channel, 1000, settings) == "laminar"
+    assert choose_model(channel, 2000, settings) == "kOmegaSST"
 
 
 def test_log_parsing_and_stability():
@@ -259,7 +262,7 @@ def test_laminar_backward_facing_step_reattaches_where_erturk_2008_says(tmp_path
 
 
 
-@pytest.mark.parametrize("sum_local, status", [(1e-3, "converged"), (10.0, "not_converged")])
+@pytest.mark.parametrize("sum_local, status", [(1e-3, "steady"), (10.0, "not_converged")])
 def test_mass_conservation_stands_in_for_a_stalled_pressure_residual(tmp_path, sum_local,
                                                                      status):
     """p residual 5e-3 (above its 1e-3 bound), U residuals and outputs converged: the run has

@@ -5,10 +5,11 @@ Debian's OpenFOAM v1912 (package ``openfoam``); :data:`.run.FOAM_ENV` holds the 
 needs there.
 """
 
-from pipeline.foam.case import choose_model, import_mesh, sizing_flow_rate, write_case
+from pipeline.foam.case import (choose_model, import_mesh, map_fields, sizing_flow_rate,
+                                write_case)
 from pipeline.foam.judge import RunReport, judge_run, monitored_series, output_change, parse_log
 from pipeline.foam.run import FoamError, run_foam, solve
 
-__all__ = ["FoamError", "RunReport", "choose_model", "import_mesh", "judge_run",
+__all__ = ["FoamError", "RunReport", "choose_model", "import_mesh", "judge_run", "map_fields",
            "monitored_series", "output_change", "parse_log", "run_foam", "sizing_flow_rate",
            "solve", "write_case"]

@@ -13,7 +13,7 @@ import numpy as np
 
 from channel_format import Channel
 from pipeline.foam.run import run_foam
-from pipeline.settings import SolverSettings
+from pipeline.settings import SolverSettings, TransientSettings
 
 TEMPLATES = Path(__file__).parent / "templates"
 _ENV = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)),
@@ -46,10 +46,11 @@ def import_mesh(msh: Path, case: Path) -> dict:
     from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
     case.mkdir(parents=True, exist_ok=True)
-    render(case, "system/controlDict", end=1, monitors=False)
-    render(case, "system/fvSchemes")
+    render(case, "system/controlDict", application="simpleFoam", end=1, delta_t=1,
+           monitors=False, transient=False)
+    render(case, "system/fvSchemes", transient=False)
     render(case, "system/fvSolution", residual_p=1e-4, residual_u=1e-5,
-           residual_turbulence=1e-5)
+           residual_turbulence=1e-5, transient=False)
     run_foam(["gmshToFoam", str(msh.resolve())], case, "gmshToFoam")
     boundary = ParsedParameterFile(str(case / "constant" / "polyMesh" / "boundary"),
                                    boundaryDict=True)
@@ -69,9 +70,17 @@ def import_mesh(msh: Path, case: Path) -> dict:
 
 
 def choose_model(channel: Channel, reynolds: float, settings: SolverSettings) -> str:
+    """The channel's model, or for ``auto`` laminar up to ``laminar_max_reynolds`` (Re = q/nu)
+    and kOmegaSST above."""
     if channel.model != "auto":
         return channel.model
     return "laminar" if reynolds <= settings.laminar_max_reynolds else "kOmegaSST"
+
+
+def flow_through_time_s(channel: Channel, flow_rate_m3s: float) -> float:
+    """T = channel length / mean inlet velocity: the time unit of a transient run."""
+    mean_u = abs(flow_rate_m3s) / (channel.depth_m * channel.inlet_height_m)
+    return (channel.x_outlet - channel.x_inlet) / mean_u
 
 
 def sizing_flow_rate(channel: Channel) -> float:
@@ -103,26 +112,60 @@ def _inlet_velocity(channel: Channel, flow_rate: float, inlet_nodes_y=None) -> s
 
 
 def write_case(channel: Channel, case: Path, settings: SolverSettings,
-               threads: int = 1, inlet_nodes_y=None) -> dict:
-    """Dictionaries and initial fields of the steady run of ``channel`` in ``case``."""
+               threads: int = 1, inlet_nodes_y=None, transient: TransientSettings | None = None,
+               model: str | None = None) -> dict:
+    """Dictionaries and initial fields of the run of ``channel`` in ``case``: steady
+    (simpleFoam, stopping itself once settled), or with ``transient`` given, transient
+    (pimpleFoam) over a start-up and an averaging window. ``model`` overrides the choice of
+    :func:`choose_model`."""
     q = sizing_flow_rate(channel)
     re_number = channel.reynolds_number(q)
-    model = choose_model(channel, re_number, settings)
+    model = model or choose_model(channel, re_number, settings)
     mean_u = q / (channel.depth_m * channel.inlet_height_m)
     if channel.flow_rate_m3s is not None:
         u_inlet, p_inlet = _inlet_velocity(channel, q, inlet_nodes_y), "type zeroGradient;"
+        stop_function, stop_field = "inletPressure", "areaAverage(inlet,p)"
+        stop_scale = max(abs(channel.pressure_drop_pa or 0.0) / channel.density_kg_m3,
+                         0.5 * (q / (channel.depth_m * channel.min_gap_m)) ** 2)
     else:
         p0 = _g(channel.pressure_drop_pa / channel.density_kg_m3, 10)
         u_inlet = "type pressureInletOutletVelocity; value uniform (0 0 0);"
         p_inlet = f"type totalPressure; p0 uniform {p0}; value uniform {p0};"
+        stop_function, stop_field, stop_scale = "inletFlow", "sum(inlet,phi)", q
     context = {
-        "end": settings.max_iterations, "monitors": True, "model": model,
+        "monitors": True, "model": model, "transient": transient is not None,
         "nu": _g(channel.kinematic_viscosity_m2_s, 10), "mean_u": _g(mean_u, 10),
         "u_inlet": u_inlet, "p_inlet": p_inlet, "ranks": threads,
-        # SIMPLE stops by itself 100x below the judgement bounds (or at max_iterations).
+        # SIMPLE's own residual control sits 100x below the judgement bounds: the
+        # runTimeControl below ends a steady run first, or max_iterations does.
         "residual_p": settings.residual_p / 100, "residual_u": settings.residual_u / 100,
         "residual_turbulence": settings.residual_turbulence / 100,
     }
+    setup = {"model": model, "reynolds_expected": re_number, "expected_flow_rate_m3s": q,
+             "transient": transient is not None, "inlet_nodes_y_m": inlet_nodes_y}
+    if transient is None:
+        residuals = [("U", settings.residual_u / 10)]
+        if model != "laminar":
+            residuals += [("k", settings.residual_turbulence / 10),
+                          ("omega", settings.residual_turbulence / 10)]
+        context.update(application="simpleFoam", end=settings.max_iterations, delta_t=1,
+                       stop_function=stop_function, stop_field=stop_field,
+                       stop_tolerance=_g(settings.stop_tolerance * stop_scale, 6),
+                       stop_window=settings.stop_window, stop_residuals=residuals)
+    else:
+        period = flow_through_time_s(channel, q)
+        start = transient.startup_flow_throughs * period
+        end = start + transient.average_flow_throughs * period
+        throat_u = q / (channel.depth_m * channel.min_gap_m)
+        # A first step well inside the Courant limit on the throat's cells (about h0/8
+        # long); pimpleFoam then grows it to maxCo.
+        context.update(application="pimpleFoam", end=_g(end, 8), average_start=_g(start, 8),
+                       delta_t=_g(0.05 * channel.min_gap_m / 8 / throat_u, 4),
+                       max_courant=transient.max_courant,
+                       # eight instantaneous solutions in the window: the fluctuation of the
+                       # separation points (pipeline.post.separation_fluctuation)
+                       write_interval=_g((end - start) / 8, 8))
+        setup.update(flow_through_time_s=period, average_start_s=start, end_time_s=end)
     files = list(BASE_FILES)
     if model != "laminar":
         k = 1.5 * (settings.turbulence_intensity * mean_u) ** 2
@@ -131,9 +174,18 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
         files += RAS_FILES
     if threads > 1:
         files.append("system/decomposeParDict")
-    if (case / "0").exists():
-        shutil.rmtree(case / "0")
+    for stale in [case / "0", case / "postProcessing",
+                  *[d for d in case.glob("[0-9]*") if d.is_dir()], *case.glob("processor*")]:
+        if stale.exists():
+            shutil.rmtree(stale)
     for relative in files:
         render(case, relative, **context)
     (case / "case.foam").touch()
-    return {"model": model, "reynolds_expected": re_number, "expected_flow_rate_m3s": q}
+    return setup
+
+
+def map_fields(source: Path, case: Path) -> None:
+    """The latest solution of ``source`` (the same domain on another mesh, the same patches)
+    interpolated onto ``case``'s initial fields: OpenFOAM's mapFields -consistent."""
+    run_foam(["mapFields", str(source.resolve()), "-consistent", "-sourceTime", "latestTime"],
+             case, "mapFields")

@@ -1,5 +1,10 @@
-"""Judging a steady run: initial residuals, SIMPLE's own message and floating-point blow-ups in
-the log, and the stability of the monitored outputs over the last iterations."""
+"""Judging a run. Steady: initial residuals, SIMPLE's own message and floating-point blow-ups in
+the log, mass conservation and the stability of the monitored outputs over the last
+iterations. Transient: blow-ups, the end time reached, and an average that has settled (the
+means of the averaging window's two halves agree).
+
+Statuses: ``steady`` and ``time_averaged`` (results to use), ``not_converged`` (results
+reported, never used as a reference), ``diverged`` and ``failed`` (no results)."""
 
 from __future__ import annotations
 
@@ -11,12 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from channel_format import Channel
-from pipeline.settings import SolverSettings
+from pipeline.settings import SolverSettings, TransientSettings
 
 
 @dataclass
 class RunReport:
-    status: str                       # converged | not_converged | diverged | failed
+    status: str        # steady | time_averaged | not_converged | diverged | failed
     converged: bool
     iterations: int
     wall_time_s: float
@@ -25,6 +30,7 @@ class RunReport:
     output_change: float | None = None
     continuity_error: float | None = None
     message: str = ""
+    average: dict = field(default_factory=dict)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -34,8 +40,9 @@ _RESIDUAL = re.compile(r"Solving for (\w+), Initial residual = ([^,]+), Final re
 
 
 def parse_log(text: str) -> dict:
-    """Iteration count, last initial residual per field, SIMPLE's message, signs of blow-up."""
-    times = re.findall(r"^Time = (\d+)", text, flags=re.M)
+    """Iteration (time step) count, last time, last initial residual per field, SIMPLE's
+    message, signs of blow-up."""
+    times = re.findall(r"^Time = ([0-9.eE+-]+)", text, flags=re.M)
     residuals: dict[str, float] = {}
     blocks = [b for b in text.split("\nTime = ") if _RESIDUAL.search(b)]
     for name, value in _RESIDUAL.findall(blocks[-1] if blocks else ""):
@@ -50,7 +57,8 @@ def parse_log(text: str) -> dict:
         sum_local = float(continuity[-1]) if continuity else None
     except ValueError:
         sum_local = float("nan")
-    return {"iterations": int(times[-1]) if times else 0, "residuals": residuals,
+    return {"iterations": len(times), "last_time": float(times[-1]) if times else 0.0,
+            "residuals": residuals,
             "simple_converged": "SIMPLE solution converged" in text, "blown_up": blown,
             "continuity_sum_local": sum_local}
 
@@ -122,13 +130,77 @@ def judge_run(case: Path, channel: Channel, settings: SolverSettings, failed: st
         status = "diverged" if (info["blown_up"] or not failed) else "failed"
         message = failed.splitlines()[0] if failed else "floating-point blow-up in the log"
     elif (info["simple_converged"] or below) and stable:
-        status, message = "converged", ""
+        status, message = "steady", ""
     else:
         status = "not_converged"
         message = (f"after {info['iterations']} iterations: residuals {residuals}, continuity "
                    f"error {continuity}, output change {change} over the last "
                    f"{settings.stability_window:.0%}")
-    return RunReport(status=status, converged=status == "converged",
+    return RunReport(status=status, converged=status == "steady",
                      iterations=info["iterations"], wall_time_s=wall_time_s,
                      final_residuals=residuals, simple_converged=info["simple_converged"],
                      output_change=change, continuity_error=continuity, message=message)
+
+
+def window_statistics(series: np.ndarray, start: float) -> dict | None:
+    """Mean, RMS fluctuation, amplitude ((max - min) / 2) of a time series (t, y) from
+    ``start`` on, and the difference of the means of the window's two halves over the mean."""
+    if series is None:
+        return None
+    window = series[series[:, 0] >= start]
+    if len(window) < 20:
+        return None
+    t, y = window[:, 0], window[:, 1]
+    if not np.all(np.isfinite(y)):
+        return {"mean": float("nan"), "rms": float("nan"), "amplitude": float("nan"),
+                "halves_difference": float("inf"), "samples": int(len(y))}
+    dt = np.gradient(t)
+    mean = float(np.sum(y * dt) / np.sum(dt))
+    middle = 0.5 * (t[0] + t[-1])
+    first, second = t < middle, t >= middle
+    halves = [float(np.sum(y[m] * dt[m]) / np.sum(dt[m])) for m in (first, second)]
+    return {"mean": mean, "rms": float(np.sqrt(np.sum((y - mean) ** 2 * dt) / np.sum(dt))),
+            "amplitude": float(0.5 * (np.max(y) - np.min(y))),
+            "halves_difference": abs(halves[1] - halves[0]) / abs(mean) if mean else
+            float("inf"), "samples": int(len(y))}
+
+
+def judge_transient(case: Path, channel: Channel, settings: TransientSettings, failed: str,
+                    wall_time_s: float) -> RunReport:
+    """The verdict of a transient run: ``time_averaged`` when it reached its end time without
+    blowing up and the average of its free output (the flow rate at a given pressure drop,
+    the inlet pressure at a given flow rate) settled to ``settle_tolerance``."""
+    setup = json.loads((case / "setup.json").read_text())
+    log_file = case / "log.pimpleFoam"
+    info = parse_log(log_file.read_text(errors="replace") if log_file.exists() else "")
+    series = monitored_series(case)
+    start, end = setup["average_start_s"], setup["end_time_s"]
+    stats = {name: window_statistics(series.get(name), start)
+             for name in ("inletFlow", "inletPressure")}
+    if stats["inletPressure"] is not None:
+        stats["inletPressure"] = {k: v * channel.density_kg_m3 if k in ("mean", "rms",
+                                                                        "amplitude") else v
+                                  for k, v in stats["inletPressure"].items()}
+    free = stats["inletPressure" if channel.flow_rate_m3s is not None else "inletFlow"]
+    average = {"start_s": start, "end_s": end, "flow_through_time_s":
+               setup["flow_through_time_s"], "flow_rate_m3s": stats["inletFlow"],
+               "inlet_pressure_pa": stats["inletPressure"]}
+    reached = info["last_time"] >= end * (1 - 1e-6)
+    residuals = info["residuals"]
+    if failed or info["blown_up"] or any(not np.isfinite(v) for v in residuals.values()):
+        status = "diverged" if (info["blown_up"] or not failed) else "failed"
+        message = failed.splitlines()[0] if failed else "floating-point blow-up in the log"
+    elif not reached or free is None:
+        status = "not_converged"
+        message = f"stopped at t = {info['last_time']:.4g} s before the end {end:.4g} s"
+    elif free["halves_difference"] > settings.settle_tolerance:
+        status = "not_converged"
+        message = (f"the average did not settle: the means of the two halves of "
+                   f"[{start:.4g}, {end:.4g}] s differ by {free['halves_difference']:.2%} "
+                   f"(> {settings.settle_tolerance:.2%})")
+    else:
+        status, message = "time_averaged", ""
+    return RunReport(status=status, converged=status == "time_averaged",
+                     iterations=info["iterations"], wall_time_s=wall_time_s,
+                     final_residuals=residuals, output_change=free["halves_difference"]
+                     if free else None, message=message, average=average)

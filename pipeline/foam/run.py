@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from channel_format import Channel
-from pipeline.settings import SolverSettings
+from pipeline.settings import SolverSettings, TransientSettings
 
 FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam", "WM_PROJECT_VERSION": "v1912",
             "TERM": "dumb", "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
@@ -76,26 +76,31 @@ def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600
     return log
 
 
-def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int = 1):
-    """Run simpleFoam (in parallel with ``threads`` > 1) and judge the run
-    (:func:`pipeline.foam.judge.judge_run`)."""
-    from pipeline.foam.judge import judge_run
+def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int = 1,
+          transient: TransientSettings | None = None):
+    """Run the case's solver (simpleFoam, or pimpleFoam with ``transient``; in parallel with
+    ``threads`` > 1) and judge the run (:mod:`pipeline.foam.judge`)."""
+    from pipeline.foam.judge import judge_run, judge_transient
 
+    application = "pimpleFoam" if transient is not None else "simpleFoam"
     start = time.perf_counter()
     try:
         if threads > 1:
             run_foam(["decomposePar", "-force"], case, "decomposePar")
-            run_foam(["mpirun", "-np", str(threads), "--oversubscribe", "simpleFoam", "-parallel"],
-                     case, "simpleFoam")
-            run_foam(["reconstructPar", "-latestTime"], case, "reconstructPar")
+            run_foam(["mpirun", "-np", str(threads), "--oversubscribe", application, "-parallel"],
+                     case, application)
+            run_foam(["reconstructPar"] + ([] if transient is not None else ["-latestTime"]),
+                     case, "reconstructPar")
             for d in case.glob("processor*"):
                 shutil.rmtree(d, ignore_errors=True)
         else:
-            run_foam(["simpleFoam"], case, "simpleFoam")
+            run_foam([application], case, application)
         failed = ""
     except FoamKilled:
         raise  # the rule fails and Snakemake removes its outputs: the solve is redone
     except FoamError as exc:
         failed = str(exc)
     wall = time.perf_counter() - start
+    if transient is not None:
+        return judge_transient(case, channel, transient, failed, wall)
     return judge_run(case, channel, settings, failed, wall)

@@ -1,4 +1,8 @@
 # One CFD run of a channel at a level: mesh (gmsh), solve (OpenFOAM), post-process (pyvista).
+# results/cfd/NAME/LEVEL/ holds the primary reference (the model of model: auto, steady, or
+# transient laminar time-averaged where steady laminar does not converge);
+# results/cfd/NAME/LEVEL/laminar/ the second one, transient laminar time-averaged on the same
+# mesh (the reference's model-form uncertainty where the flow is transitional).
 
 rule mesh:
     input:
@@ -24,12 +28,14 @@ rule solve:
         channel=channel_file,
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
+        initial=coarser_case(),
         code=SOLVE_CODE,
     output:
         case=directory("results/cfd/{name}/{level}/case"),
         report="results/cfd/{name}/{level}/solve.json",
     params:
-        settings={"solver": config["solver"]},
+        settings={"solver": config["solver"], "transient": config["transient"]},
+        reference="auto",
     threads: THREADS
     resources:
         mem_mb=4000,
@@ -39,7 +45,8 @@ rule solve:
     run:
         with steps.logged(log[0]):
             steps.case_step(Path(input.channel), Path(input.msh), Path(input.info),
-                            Path(output.case), threads, params.settings)
+                            Path(output.case), threads, params.settings, params.reference,
+                            first(input.initial))
             steps.solve_step(Path(input.channel), Path(output.case), threads,
                              Path(output.report), params.settings)
 
@@ -56,9 +63,10 @@ rule post:
         walls="results/cfd/{name}/{level}/walls.csv",
         velocity=report("results/cfd/{name}/{level}/velocity.png",
                         caption="../report/velocity.rst", category="Velocity fields",
-                        labels={"channel": "{name}", "level": "{level}"}),
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "primary"}),
     params:
-        settings={"mesh": config["mesh"]},
+        settings={"mesh": config["mesh"], "transient": config["transient"]},
     log:
         "results/logs/cfd/{name}/{level}/post.log",
     run:
@@ -66,3 +74,38 @@ rule post:
             steps.post_step(Path(input.channel), Path(input.case), Path(input.report),
                             Path(input.info), wildcards.level, Path(output.summary),
                             Path(output.walls), Path(output.velocity), params.settings)
+
+
+use rule solve as solve_laminar with:
+    input:
+        channel=channel_file,
+        msh="results/cfd/{name}/{level}/mesh.msh",
+        info="results/cfd/{name}/{level}/mesh.json",
+        initial=coarser_case("laminar/"),
+        code=SOLVE_CODE,
+    output:
+        case=directory("results/cfd/{name}/{level}/laminar/case"),
+        report="results/cfd/{name}/{level}/laminar/solve.json",
+    params:
+        settings={"solver": config["solver"], "transient": config["transient"]},
+        reference="laminar_transient",
+    log:
+        "results/logs/cfd/{name}/{level}/laminar/solve.log",
+
+
+use rule post as post_laminar with:
+    input:
+        channel=channel_file,
+        case="results/cfd/{name}/{level}/laminar/case",
+        report="results/cfd/{name}/{level}/laminar/solve.json",
+        info="results/cfd/{name}/{level}/mesh.json",
+        code=POST_CODE,
+    output:
+        summary="results/cfd/{name}/{level}/laminar/summary.json",
+        walls="results/cfd/{name}/{level}/laminar/walls.csv",
+        velocity=report("results/cfd/{name}/{level}/laminar/velocity.png",
+                        caption="../report/velocity.rst", category="Velocity fields",
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "laminar"}),
+    log:
+        "results/logs/cfd/{name}/{level}/laminar/post.log",

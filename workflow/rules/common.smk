@@ -50,3 +50,21 @@ def channel_file(wildcards):
     if wildcards.name.startswith("baseline_t"):
         checkpoints.reduced_baseline.get()
     return str(channel_path(wildcards.name))
+
+
+def coarser_case(reference_dir=""):
+    """The input function of a solve: the next coarser level's solved case of the same channel
+    and reference (``reference_dir``: "" or "laminar/"), its solution the initial field, when
+    solver.initialise_from_coarser is on."""
+    def inputs(wildcards):
+        if wildcards.level == "small" or not config["solver"]["initialise_from_coarser"]:
+            return []
+        coarser = LEVELS[LEVELS.index(wildcards.level) - 1]
+        return [f"results/cfd/{wildcards.name}/{coarser}/{reference_dir}case"]
+    return inputs
+
+
+def first(files):
+    """The first of a rule's named input files, or None when it has none."""
+    files = [files] if isinstance(files, str) else list(files)
+    return Path(files[0]) if files else None

@@ -14,7 +14,8 @@ rule compare:
         pressure=report("results/cfd/{name}/{level}/wall_pressure.png",
                         caption="../report/wall_pressure.rst",
                         category="Wall pressure: CFD vs reduced model",
-                        labels={"channel": "{name}", "level": "{level}"}),
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "primary"}),
     log:
         "results/logs/cfd/{name}/{level}/compare.log",
     run:
@@ -22,6 +23,24 @@ rule compare:
             steps.compare_step(Path(input.channel), Path(input.summary), Path(input.walls),
                                Path(output.comparison), Path(output.errors),
                                Path(output.pressure))
+
+
+use rule compare as compare_laminar with:
+    input:
+        channel=channel_file,
+        summary="results/cfd/{name}/{level}/laminar/summary.json",
+        walls="results/cfd/{name}/{level}/laminar/walls.csv",
+        code=COMPARE_CODE,
+    output:
+        comparison="results/cfd/{name}/{level}/laminar/comparison.json",
+        errors="results/cfd/{name}/{level}/laminar/errors.csv",
+        pressure=report("results/cfd/{name}/{level}/laminar/wall_pressure.png",
+                        caption="../report/wall_pressure.rst",
+                        category="Wall pressure: CFD vs reduced model",
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "laminar"}),
+    log:
+        "results/logs/cfd/{name}/{level}/laminar/compare.log",
 
 
 rule verify_table:

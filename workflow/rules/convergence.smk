@@ -1,4 +1,5 @@
-# Grid convergence of the CFD (Celik et al. 2008) and the verification table set against it.
+# Grid convergence of the CFD (Celik et al. 2008) and the verification table set against it and
+# against the second (laminar, time-averaged) reference of the reduced solver's shapes.
 
 rule gci_table:
     input:
@@ -39,6 +40,28 @@ rule uncertainty_table:
         with steps.logged(log[0]):
             steps.uncertainty_step([Path(f) for f in input.comparisons], Path(input.gci),
                                    Path(output.csv), Path(output.md))
+
+
+rule model_form_table:
+    input:
+        comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
+                           level=LEVEL),
+        laminar=expand("results/cfd/{name}/{level}/laminar/comparison.json",
+                       name=BASELINE_NAMES, level=LEVEL),
+        gci="results/convergence/gci.csv",
+        code=TABLE_CODE,
+    output:
+        csv=report("results/model_form/errors.csv", caption="../report/errors_model_form.rst",
+                   category="Error tables",
+                   labels={"table": "reduced vs both CFD references, with their uncertainties"}),
+        md="results/model_form/errors.md",
+    log:
+        "results/logs/model_form_table.log",
+    run:
+        with steps.logged(log[0]):
+            steps.uncertainty_step([Path(f) for f in input.comparisons], Path(input.gci),
+                                   Path(output.csv), Path(output.md),
+                                   [Path(f) for f in input.laminar])
 
 
 rule bfs_table:

@@ -81,14 +81,15 @@ properties:
       first_cell_fraction:
         description: >
           height of the wall cells over the local gap at level small (halved per level).
-          Measured on the baseline shapes (kOmegaSST, low-Re wall treatment): 0.02 gives
-          y+ max about 5 at small, 2.5 at medium, 1.3 at fine (reported per run); 0.003 gives
-          y+ below 1 at small, but then the steady runs' pressure residual stalls near 5e-3
-          (pipeline README)
+          Measured on the baseline shapes (kOmegaSST, low-Re wall treatment): 0.003 gives
+          y+ max 0.6-0.8 at small (reported per run; 0.02 gave about 5); the runs stop on
+          their settled outputs and mass conservation (solver.stop_tolerance,
+          solver.continuity_tolerance), not on the pressure residual, which stalls near 5e-3
+          on these meshes (docs/cfd.md)
         type: number
         exclusiveMinimum: 0
         maximum: 0.25
-        default: 0.02
+        default: 0.003
       max_growth:
         description: largest ratio of neighbouring cell heights across the channel at level small
         type: number
@@ -160,13 +161,36 @@ properties:
     properties:
       laminar_max_reynolds:
         description: >
-          model auto: laminar up to this Re = q/nu, kOmegaSST above. Measured: steady laminar
-          converges at Re = 100 and not at 300 on these meshes (the jet flaps; NOTES.md saw 300
-          converge on a structured mesh and 500-2000 fail), so the bound sits between them.
+          model auto: laminar up to this Re = q/nu (the channel's own definition, mean velocity
+          times height over nu), kOmegaSST above. 1000 lies below the Reynolds number at which
+          turbulence can sustain itself in a plane channel (Re = 2q/nu of about 1300-2000:
+          Patel & Head 1969, J. Fluid Mech. 38:181; q/nu of about 650-1000), so every run
+          below it is laminar; where steady laminar does not converge the run is transient
+          laminar and time-averaged (transient). Above it the flow is transitional and
+          kOmegaSST is the primary reference, transient laminar the second (docs/cfd.md)
         type: number
         exclusiveMinimum: 0
-        default: 200.0
+        default: 1000.0
       max_iterations: {type: integer, minimum: 10, default: 5000}
+      stop_tolerance:
+        description: >
+          a steady run stops itself when its free output (inlet pressure at a given flow,
+          flow at a given pressure drop) differs from its running average over stop_window
+          iterations by at most this fraction of its expected size, and the initial residuals
+          of U, k and omega are below a tenth of the judgement bounds (OpenFOAM's
+          runTimeControl); measured: a baseline shape then stops at 700 of 5000 iterations
+          with its flow rate within 2e-6 of the 5000-iteration one
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-5
+      stop_window: {type: integer, minimum: 10, default: 100}
+      initialise_from_coarser:
+        description: >
+          start a medium or fine run from the next coarser level's solution of the same
+          channel and reference (OpenFOAM's mapFields, -consistent) instead of a uniform
+          field; the converged answer does not depend on it, the iteration count does
+        type: boolean
+        default: true
       residual_p:
         description: converged = last initial residuals at most these and the outputs stable
         type: number
@@ -199,6 +223,33 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: 0.05
+  transient:
+    description: >
+      transient laminar runs (pimpleFoam, PISO), time-averaged (pipeline/foam/). Times are in
+      flow-through times of the channel, T = channel length / mean inlet velocity
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_courant: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.8}
+      startup_flow_throughs:
+        description: the start-up transient left out of the average
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+      average_flow_throughs:
+        description: the averaging window after the start-up
+        type: number
+        exclusiveMinimum: 0
+        default: 6.0
+      settle_tolerance:
+        description: >
+          the average has settled when the means of the window's two halves differ by at
+          most this fraction (of the mean flow rate; of the pressure drop for the inlet
+          pressure); otherwise the run is not_converged
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
   gci:
     description: grid uncertainty (Celik et al. 2008, pipeline/uncertainty.py)
     type: object

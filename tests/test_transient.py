@@ -1,0 +1,133 @@
+"""Transient laminar references: the statistics of a time series, the verdict of a transient
+run, the two references side by side, and (with OpenFOAM) a steady flow's time average against
+its steady solution."""
+
+import json
+from dataclasses import replace
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from channel_format import load_channel
+from pipeline.foam.judge import judge_transient, window_statistics
+from pipeline.settings import load_config, transient_settings
+from pipeline.tables import attach_model_form
+
+ROOT = Path(__file__).resolve().parents[1]
+CHANNELS = ROOT / "cases" / "channels"
+
+
+def test_window_statistics_of_a_sine():
+    """y = m + a sin(2 pi t / P) over whole periods after the start: mean m, RMS a / sqrt(2),
+    amplitude a, and equal means of the two halves (each holds whole periods)."""
+    t = np.linspace(0.0, 12.0, 24001)
+    y = 3.0 + 0.5 * np.sin(2 * np.pi * t)
+    stats = window_statistics(np.column_stack([t, y]), start=4.0)
+    assert stats["mean"] == pytest.approx(3.0, abs=1e-6)
+    assert stats["rms"] == pytest.approx(0.5 / np.sqrt(2), rel=1e-4)
+    assert stats["amplitude"] == pytest.approx(0.5, rel=1e-6)
+    assert stats["halves_difference"] < 1e-6
+
+
+def test_window_statistics_sees_a_drift():
+    """y = 1 + t / 10 on [0, 10]: the halves' means are 1.25 and 1.75 over 2 after start 0,
+    a difference of 0.5 / 1.5 = 1/3 of the mean."""
+    t = np.linspace(0.0, 10.0, 1001)
+    stats = window_statistics(np.column_stack([t, 1 + t / 10]), start=0.0)
+    assert stats["halves_difference"] == pytest.approx(1 / 3, rel=1e-2)
+
+
+def _transient_case(tmp_path, flow, last_time=1.0, end=1.0, blow_up=False):
+    (tmp_path / "setup.json").write_text(json.dumps({
+        "average_start_s": 0.2, "end_time_s": end, "flow_through_time_s": 0.1}))
+    times = np.linspace(0.0, last_time, 501)
+    log = "".join(f"Time = {t:.6g}\nsmoothSolver:  Solving for Ux, Initial residual = 1e-3, "
+                  f"Final residual = 1e-9, No Iterations 2\n" for t in times)
+    if blow_up:
+        log += "#0  Foam::error::printStack(Foam::Ostream&)\n#1  Foam::sigFpe::sigHandler(int)\n"
+    (tmp_path / "log.pimpleFoam").write_text(log)
+    for name, values in (("inletFlow", flow(times)), ("inletPressure", 0 * times + 2.0)):
+        folder = tmp_path / "postProcessing" / name / "0"
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "surfaceFieldValue.dat").write_text(
+            "# Time value\n" + "".join(f"{t:.6g} {v:.9g}\n" for t, v in zip(times, values)))
+
+
+@pytest.mark.parametrize("case, status", [
+    ("settled", "time_averaged"), ("drifting", "not_converged"), ("short", "not_converged"),
+    ("blown", "diverged")])
+def test_transient_verdicts(tmp_path, case, status):
+    """A pressure-driven channel (its flow is the free output): a flow oscillating about a
+    constant mean is time_averaged; one drifting by 10 % over the window has halves 5 % apart
+    (> settle_tolerance 1 %) and is not_converged; a run that stopped at half its end time is
+    not_converged; a floating-point trap in the log is diverged."""
+    channel = load_channel(ROOT / "cases" / "channels" / "cosine_bump_re2000.yaml")
+    channel = replace(channel, flow_rate_m3s=None, pressure_drop_pa=10.0)
+    flows = {"settled": lambda t: -1e-3 * (1 + 0.01 * np.sin(40 * np.pi * t)),
+             "drifting": lambda t: -1e-3 * (1 + 0.125 * t),
+             "short": lambda t: -1e-3 + 0 * t, "blown": lambda t: -1e-3 + 0 * t}
+    _transient_case(tmp_path, flows[case], last_time=0.5 if case == "short" else 1.0,
+                    blow_up=case == "blown")
+    report = judge_transient(tmp_path, channel, transient_settings(load_config()), "", 1.0)
+    assert report.status == status
+    assert report.converged == (status == "time_averaged")
+    if case == "settled":
+        flow = report.average["flow_rate_m3s"]
+        assert flow["mean"] == pytest.approx(-1e-3, rel=1e-4)
+        assert flow["rms"] == pytest.approx(1e-5 / np.sqrt(2), rel=2e-2)
+        assert report.average["inlet_pressure_pa"]["mean"] == pytest.approx(
+            2.0 * channel.density_kg_m3)
+
+
+def test_model_form_spread_of_the_two_references():
+    """Primary Q = 1.0, laminar Q = 0.95: spread 5 %; separation errors +0.4 and -0.1 gaps
+    against the same reduced point: the references are 0.5 gaps apart."""
+    rows = [{"channel": "A", "level": "small", "converged": True, "flow_rate_cfd_m3s": 1.0,
+             "separation_error_gaps": 0.4, "flow_rate_error": 0.1}]
+    laminar = [{"channel": "A", "level": "small", "converged": True, "status": "time_averaged",
+                "flow_rate_cfd_m3s": 0.95, "separation_error_gaps": -0.1,
+                "flow_rate_error": 0.158}]
+    attach_model_form(rows, laminar)
+    assert rows[0]["model_form_flow_uncertainty"] == pytest.approx(0.05)
+    assert rows[0]["model_form_separation_gaps"] == pytest.approx(0.5)
+    assert rows[0]["status_laminar"] == "time_averaged"
+    laminar[0]["converged"] = False
+    rows[0].pop("model_form_flow_uncertainty")
+    attach_model_form(rows, laminar)
+    assert "model_form_flow_uncertainty" not in rows[0]
+
+
+@pytest.mark.skipif(shutil.which("pimpleFoam") is None, reason="needs OpenFOAM")
+def test_time_average_of_a_steady_flow_is_its_steady_solution(tmp_path):
+    """cosine_bump_re100 (Re = q/nu = 100) has a steady solution: the transient laminar run's
+    time average over its window agrees with the steady run on the same mesh to 0.5 % in the
+    pressure drop (the flow rate is prescribed: it must be exact), its fluctuations vanish,
+    and the steady run stopped itself before max_iterations."""
+    from pipeline import steps
+
+    channel_file = CHANNELS / "cosine_bump_re100.yaml"
+    config = load_config()
+    summaries = {}
+    for reference in ("auto", "laminar_transient"):
+        work = tmp_path / reference
+        work.mkdir()
+        steps.mesh_step(channel_file, "small", work / "mesh.msh", work / "mesh.json", config)
+        steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "case", 1,
+                        config, reference)
+        steps.solve_step(channel_file, work / "case", 1, work / "solve.json", config)
+        steps.post_step(channel_file, work / "case", work / "solve.json", work / "mesh.json",
+                        "small", work / "summary.json", work / "walls.csv",
+                        work / "velocity.png", config)
+        summaries[reference] = json.loads((work / "summary.json").read_text())
+    steady, averaged = summaries["auto"], summaries["laminar_transient"]
+    assert steady["status"] == "steady" and averaged["status"] == "time_averaged"
+    assert steady["iterations"] < config["solver"]["max_iterations"]
+    assert averaged["pressure_drop_pa"] == pytest.approx(steady["pressure_drop_pa"], rel=5e-3)
+    assert averaged["flow_rate_m3s"] == pytest.approx(steady["flow_rate_m3s"], rel=1e-6)
+    # what is left of the start-up's decay: a steady flow has no fluctuation of its own
+    pressure = averaged["average"]["inlet_pressure_pa"]
+    assert pressure["rms"] < 1e-3 * abs(pressure["mean"])
+    assert all(w["pressure_rms_max_pa"] < 1e-2 * averaged["pressure_drop_pa"]
+               for w in averaged["walls"].values())
