@@ -2,12 +2,16 @@
 # workflow/schemas/config.schema.yaml; this file holds only what a user wants to see or change.
 # Override on the command line: snakemake verify --cores 2 --config threads_per_case=2
 
-verify_level: small
+# medium: the level whose own grid uncertainty is below 2 % in flow rate and pressure drop and
+# 0.5 minimum gaps in the separation point on the studied channels (README, grid convergence);
+# small is not there on the 1.1 mm shape (pressure drop 3.8 %).
+verify_level: medium
 verify_channels: [poiseuille, cosine_bump_re100, cosine_bump_re300, cosine_bump_re2000]
 
-# Grid convergence (snakemake convergence): gaps of 5.0, 2.7 and 1.1 mm in an 11 mm airway
-# (mildly to strongly constricted).
-convergence_channels: [baseline_t0.0025, baseline_t0.0175, baseline_t0.0200]
+# Grid convergence (snakemake convergence): the gated channels (cases/tolerances.yaml: gaps of
+# 5.0, 4.8 and 2.7 mm in an 11 mm airway, and the laminar cosine bump) and the 1.1 mm shape.
+convergence_channels: [baseline_t0.0025, baseline_t0.0075, baseline_t0.0175, baseline_t0.0200,
+                       cosine_bump_re100]
 
 # The paper's baseline run by the reduced solver over its first 20 ms (it closes at 21 ms); its
 # shapes at these times become channels baseline_tT.

@@ -12,7 +12,7 @@ properties:
     minimum: 1
     maximum: 64
     default: 1
-  verify_level: {enum: [small, medium, fine], default: small}
+  verify_level: {enum: [small, medium, fine], default: medium}
   bfs_channels:
     description: laminar backward-facing steps against Erturk (2008), `snakemake bfs`
     type: array
@@ -29,7 +29,8 @@ properties:
     type: array
     minItems: 1
     items: {type: string}
-    default: [baseline_t0.0025, baseline_t0.0175, baseline_t0.0200]
+    default: [baseline_t0.0025, baseline_t0.0075, baseline_t0.0175, baseline_t0.0200,
+              cosine_bump_re100]
   baseline:
     description: the paper's baseline run by the reduced solver; its shapes become channels
     type: object
