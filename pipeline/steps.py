@@ -17,7 +17,7 @@ from pathlib import Path
 from channel_format import Channel, ChannelError, load_channel, write_channel
 from pipeline import plots, tables
 from pipeline.compare import compare, first_separation_after, reduced_answer
-from pipeline.foam import import_mesh, map_fields, solve, write_case
+from pipeline.foam import RunReport, import_mesh, map_fields, solve, write_case
 from pipeline.mesh import mesh_channel
 from pipeline.post import postprocess, read_wall_csv, write_wall_csv
 from pipeline.settings import gci_settings, mesh_settings, solver_settings, transient_settings
@@ -64,8 +64,17 @@ def reduced_baseline_step(case_file: Path, duration_s: float, shape_interval_s: 
 
 
 def mesh_step(channel_file: Path, level: str, msh: Path, info_json: Path, config: dict) -> None:
+    """The channel's mesh; a valid channel that gmsh cannot mesh gets an empty mesh file and
+    ``mesh_kind: failed`` with the reason, which the run and every table report (status
+    failed), never a crash of the workflow. An invalid channel file stops with its error."""
     channel = load_channel(channel_file)
-    info = mesh_channel(channel, level, msh, mesh_settings(config))
+    try:
+        info = mesh_channel(channel, level, msh, mesh_settings(config))
+    except Exception as exc:  # gmsh's own errors are plain Exceptions
+        msh.write_text("")
+        info = {"level": level, "cells": 0, "mesh_kind": "failed",
+                "fallback_reason": f"the mesh failed: {type(exc).__name__}: {exc}",
+                "representative_size_m": None, "sizes_m": {}}
     info_json.write_text(json.dumps(info, indent=2))
 
 
@@ -85,21 +94,35 @@ def case_step(channel_file: Path, msh: Path, info_json: Path, case: Path, thread
     channel = load_channel(channel_file)
     if case.exists():
         shutil.rmtree(case)
+    info = json.loads(info_json.read_text())
+    if info["mesh_kind"] == "failed":
+        case.mkdir(parents=True)
+        (case / "setup.json").write_text(json.dumps({
+            "model": None, "transient": False, "reference": reference,
+            "mesh_failed": info["fallback_reason"]}, indent=2))
+        return
     check = import_mesh(msh, case)
     if not check["mesh_ok"]:
-        raise ChannelError(f"{case}: checkMesh failed: {check['failed_checks']} "
-                           f"(see {case / 'log.checkMesh'})")
-    info = json.loads(info_json.read_text())
+        (case / "setup.json").write_text(json.dumps({
+            "model": None, "transient": False, "reference": reference, **check,
+            "mesh_failed": f"checkMesh failed: {check['failed_checks']} (see "
+                           f"{case / 'log.checkMesh'})"}, indent=2))
+        return
     forced = reference == "laminar_transient"
     setup = write_case(channel, case, solver_settings(config), threads=threads,
                        inlet_nodes_y=info.get("inlet_nodes_y_m"),
                        transient=transient_settings(config) if forced else None,
                        model="laminar" if forced else None)
-    if initial_case is not None:
+    if initial_case is not None and _has_solution(Path(initial_case)):
         map_fields(Path(initial_case), case)
         setup["initialised_from"] = str(initial_case)
     (case / "setup.json").write_text(json.dumps({**setup, **check, "reference": reference},
                                                 indent=2))
+
+
+def _has_solution(case: Path) -> bool:
+    """Whether ``case`` holds a written solution beyond its initial fields."""
+    return any(d.is_dir() and d.name != "0" for d in case.glob("[0-9]*"))
 
 
 def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
@@ -109,6 +132,11 @@ def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
     channel = load_channel(channel_file)
     settings, transient = solver_settings(config), transient_settings(config)
     setup = json.loads((case / "setup.json").read_text())
+    if setup.get("mesh_failed"):
+        report_json.write_text(RunReport(status="failed", converged=False, iterations=0,
+                                         wall_time_s=0.0,
+                                         message=setup["mesh_failed"]).to_json())
+        return
     report = solve(case, channel, settings, threads=threads,
                    transient=transient if setup["transient"] else None)
     if not setup["transient"] and setup["model"] == "laminar" \
@@ -140,7 +168,7 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
                "wall_time_s": report["wall_time_s"], "cells": setup.get("cells", info["cells"]),
                "mesh_kind": info.get("mesh_kind"),
                "mesh_fallback_reason": info.get("fallback_reason", ""),
-               "mesh": {k: info[k] for k in ("cells", "representative_size_m", "sizes_m")},
+               "mesh": {k: info.get(k) for k in ("cells", "representative_size_m", "sizes_m")},
                "final_residuals": report["final_residuals"],
                "continuity_error": report.get("continuity_error"),
                "output_change": report["output_change"],

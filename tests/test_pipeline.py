@@ -328,3 +328,30 @@ def test_a_hard_kill_of_the_pipeline_leaves_no_solver_running(tmp_path):
     else:
         os.kill(child, signal.SIGKILL)
         pytest.fail("the utility outlived the process that started it")
+
+
+def test_a_channel_gmsh_cannot_mesh_is_a_failed_run_not_a_crash(tmp_path, monkeypatch):
+    """A valid channel whose meshing raises: mesh.json says mesh_kind failed with the reason,
+    the run is status failed with that message, and its comparison row says so (no numbers)."""
+    from pipeline import steps
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("gmsh: could not recombine")
+
+    monkeypatch.setattr(steps, "mesh_channel", broken)
+    channel_file = CHANNELS / "poiseuille.yaml"
+    config = load_config()
+    w = tmp_path
+    steps.mesh_step(channel_file, "small", w / "mesh.msh", w / "mesh.json", config)
+    assert json.loads((w / "mesh.json").read_text())["mesh_kind"] == "failed"
+    steps.case_step(channel_file, w / "mesh.msh", w / "mesh.json", w / "case", 1, config)
+    steps.solve_step(channel_file, w / "case", 1, w / "solve.json", config)
+    steps.post_step(channel_file, w / "case", w / "solve.json", w / "mesh.json", "small",
+                    w / "summary.json", w / "walls.csv", w / "velocity.png", config)
+    steps.compare_step(channel_file, w / "summary.json", w / "walls.csv", w / "comparison.json",
+                       w / "errors.csv", w / "wall_pressure.png")
+    summary = json.loads((w / "summary.json").read_text())
+    assert summary["status"] == "failed" and not summary["converged"]
+    assert "could not recombine" in summary["status_message"]
+    row = json.loads((w / "comparison.json").read_text())
+    assert row["status"] == "failed" and row.get("flow_rate_error") is None

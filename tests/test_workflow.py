@@ -15,7 +15,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 COPIED = ("channel_format", "pipeline", "reduced_model", "workflow", "config", "cases",
           "profiles")
-SMALL_SET = {"verify_channels": ["poiseuille"],
+SMALL_SET = {"verify_level": "small", "verify_channels": ["poiseuille"],
              "convergence_channels": ["baseline_t0.0025"],
              "baseline": {"case": "cases/paper/baseline.yaml", "shape_times_s": [0.0025]}}
 
@@ -100,3 +100,20 @@ def test_no_input_depends_on_what_is_on_disk(repo):
     assert "results/channels/baseline_t0.0025.yaml" in gci_inputs
     assert all(f"results/cfd/baseline_t0.0025/{lv}/summary.json" in gci_inputs
                for lv in ("small", "medium", "fine"))
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_a_finer_level_starts_from_the_coarser_solution_it_declares(repo):
+    """A medium (fine) solve declares the small (medium) case it is initialised from, for each
+    reference; with solver.initialise_from_coarser off it declares none."""
+    inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/solve.json", "-n"),
+                        "solve")
+    assert "results/cfd/poiseuille/small/case" in inputs
+    inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/laminar/solve.json",
+                                  "-n"), "solve_laminar")
+    assert "results/cfd/poiseuille/small/laminar/case" in inputs
+    inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/solve.json", "-n",
+                                  "--config", "solver={initialise_from_coarser: false}"),
+                        "solve")
+    assert not any(f.endswith("/case") for f in inputs)

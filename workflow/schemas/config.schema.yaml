@@ -86,7 +86,7 @@ properties:
           y+ max 0.6-0.8 at small (reported per run; 0.02 gave about 5); the runs stop on
           their settled outputs and mass conservation (solver.stop_tolerance,
           solver.continuity_tolerance), not on the pressure residual, which stalls near 5e-3
-          on these meshes (docs/cfd.md)
+          on these meshes (README: the CFD verification pipeline)
         type: number
         exclusiveMinimum: 0
         maximum: 0.25
@@ -168,7 +168,7 @@ properties:
           Patel & Head 1969, J. Fluid Mech. 38:181; q/nu of about 650-1000), so every run
           below it is laminar; where steady laminar does not converge the run is transient
           laminar and time-averaged (transient). Above it the flow is transitional and
-          kOmegaSST is the primary reference, transient laminar the second (docs/cfd.md)
+          kOmegaSST is the primary reference, transient laminar the second (README)
         type: number
         exclusiveMinimum: 0
         default: 1000.0
