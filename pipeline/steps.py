@@ -143,9 +143,14 @@ def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
             and report.status == "not_converged":
         steady = report
         (case / "log.simpleFoam").rename(case / "log.simpleFoam.steady")
+        # the transient run starts from where the steady one stopped, not from rest
+        last = max((d for d in case.glob("[0-9]*") if d.is_dir()), key=lambda d: float(d.name))
+        fields = {name: (last / name).read_text() for name in ("U", "p")}
         setup.update(write_case(channel, case, settings, threads=threads,
                                 inlet_nodes_y=setup.get("inlet_nodes_y_m"),
                                 transient=transient, model="laminar"))
+        for name, text in fields.items():
+            (case / "0" / name).write_text(text)
         (case / "setup.json").write_text(json.dumps(setup, indent=2))
         report = solve(case, channel, settings, threads=threads, transient=transient)
         report.wall_time_s += steady.wall_time_s

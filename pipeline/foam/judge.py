@@ -93,11 +93,12 @@ def monitored_series(case: Path) -> dict[str, np.ndarray]:
     return series
 
 
-def output_change(series: np.ndarray, window: float) -> float | None:
-    """max |y - y_last| / |y_last| over the last ``window`` fraction of the iterations."""
+def output_change(series: np.ndarray, window: float, at_least: int = 5) -> float | None:
+    """max |y - y_last| / |y_last| over the last ``window`` fraction of the iterations, and
+    over at least ``at_least`` of them."""
     if series is None or len(series) < 10:
         return None
-    n = max(5, int(len(series) * window))
+    n = min(len(series), max(at_least, int(len(series) * window)))
     tail = series[-n:, 1]
     last = tail[-1]
     if last == 0 or not np.all(np.isfinite(tail)):
@@ -112,7 +113,7 @@ def judge_run(case: Path, channel: Channel, settings: SolverSettings, failed: st
     info = parse_log(log_file.read_text(errors="replace") if log_file.exists() else "")
     series = monitored_series(case)
     watched = series.get("inletPressure" if channel.flow_rate_m3s is not None else "inletFlow")
-    change = output_change(watched, settings.stability_window)
+    change = output_change(watched, settings.stability_window, settings.stop_window)
     residuals = info["residuals"]
     flow = series.get("inletFlow")
     q = float(flow[-1, 1]) if flow is not None and len(flow) else channel.flow_rate_m3s

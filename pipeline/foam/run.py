@@ -48,15 +48,17 @@ def _die_with_parent() -> None:
         pass
 
 
-def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600) -> Path:
-    """Run an OpenFOAM command in ``case``, its output in ``case/log.<log_name>``.
+def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600,
+             append: bool = False) -> Path:
+    """Run an OpenFOAM command in ``case``, its output in ``case/log.<log_name>`` (added to
+    its end with ``append``).
 
     The command runs in a process group of its own, killed with it if this call is left by an
     exception (a timeout, Ctrl-C, a signal turned into an exception), so no orphan keeps
     running.
     """
     log = case / f"log.{log_name}"
-    with open(log, "w") as handle:
+    with open(log, "a" if append else "w") as handle:
         proc = subprocess.Popen(args, cwd=case, stdout=handle, stderr=subprocess.STDOUT,
                                 env=foam_env(), preexec_fn=_die_with_parent)
         try:
@@ -79,27 +81,40 @@ def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600
 def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int = 1,
           transient: TransientSettings | None = None):
     """Run the case's solver (simpleFoam, or pimpleFoam with ``transient``; in parallel with
-    ``threads`` > 1) and judge the run (:mod:`pipeline.foam.judge`)."""
+    ``threads`` > 1) and judge the run (:mod:`pipeline.foam.judge`).
+
+    A steady run that stopped itself (runTimeControl) while the verdict finds its output still
+    moving (a slow pseudo-time oscillation can cross its own running average) is continued
+    from where it stopped, up to ``max_iterations`` in all."""
     from pipeline.foam.judge import judge_run, judge_transient
 
     application = "pimpleFoam" if transient is not None else "simpleFoam"
     start = time.perf_counter()
-    try:
-        if threads > 1:
-            run_foam(["decomposePar", "-force"], case, "decomposePar")
-            run_foam(["mpirun", "-np", str(threads), "--oversubscribe", application, "-parallel"],
-                     case, application)
-            run_foam(["reconstructPar"] + ([] if transient is not None else ["-latestTime"]),
-                     case, "reconstructPar")
-            for d in case.glob("processor*"):
-                shutil.rmtree(d, ignore_errors=True)
-        else:
-            run_foam([application], case, application)
-        failed = ""
-    except FoamKilled:
-        raise  # the rule fails and Snakemake removes its outputs: the solve is redone
-    except FoamError as exc:
-        failed = str(exc)
+    failed, first = "", True
+    while True:
+        try:
+            if threads > 1:
+                if first:
+                    run_foam(["decomposePar", "-force"], case, "decomposePar")
+                run_foam(["mpirun", "-np", str(threads), "--oversubscribe", application,
+                          "-parallel"], case, application, append=not first)
+            else:
+                run_foam([application], case, application, append=not first)
+        except FoamKilled:
+            raise  # the rule fails and Snakemake removes its outputs: the solve is redone
+        except FoamError as exc:
+            failed = str(exc)
+        first = False
+        if transient is not None or failed:
+            break
+        report = judge_run(case, channel, settings, failed, time.perf_counter() - start)
+        if report.status != "not_converged" or report.iterations >= settings.max_iterations:
+            break
+    if threads > 1 and not failed:
+        run_foam(["reconstructPar"] + ([] if transient is not None else ["-latestTime"]),
+                 case, "reconstructPar")
+    for d in case.glob("processor*"):
+        shutil.rmtree(d, ignore_errors=True)
     wall = time.perf_counter() - start
     if transient is not None:
         return judge_transient(case, channel, transient, failed, wall)

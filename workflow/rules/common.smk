@@ -17,6 +17,7 @@ VERIFY = list(config["verify_channels"]) + BASELINE_NAMES
 CONVERGENCE = list(config["convergence_channels"])
 ENVELOPE = envelope_grid.grid_names(config["envelope"])
 LEVEL = config["verify_level"]
+MODEL_FORM_LEVEL = config["model_form_level"]
 LEVELS = ["small", "medium", "fine"]
 THREADS = int(config["threads_per_case"])
 

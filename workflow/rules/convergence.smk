@@ -45,9 +45,9 @@ rule uncertainty_table:
 rule model_form_table:
     input:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
-                           level=LEVEL),
+                           level=MODEL_FORM_LEVEL),
         laminar=expand("results/cfd/{name}/{level}/laminar/comparison.json",
-                       name=BASELINE_NAMES, level=LEVEL),
+                       name=BASELINE_NAMES, level=MODEL_FORM_LEVEL),
         gci="results/convergence/gci.csv",
         code=TABLE_CODE,
     output:

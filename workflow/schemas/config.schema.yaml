@@ -13,6 +13,13 @@ properties:
     maximum: 64
     default: 1
   verify_level: {enum: [small, medium, fine], default: medium}
+  model_form_level:
+    description: >
+      level of the second (transient laminar) reference of `snakemake model_form` and of the
+      primary runs it is set beside: a transient run costs about 8 times more per level
+      (4 times the cells, half the time step), so small by default (README)
+    enum: [small, medium, fine]
+    default: small
   bfs_channels:
     description: laminar backward-facing steps against Erturk (2008), `snakemake bfs`
     type: array
