@@ -103,13 +103,17 @@ def test_log_parsing_and_stability():
            "\nGAMG:  Solving for p, Initial residual = 2e-5, Final residual = 1e-7\n"
            "\nSIMPLE solution converged in 2 iterations\n")
     info = parse_log(log)
-    assert info == {"iterations": 2, "residuals": {"Ux": 1e-6, "p": 2e-5},
+    assert info == {"iterations": 2, "last_time": 2.0, "residuals": {"Ux": 1e-6, "p": 2e-5},
                     "simple_converged": True, "blown_up": False, "continuity_sum_local": None}
     assert parse_log(log + "Time = 3\n#0  Foam::sigFpe::sigHandler(int) at ??\n")["blown_up"]
     steady = np.column_stack([np.arange(100), np.full(100, 2.0)])
     assert output_change(steady, 0.1) == 0.0
     flapping = np.column_stack([np.arange(100), 2 + 0.1 * np.sin(np.arange(100))])
     assert output_change(flapping, 0.1) > 0.05
+    # a slow oscillation (period 80 iterations, amplitude 0.5 %) hidden from a 10 % window of
+    # 400 iterations near its turning point, not from one of at least 100 (stop_window)
+    slow = np.column_stack([np.arange(400), 1 + 0.005 * np.cos(2 * np.pi * np.arange(400) / 80)])
+    assert output_change(slow, 0.1, 100) > 0.005
 
 
 def test_zero_crossings_are_interpolated():

@@ -109,6 +109,11 @@ def test_time_average_of_a_steady_flow_is_its_steady_solution(tmp_path):
 
     channel_file = CHANNELS / "cosine_bump_re100.yaml"
     config = load_config()
+    # Wall cells of 2 % of the gap instead of the wall-resolved default 0.3 %: the claim does
+    # not depend on them, and on the default ones the PISO step is ten times smaller (and the
+    # pressure of this prescribed-flow run picks up a spurious fluctuation: README, known
+    # limits).
+    config["mesh"]["first_cell_fraction"] = 0.02
     summaries = {}
     for reference in ("auto", "laminar_transient"):
         work = tmp_path / reference

@@ -156,15 +156,18 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
         period = flow_through_time_s(channel, q)
         start = transient.startup_flow_throughs * period
         end = start + transient.average_flow_throughs * period
+        # about eight instantaneous solutions in the window (the fluctuation of the separation
+        # points, pipeline.post.separation_fluctuation), at a write interval of which the end
+        # time is a whole multiple, so the run ends on a write
+        writes = max(1, round(8 * end / (end - start)))
+        write_interval = float(_g(end / writes, 6))
+        end = writes * write_interval
         throat_u = q / (channel.depth_m * channel.min_gap_m)
         # A first step well inside the Courant limit on the throat's cells (about h0/8
         # long); pimpleFoam then grows it to maxCo.
-        context.update(application="pimpleFoam", end=_g(end, 8), average_start=_g(start, 8),
+        context.update(application="pimpleFoam", end=_g(end, 12), average_start=_g(start, 8),
                        delta_t=_g(0.05 * channel.min_gap_m / 8 / throat_u, 4),
-                       max_courant=transient.max_courant,
-                       # eight instantaneous solutions in the window: the fluctuation of the
-                       # separation points (pipeline.post.separation_fluctuation)
-                       write_interval=_g((end - start) / 8, 8))
+                       max_courant=transient.max_courant, write_interval=_g(write_interval, 6))
         setup.update(flow_through_time_s=period, average_start_s=start, end_time_s=end)
     files = list(BASE_FILES)
     if model != "laminar":

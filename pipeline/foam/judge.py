@@ -186,7 +186,7 @@ def judge_transient(case: Path, channel: Channel, settings: TransientSettings, f
     average = {"start_s": start, "end_s": end, "flow_through_time_s":
                setup["flow_through_time_s"], "flow_rate_m3s": stats["inletFlow"],
                "inlet_pressure_pa": stats["inletPressure"]}
-    reached = info["last_time"] >= end * (1 - 1e-6)
+    reached = info["last_time"] >= end * (1 - 1e-4)
     residuals = info["residuals"]
     if failed or info["blown_up"] or any(not np.isfinite(v) for v in residuals.values()):
         status = "diverged" if (info["blown_up"] or not failed) else "failed"
