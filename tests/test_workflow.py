@@ -42,11 +42,17 @@ def planned(output: str) -> dict[str, list[str]]:
     return jobs
 
 
-def job_inputs(output: str, rule: str) -> list[str]:
-    block = re.search(rf"(?:rule|checkpoint) {rule}:\n(.*?)\n\n", output + "\n\n", re.S)
-    assert block, f"no {rule} job in the plan"
-    line = re.search(r"input: (.*)", block.group(1))
-    return [f.strip() for f in line.group(1).split(",")] if line else []
+def job_inputs(output: str, rule: str, wildcards: str = "") -> list[str]:
+    """The inputs of the planned ``rule`` job whose wildcard line contains ``wildcards``."""
+    for block in re.split(r"\n(?=(?:local)?(?:rule|checkpoint) )", output):
+        if not re.match(rf"(?:local)?(?:rule|checkpoint) {rule}:", block):
+            continue
+        block = block.split("\n\n")[0]
+        found = re.search(r"wildcards: (.*)", block)
+        if wildcards in (found.group(1) if found else ""):
+            line = re.search(r"input: (.*)", block)
+            return [f.strip() for f in line.group(1).split(",")] if line else []
+    raise AssertionError(f"no {rule} job with {wildcards!r} in the plan")
 
 
 @pytest.fixture(scope="module")
@@ -108,12 +114,13 @@ def test_a_finer_level_starts_from_the_coarser_solution_it_declares(repo):
     """A medium (fine) solve declares the small (medium) case it is initialised from, for each
     reference; with solver.initialise_from_coarser off it declares none."""
     inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/solve.json", "-n"),
-                        "solve")
+                        "solve", "level=medium")
     assert "results/cfd/poiseuille/small/case" in inputs
     inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/laminar/solve.json",
-                                  "-n"), "solve_laminar")
+                                  "-n"), "solve_laminar", "level=medium")
     assert "results/cfd/poiseuille/small/laminar/case" in inputs
+    off = repo / "no_initial_fields.yaml"
+    off.write_text("solver: {initialise_from_coarser: false}\n")
     inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/solve.json", "-n",
-                                  "--config", "solver={initialise_from_coarser: false}"),
-                        "solve")
+                                  "--configfile", str(off)), "solve", "level=medium")
     assert not any(f.endswith("/case") for f in inputs)
