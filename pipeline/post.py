@@ -58,13 +58,6 @@ def read_at(reader, time_value: float, averaged: bool = False):
     return internal, boundary
 
 
-def read_latest(case: Path, averaged: bool = False):
-    reader = _reader(case)
-    times = reader.time_values
-    internal, boundary = read_at(reader, times[-1], averaged)
-    return internal, boundary, float(times[-1])
-
-
 def _project(points: np.ndarray, polyline: np.ndarray):
     """Arc length, tangent and segment of the nearest polyline point to each point (M, 2)."""
     a, b = polyline[:-1], polyline[1:]
@@ -172,12 +165,10 @@ def first_separations(boundary, channel: Channel, polylines: dict) -> dict[str, 
     return out
 
 
-def separation_fluctuation(case: Path, channel: Channel, polylines: dict,
-                           start_s: float) -> dict:
+def separation_fluctuation(reader, channel: Channel, polylines: dict, start_s: float) -> dict:
     """Per wall, the mean and amplitude ((max - min) / 2) of the first separation point past
-    the throat over the instantaneous solutions written inside the averaging window, and the
-    fraction of them that separate at all."""
-    reader = _reader(case)
+    the throat over the instantaneous solutions written inside the averaging window (of the
+    case ``reader`` reads), and the fraction of them that separate at all."""
     times = [t for t in reader.time_values if t >= start_s]
     points: dict[str, list] = {"lower": [], "upper": []}
     for t in times:
@@ -200,14 +191,16 @@ def postprocess(case: Path, channel: Channel, settings: MeshSettings,
     ``average_start_s`` (a transient run) its time averages, with the RMS fluctuation of the
     wall pressure and the fluctuation of the separation points."""
     averaged = average_start_s is not None
-    internal, boundary, time_value = read_latest(case, averaged)
+    reader = _reader(case)
+    time_value = float(reader.time_values[-1])
+    internal, boundary = read_at(reader, time_value, averaged)
     lower, upper = domain_walls(channel, settings)
     polylines = {"lowerWall": lower, "upperWall": upper}
     flow = inlet_flow_rate(boundary)
     p_in = section_pressure(internal, channel, channel.x_inlet, channel.density_kg_m3)
     p_out = section_pressure(internal, channel, channel.x_outlet, channel.density_kg_m3)
     walls, profiles = {}, {}
-    fluctuation = (separation_fluctuation(case, channel, polylines, average_start_s)
+    fluctuation = (separation_fluctuation(reader, channel, polylines, average_start_s)
                    if averaged else {})
     for wall in ("lowerWall", "upperWall"):
         prof = wall_profile(boundary[wall], polylines[wall], wall, channel.density_kg_m3)

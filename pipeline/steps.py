@@ -17,7 +17,7 @@ from pathlib import Path
 from channel_format import Channel, ChannelError, load_channel, write_channel
 from pipeline import plots, tables
 from pipeline.compare import compare, first_separation_after, reduced_answer
-from pipeline.foam import RunReport, import_mesh, map_fields, solve, write_case
+from pipeline.foam import RunReport, import_mesh, map_fields, solve, time_dirs, write_case
 from pipeline.mesh import mesh_channel
 from pipeline.post import postprocess, read_wall_csv, write_wall_csv
 from pipeline.settings import gci_settings, mesh_settings, solver_settings, transient_settings
@@ -113,16 +113,12 @@ def case_step(channel_file: Path, msh: Path, info_json: Path, case: Path, thread
                        inlet_nodes_y=info.get("inlet_nodes_y_m"),
                        transient=transient_settings(config) if forced else None,
                        model="laminar" if forced else None)
-    if initial_case is not None and _has_solution(Path(initial_case)):
+    # only from a coarser case that holds a solution beyond its initial fields
+    if initial_case is not None and len(time_dirs(Path(initial_case))) > 1:
         map_fields(Path(initial_case), case)
         setup["initialised_from"] = str(initial_case)
     (case / "setup.json").write_text(json.dumps({**setup, **check, "reference": reference},
                                                 indent=2))
-
-
-def _has_solution(case: Path) -> bool:
-    """Whether ``case`` holds a written solution beyond its initial fields."""
-    return any(d.is_dir() and d.name != "0" for d in case.glob("[0-9]*"))
 
 
 def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
@@ -144,7 +140,7 @@ def solve_step(channel_file: Path, case: Path, threads: int, report_json: Path,
         steady = report
         (case / "log.simpleFoam").rename(case / "log.simpleFoam.steady")
         # the transient run starts from where the steady one stopped, not from rest
-        last = max((d for d in case.glob("[0-9]*") if d.is_dir()), key=lambda d: float(d.name))
+        last = time_dirs(case)[-1]
         fields = {name: (last / name).read_text() for name in ("U", "p")}
         setup.update(write_case(channel, case, settings, threads=threads,
                                 inlet_nodes_y=setup.get("inlet_nodes_y_m"),

@@ -6,10 +6,10 @@ needs there.
 """
 
 from pipeline.foam.case import (choose_model, import_mesh, map_fields, sizing_flow_rate,
-                                write_case)
+                                time_dirs, write_case)
 from pipeline.foam.judge import RunReport, judge_run, monitored_series, output_change, parse_log
 from pipeline.foam.run import FoamError, run_foam, solve
 
 __all__ = ["FoamError", "RunReport", "choose_model", "import_mesh", "judge_run", "map_fields",
            "monitored_series", "output_change", "parse_log", "run_foam", "sizing_flow_rate",
-           "solve", "write_case"]
+           "solve", "time_dirs", "write_case"]

@@ -31,6 +31,17 @@ RAS_FILES = ("0/k", "0/omega", "0/nut")
 SIZING_CONTRACTION = 1.2
 
 
+def time_dirs(case: Path) -> list[Path]:
+    """The case's time folders (0 and every written solution), in time order."""
+    found = []
+    for d in case.glob("[0-9]*"):
+        try:
+            found.append((float(d.name), d))
+        except ValueError:
+            continue
+    return [d for _, d in sorted(found) if d.is_dir()]
+
+
 def render(case: Path, relative: str, **context) -> None:
     path = case / relative
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -125,8 +136,7 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
     if channel.flow_rate_m3s is not None:
         u_inlet, p_inlet = _inlet_velocity(channel, q, inlet_nodes_y), "type zeroGradient;"
         stop_function, stop_field = "inletPressure", "areaAverage(inlet,p)"
-        stop_scale = max(abs(channel.pressure_drop_pa or 0.0) / channel.density_kg_m3,
-                         0.5 * (q / (channel.depth_m * channel.min_gap_m)) ** 2)
+        stop_scale = 0.5 * (q / (channel.depth_m * channel.min_gap_m)) ** 2  # throat, kinematic
     else:
         p0 = _g(channel.pressure_drop_pa / channel.density_kg_m3, 10)
         u_inlet = "type pressureInletOutletVelocity; value uniform (0 0 0);"
@@ -177,8 +187,7 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
         files += RAS_FILES
     if threads > 1:
         files.append("system/decomposeParDict")
-    for stale in [case / "0", case / "postProcessing",
-                  *[d for d in case.glob("[0-9]*") if d.is_dir()], *case.glob("processor*")]:
+    for stale in [case / "postProcessing", *time_dirs(case), *case.glob("processor*")]:
         if stale.exists():
             shutil.rmtree(stale)
     for relative in files:

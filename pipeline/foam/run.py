@@ -105,17 +105,18 @@ def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int =
         except FoamError as exc:
             failed = str(exc)
         first = False
-        if transient is not None or failed:
+        if transient is not None:
             break
-        report = judge_run(case, channel, settings, failed, time.perf_counter() - start)
-        if report.status != "not_converged" or report.iterations >= settings.max_iterations:
+        report = judge_run(case, channel, settings, failed, 0.0)
+        if failed or report.status != "not_converged" \
+                or report.iterations >= settings.max_iterations:
             break
     if threads > 1 and not failed:
         run_foam(["reconstructPar"] + ([] if transient is not None else ["-latestTime"]),
                  case, "reconstructPar")
     for d in case.glob("processor*"):
         shutil.rmtree(d, ignore_errors=True)
-    wall = time.perf_counter() - start
     if transient is not None:
-        return judge_transient(case, channel, transient, failed, wall)
-    return judge_run(case, channel, settings, failed, wall)
+        report = judge_transient(case, channel, transient, failed, 0.0)
+    report.wall_time_s = time.perf_counter() - start
+    return report
