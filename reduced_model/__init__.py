@@ -3,7 +3,8 @@
 Public API (what other packages, the CFD pipeline among them, may use):
 
 - :func:`bernoulli_flow` and :class:`ChannelFlow` (:mod:`reduced_model.flow`): the reduced flow
-  theory on a rigid channel;
+  theories (``paper``, ``consistent``, ``viscous``, ``boundary_layer``, ``calibrated``) on a
+  rigid channel;
 - :func:`production_flow_options`: the flow theory's options as ``reduced-model run`` uses them
   by default;
 - :func:`load_case`, :func:`run_case`, :func:`write_run`: a case file from reading to outputs;
@@ -22,7 +23,9 @@ def production_flow_options() -> dict:
     ``flow:`` section: read, at call time, from the case defaults every run starts from."""
     from reduced_model.case import DEFAULTS
 
-    return {"separation_ratio": float(DEFAULTS["flow"]["separation_ratio"])}
+    flow = DEFAULTS["flow"]
+    return {"model": str(flow["model"]), "separation_ratio": float(flow["separation_ratio"]),
+            "thwaites_separation": float(flow["thwaites_separation"])}
 
 
 def __getattr__(name):

@@ -1,6 +1,6 @@
 """Case files (YAML) of the coupled model: schema, defaults, overrides, validation.
 
-A case names the velum, the airway, the fluid, the flow theory's separation ratio, the drive and
+A case names the velum, the airway, the fluid, the flow model and its parameters, the drive and
 the solver settings; every key has a default (``DEFAULTS``, whose values are those of
 :mod:`reduced_model.defaults`), so a case file holds only what it changes. Bad input raises :class:`CaseError` naming the file, the key and the allowed range.
 """
@@ -20,6 +20,7 @@ from channel_format.yaml_io import read_mapping_file as _read_mapping_file
 
 from reduced_model import defaults as D
 from reduced_model.errors import InputError
+from reduced_model.flow import MODELS as FLOW_MODELS
 
 DEFAULTS = {
     "name": "case",
@@ -38,7 +39,8 @@ DEFAULTS = {
     "airway": {"min_gap_m": None, "depth_m": D.DEPTH_M, "wall": "flat"},
     "fluid": {"density_kg_m3": D.AIR_DENSITY_KG_M3,
               "kinematic_viscosity_m2_s": D.AIR_KINEMATIC_VISCOSITY_M2_S},
-    "flow": {"separation_ratio": D.SEPARATION_RATIO},
+    "flow": {"model": D.FLOW_MODEL, "separation_ratio": D.SEPARATION_RATIO,
+             "thwaites_separation": D.THWAITES_SEPARATION},
     "drive": {"pmax_pa": D.PMAX_PA, "frequency_hz": D.FREQUENCY_HZ, "duration_s": D.DURATION_S},
     "solver": {"rtol": D.RTOL, "atol_m": D.ATOL_M, "rho_inf": D.RHO_INF,
                "max_steps": D.MAX_STEPS},
@@ -90,7 +92,9 @@ SCHEMA = {
             "density_kg_m3": _number(exclusive_min=0, maximum=100),
             "kinematic_viscosity_m2_s": _number(exclusive_min=0, maximum=1)}},
         "flow": {"type": "object", "additionalProperties": False, "properties": {
-            "separation_ratio": _number(minimum=1, maximum=5)}},
+            "model": {"enum": list(FLOW_MODELS)},
+            "separation_ratio": _number(minimum=1, maximum=5),
+            "thwaites_separation": _number(exclusive_min=-1, exclusive_max=0)}},
         "drive": {"type": "object", "additionalProperties": False, "properties": {
             "pmax_pa": _number(minimum=-1e4, maximum=1e4),
             "frequency_hz": _number(exclusive_min=0, maximum=100),

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model import defaults
-from reduced_model.flow import ChannelFlow
+from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad
 from reduced_model.solid import VelumOperator
 from reduced_model.timeint import ContactPoints, GeneralizedAlpha
@@ -51,6 +51,16 @@ class ModelParameters:
     air_density_kg_m3: float = defaults.AIR_DENSITY_KG_M3
     separation_ratio: float = defaults.SEPARATION_RATIO
     other_faces_pressure: str | float = defaults.OTHER_FACES_PRESSURE
+    flow_model: str = defaults.FLOW_MODEL
+    air_kinematic_viscosity_m2_s: float = defaults.AIR_KINEMATIC_VISCOSITY_M2_S
+    thwaites_separation: float = defaults.THWAITES_SEPARATION
+
+    @property
+    def flow_settings(self) -> FlowSettings:
+        return FlowSettings(density_kg_m3=self.air_density_kg_m3,
+                            kinematic_viscosity_m2_s=self.air_kinematic_viscosity_m2_s,
+                            depth_m=self.depth_m, separation_ratio=self.separation_ratio,
+                            thwaites_separation=self.thwaites_separation)
 
 
 @dataclass
@@ -80,9 +90,8 @@ class CoupledModel:
         self.solid = VelumOperator(geometry, params.youngs_modulus_pa, params.poisson_ratio,
                                    params.mesh_size_m)
         self.wall = Wall(geometry.wall)
-        self.fluid = FaceFlowLoad(self.wall, params.depth_m, params.air_density_kg_m3,
-                                  params.separation_ratio, params.other_faces_pressure)
-        self.initial_flow_area_m2 = params.depth_m * geometry.min_gap_m
+        self.fluid = FaceFlowLoad(self.wall, params.flow_settings, params.flow_model,
+                                  params.other_faces_pressure)
 
     @property
     def body(self):
@@ -113,6 +122,11 @@ class CoupledModel:
     def station_flow(self, dofs: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow of the deformed state on the face's stations (cheap)."""
         return self.fluid.station_flow(self.face_position(dofs), dp_pa)
+
+    def rigid_flow_m3s(self, dp_pa: float) -> float:
+        """The flow of the undeformed channel under the same flow model: the reference of the
+        volume ratio."""
+        return self.fluid.station_flow(self.face_points, dp_pa).flow_m3s
 
     def face_load_vector(self, dofs: np.ndarray, flow: ChannelFlow) -> np.ndarray:
         """Full load vector of ``flow`` on the face of the state ``dofs`` (for static checks)."""
@@ -157,7 +171,7 @@ class CoupledModel:
             dp = drive.dp_pa(t)
             run.records.append(Record(
                 t_s=t, dp_pa=dp, flow=self.station_flow(dofs, dp), contact=bool(np.any(active)),
-                rigid_flow_m3s=self.fluid.rigid_flow_m3s(self.initial_flow_area_m2, dp),
+                rigid_flow_m3s=self.rigid_flow_m3s(dp),
                 dofs=dofs))
 
         integrator.run(np.zeros(K.shape[0]), 0.0, duration_s, 1e-3 / drive.frequency_hz,

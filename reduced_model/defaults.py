@@ -28,8 +28,14 @@ DEPTH_M = 0.030
 #: Air at room temperature.
 AIR_DENSITY_KG_M3 = 1.2
 AIR_KINEMATIC_VISCOSITY_M2_S = 1.5e-5
+#: The flow theory of every run unless a case names another (reduced_model/flow/): the seed
+#: paper's eqs. 3-4.
+FLOW_MODEL = "paper"
 #: Separation "at the point where the area reaches 1.2 times the minimum area" (seed, sec. 4).
 SEPARATION_RATIO = 1.2
+#: Thwaites' laminar separation criterion lambda = theta^2 U'/nu = -0.09 (Thwaites 1949; White,
+#: Viscous Fluid Flow, 2006, sec. 4-6.6), of the boundary_layer flow model.
+THWAITES_SEPARATION = -0.09
 #: Drive dp(t) = pmax sin(2 pi f t): the seed's pmax sin(4 pi t) with pmax = 800 Pa over its
 #: half period (sec. 5).
 PMAX_PA = 800.0

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reduced_model.flow import ChannelFlow, bernoulli_flow, flow_on_stations
+from reduced_model.flow import ChannelFlow, FlowSettings, bernoulli_flow, flow_on_stations
 from reduced_model.wall import Wall
 
 #: A minimum gap at or below this is closure (no flow): 1 um, far below any airway gap; a face
@@ -15,17 +15,20 @@ CLOSED_GAP_M = 1e-6
 
 
 class FaceFlowLoad:
-    """Reduced flow between ``wall`` and the velum's airway face, over ``depth_m``; the inlet
-    is at p = max(dp, 0) and the outlet at p = max(dp, 0) - dp (the outlet is the zero in
-    inspiration). ``other_faces_pressure``: ``upstream``, ``downstream`` or a number (Pa)."""
+    """Reduced flow (the flow model ``model`` with ``settings``) between ``wall`` and the
+    velum's airway face; the inlet is at p = max(dp, 0) and the outlet at p = max(dp, 0) - dp
+    (the outlet is the zero in inspiration). ``other_faces_pressure``: ``upstream``,
+    ``downstream`` or a number (Pa)."""
 
-    def __init__(self, wall: Wall, depth_m: float, air_density_kg_m3: float,
-                 separation_ratio: float, other_faces_pressure):
+    def __init__(self, wall: Wall, settings: FlowSettings, model: str, other_faces_pressure):
         self.wall = wall
-        self.depth_m = depth_m
-        self.air_density_kg_m3 = air_density_kg_m3
-        self.separation_ratio = separation_ratio
+        self.settings = settings
+        self.model = model
         self.other_faces_choice = other_faces_pressure
+
+    @property
+    def depth_m(self) -> float:
+        return self.settings.depth_m
 
     def channel(self, face_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) walls of the rigid channel of a face at ``face_position`` (K, 2),
@@ -39,17 +42,20 @@ class FaceFlowLoad:
     def flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow of that channel, wall pressures and forces included."""
         lower, upper = self.channel(face_position)
+        s = self.settings
         return bernoulli_flow(lower, upper, dp_pa=dp_pa, p_inlet_pa=max(dp_pa, 0.0),
-                              depth_m=self.depth_m, density_kg_m3=self.air_density_kg_m3,
-                              separation_ratio=self.separation_ratio, closed_gap_m=CLOSED_GAP_M)
+                              depth_m=s.depth_m, density_kg_m3=s.density_kg_m3,
+                              separation_ratio=s.separation_ratio, closed_gap_m=CLOSED_GAP_M,
+                              model=self.model, kinematic_viscosity_m2_s=s.kinematic_viscosity_m2_s,
+                              thwaites_separation=s.thwaites_separation)
 
     def station_flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow on the face's stations, without wall pressures and forces (cheap:
         what every fixed-point iterate of every step needs)."""
         x = np.maximum.accumulate(face_position[:, 0])
         gap = np.maximum(face_position[:, 1] - self.wall.height(x), 0.0)
-        return flow_on_stations(x, gap, dp_pa, max(dp_pa, 0.0), self.depth_m,
-                                self.air_density_kg_m3, self.separation_ratio, CLOSED_GAP_M)
+        return flow_on_stations(x, gap, dp_pa, max(dp_pa, 0.0), self.settings, self.model,
+                                CLOSED_GAP_M)
 
     def other_faces_pressure(self, dp_pa: float) -> float:
         """p on the velum's non-airway faces; the outlet (downstream end) is the zero."""
@@ -64,8 +70,3 @@ class FaceFlowLoad:
     def face_pressure(self, flow: ChannelFlow, x_m) -> np.ndarray:
         """The net pressure p(x) - p_other pushing on the face at abscissae ``x_m``."""
         return flow.pressure_at(x_m) - self.other_faces_pressure(flow.dp_pa)
-
-    def rigid_flow_m3s(self, initial_area_m2: float, dp_pa: float) -> float:
-        """Flow of the undeformed channel of minimum area ``initial_area_m2`` (eq. 3)."""
-        return float(np.sign(dp_pa) * self.separation_ratio * initial_area_m2
-                     * np.sqrt(2 * abs(dp_pa) / self.air_density_kg_m3))

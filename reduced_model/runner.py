@@ -82,7 +82,10 @@ def build_parameters(case: Case) -> ModelParameters:
         damping_ratio=c["velum"]["damping_ratio"], mesh_size_m=c["velum"]["mesh_size_m"],
         depth_m=c["airway"]["depth_m"], air_density_kg_m3=c["fluid"]["density_kg_m3"],
         separation_ratio=c["flow"]["separation_ratio"],
-        other_faces_pressure=c["velum"]["other_faces_pressure"])
+        other_faces_pressure=c["velum"]["other_faces_pressure"],
+        flow_model=c["flow"]["model"],
+        air_kinematic_viscosity_m2_s=c["fluid"]["kinematic_viscosity_m2_s"],
+        thwaites_separation=c["flow"]["thwaites_separation"])
 
 
 @dataclass

@@ -19,13 +19,20 @@ def test_case_defaults_are_the_defaults_module():
     assert keywords["separation_ratio"].default == defaults.SEPARATION_RATIO
     assert keywords["depth_m"].default == defaults.DEPTH_M
     assert ModelParameters().separation_ratio == defaults.SEPARATION_RATIO
+    assert DEFAULTS["flow"]["model"] == defaults.FLOW_MODEL == "paper"
+    assert keywords["model"].default == ModelParameters().flow_model == defaults.FLOW_MODEL
 
 
 def test_the_comparison_judges_what_a_run_uses(monkeypatch):
     """production_flow_options (what pipeline.compare evaluates) follows the case defaults a
     run starts from, at call time: change the default and both move."""
-    run_ratio = build_parameters(load_case(raw={})).separation_ratio
-    assert production_flow_options() == {"separation_ratio": run_ratio}
+    params = build_parameters(load_case(raw={}))
+    assert production_flow_options() == {"model": params.flow_model,
+                                         "separation_ratio": params.separation_ratio,
+                                         "thwaites_separation": params.thwaites_separation}
     monkeypatch.setitem(DEFAULTS["flow"], "separation_ratio", 1.5)
-    assert build_parameters(load_case(raw={})).separation_ratio == 1.5
-    assert production_flow_options() == {"separation_ratio": 1.5}
+    monkeypatch.setitem(DEFAULTS["flow"], "model", "viscous")
+    params = build_parameters(load_case(raw={}))
+    assert (params.separation_ratio, params.flow_model) == (1.5, "viscous")
+    options = production_flow_options()
+    assert (options["separation_ratio"], options["model"]) == (1.5, "viscous")
