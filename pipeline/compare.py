@@ -1,9 +1,11 @@
 """Reduced model vs CFD on the same rigid channel.
 
-The production reduced model (reduced_model.bernoulli_flow with the options every run starts
-from, reduced_model.production_flow_options) is evaluated on the channel with the CFD's own pressure
-drop (mean pressure over the channel's first cross-section minus over its last), so every error
-is that of the flow theory at equal Delta p:
+Every flow model of reduced_model.flow (``paper``, the production default, and the others),
+with the options every run starts from (reduced_model.production_flow_options) and only the
+model's name changed, is evaluated on the channel with the CFD's own pressure drop (mean
+pressure over the channel's first cross-section minus over its last), so every error is that
+of the flow theory at equal Delta p; one row per model, ``flow_model`` naming it and
+``production`` marking the model ``reduced-model run`` uses by default:
 - ``flow_rate_error`` = (Phi_reduced - Phi_cfd) / Phi_cfd;
 - ``separation_error_gaps`` = (x_sep_reduced - x_sep_cfd) / h0, the CFD's separation being its
   first one downstream of the throat on either wall; ``cfd_area_ratio`` = A(x_sep_cfd) / A0 is
@@ -21,20 +23,36 @@ from __future__ import annotations
 
 import numpy as np
 
+import warnings
+
 from channel_format import Channel
 from reduced_model import bernoulli_flow, production_flow_options
+from reduced_model.errors import InputError
+from reduced_model.flow import MODELS
+
+#: Every flow model, in the order of the tables.
+FLOW_MODELS = tuple(MODELS)
 
 
-def reduced_answer(channel: Channel, dp_pa: float, **model):
+def reduced_answer(channel: Channel, dp_pa: float, **variant):
     """The reduced model on ``channel`` at the pressure drop ``dp_pa``, the outlet at 0 Pa.
 
-    ``model`` overrides options of the production model (:func:`production_flow_options`,
-    read when called), for the gate's broken variants; without it, this is what
-    ``reduced-model run`` computes."""
-    options = {**production_flow_options(), **model}
+    ``variant`` overrides options of the production model (:func:`production_flow_options`,
+    read when called): ``model`` names another flow model; other keys make the gate's broken
+    variants. Without it, this is what ``reduced-model run`` computes."""
+    options = {**production_flow_options(), **variant}
     return bernoulli_flow(channel.lower, channel.upper, dp_pa=dp_pa, p_inlet_pa=dp_pa,
                           depth_m=channel.depth_m, density_kg_m3=channel.density_kg_m3,
+                          kinematic_viscosity_m2_s=channel.kinematic_viscosity_m2_s,
                           **options)
+
+
+def compare_models(channel: Channel, summary: dict, profiles: dict | None = None,
+                   models=FLOW_MODELS) -> list[dict]:
+    """One row per flow model (:func:`compare`), the production model first."""
+    production = production_flow_options()["model"]
+    ordered = [production] + [m for m in models if m != production]
+    return [compare(channel, summary, profiles, model=m) for m in ordered]
 
 
 def first_separation_after(summary: dict, x_throat: float) -> float | None:
@@ -43,11 +61,16 @@ def first_separation_after(summary: dict, x_throat: float) -> float | None:
     return min(points) if points else None
 
 
-def compare(channel: Channel, summary: dict, profiles: dict | None = None, **model) -> dict:
+def compare(channel: Channel, summary: dict, profiles: dict | None = None, **variant) -> dict:
     """One row of the error table (see the module docstring) of the production reduced model,
-    or of the variant ``model`` (options of :func:`reduced_answer`)."""
+    or of the variant ``variant`` (options of :func:`reduced_answer`). A model that has no
+    answer for the channel (InputError) leaves its errors empty and says why in
+    ``flow_model_note``; one used outside its data says so there too."""
     dp = summary.get("pressure_drop_pa")
-    row = {"channel": channel.name, "level": summary.get("level"),
+    options = {**production_flow_options(), **variant}
+    row = {"channel": channel.name, "flow_model": options["model"],
+           "production": options == production_flow_options(),
+           "level": summary.get("level"),
            "reference": summary.get("reference", "auto"),
            "status": summary.get("status"), "converged": summary.get("converged"),
            "model": summary.get("model"), "reynolds": summary.get("reynolds"),
@@ -64,14 +87,23 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **mod
         row["flow_rate_fluctuation"] = flow_stats["rms"] / abs(flow_stats["mean"])
     if not dp or dp <= 0 or summary.get("flow_rate_m3s") is None:
         return row
-    reduced = reduced_answer(channel, dp, **model)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            reduced = reduced_answer(channel, dp, **variant)
+    except InputError as exc:
+        row["flow_model_note"] = f"no answer: {exc}"
+        return row
+    if caught:
+        row["flow_model_note"] = "; ".join(sorted({str(w.message) for w in caught}))
     q_cfd = summary["flow_rate_m3s"]
     x_sep_cfd = first_separation_after(summary, channel.x_throat_m)
     h0 = channel.min_gap_m
     row.update({"flow_rate_cfd_m3s": q_cfd, "flow_rate_reduced_m3s": reduced.flow_m3s,
                 "flow_rate_error": (reduced.flow_m3s - q_cfd) / q_cfd,
                 "pressure_drop_cfd_pa": dp, "x_sep_cfd_m": x_sep_cfd,
-                "x_sep_reduced_m": reduced.x_sep_m})
+                "x_sep_reduced_m": reduced.x_sep_m,
+                "separation_ratio_reduced": reduced.separation_area_ratio})
     if x_sep_cfd is not None and reduced.x_sep_m is not None:
         row["separation_error_gaps"] = (reduced.x_sep_m - x_sep_cfd) / h0
     if x_sep_cfd is not None:

@@ -39,27 +39,33 @@ def velocity_picture(internal, channel: Channel, path: Path) -> None:
     plotter.close()
 
 
-def wall_pressure_plot(profiles: dict, reduced_x: np.ndarray | None,
-                       reduced_p: np.ndarray | None, channel: Channel, path: Path,
-                       x_sep_reduced: float | None = None) -> None:
+def wall_pressure_plot(profiles: dict, reduced: dict, channel: Channel, path: Path,
+                       production: str | None = None) -> None:
+    """CFD wall pressure on both walls and each flow model's p(x) (``reduced``: name ->
+    ChannelFlow), the production model in black with its separation point."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.4))
     for wall, style in (("lowerWall", "C0-"), ("upperWall", "C1-")):
         prof = profiles[wall]
         ax.plot(prof["x_m"] * 1e3, prof["p_pa"], style, lw=1, label=f"CFD {wall}")
-    if reduced_x is not None:
-        ax.plot(reduced_x * 1e3, reduced_p, "k--", lw=1.5, label="reduced model")
-    if x_sep_reduced is not None:
-        ax.axvline(x_sep_reduced * 1e3, color="k", ls=":", lw=1, label="reduced separation")
+    others = iter(["C2", "C3", "C4", "C5", "C6", "C8"])
+    for name, answer in reduced.items():
+        color = "k" if name == production else next(others)
+        ax.plot(answer.x_m * 1e3, answer.pressure_at(answer.x_m), "--", color=color,
+                lw=1.5 if name == production else 1,
+                label=f"{name}{' (production)' if name == production else ''}")
+        if name == production and answer.x_sep_m is not None:
+            ax.axvline(answer.x_sep_m * 1e3, color="k", ls=":", lw=1,
+                       label=f"{name} separation")
     ax.axvspan(channel.x_inlet * 1e3, channel.x_outlet * 1e3, color="0.9", zorder=0)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("wall pressure, outlet section = 0 (Pa)")
     ax.set_title(f"{channel.name}: wall pressure (grey: the channel itself)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

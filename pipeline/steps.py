@@ -11,12 +11,13 @@ import json
 import shutil
 import time
 import traceback
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
 from channel_format import Channel, ChannelError, load_channel, write_channel
 from pipeline import plots, tables
-from pipeline.compare import compare, first_separation_after, reduced_answer
+from pipeline.compare import compare_models, first_separation_after, reduced_answer
 from pipeline.foam import RunReport, import_mesh, map_fields, solve, time_dirs, write_case
 from pipeline.mesh import mesh_channel
 from pipeline.post import postprocess, read_wall_csv, write_wall_csv
@@ -223,28 +224,32 @@ def validity_warnings(channel: Channel, flow_rate_m3s: float | None) -> list[str
 
 def compare_step(channel_file: Path, summary_json: Path, walls_csv: Path, comparison_json: Path,
                  errors_csv: Path, pressure_png: Path) -> None:
-    """The production reduced model against one CFD result: comparison.json (the row),
-    errors.csv (the same row as a table) and wall_pressure.png."""
+    """Every flow model against one CFD result: comparison.json (a list of rows, the
+    production model first), errors.csv (the same rows as a table) and wall_pressure.png."""
     channel = load_channel(channel_file)
     summary = json.loads(summary_json.read_text())
     profiles = read_wall_csv(walls_csv)
-    row = compare(channel, summary, profiles or None)
+    rows = compare_models(channel, summary, profiles or None)
     dp = summary.get("pressure_drop_pa")
     if profiles and dp:
-        reduced = reduced_answer(channel, dp) if dp > 0 else None
-        plots.wall_pressure_plot(profiles, reduced.x_m if reduced else None,
-                                 reduced.pressure_pa if reduced else None, channel,
-                                 pressure_png, reduced.x_sep_m if reduced else None)
+        answers = {}
+        for row in rows:
+            if dp > 0 and row.get("flow_rate_reduced_m3s") is not None:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    answers[row["flow_model"]] = reduced_answer(channel, dp,
+                                                                model=row["flow_model"])
+        plots.wall_pressure_plot(profiles, answers, channel, pressure_png,
+                                 production=rows[0]["flow_model"])
     else:
         plots.no_solution_picture(channel.name, summary["status"],
                                   summary.get("status_message", ""), pressure_png)
-    tables.write_csv([row], tables.ERROR_COLUMNS, errors_csv)
-    comparison_json.write_text(json.dumps(row, indent=2, default=float))
+    tables.write_csv(rows, tables.ERROR_COLUMNS, errors_csv)
+    comparison_json.write_text(json.dumps(rows, indent=2, default=float))
 
 
 def verify_tables(comparison_files: list[Path], out_csv: Path, out_md: Path) -> None:
-    rows = [json.loads(Path(f).read_text()) for f in comparison_files]
-    tables.write_error_tables(rows, out_csv, out_md)
+    tables.write_error_tables(tables.read_rows(comparison_files), out_csv, out_md)
 
 
 GCI_METRICS = ("flow_rate_m3s", "pressure_drop_pa", "x_sep_m")
@@ -298,9 +303,9 @@ def uncertainty_step(comparison_files: list[Path], gci_csv: Path, out_csv: Path,
     grid uncertainty at the row's level and, where a second (laminar) reference of the same
     channel and level exists, against that one too, with the spread of the two references
     (their model-form uncertainty)."""
-    rows = [json.loads(Path(f).read_text()) for f in comparison_files]
+    rows = tables.read_rows(comparison_files)
     tables.attach_uncertainty(rows, tables.read_csv(gci_csv))
-    tables.attach_model_form(rows, [json.loads(Path(f).read_text()) for f in laminar_files])
+    tables.attach_model_form(rows, tables.read_rows(laminar_files))
     tables.write_error_tables(rows, out_csv, out_md, with_uncertainty=True)
 
 

@@ -4,15 +4,21 @@ errors set against the CFD's own grid uncertainty."""
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 ERROR_COLUMNS = [
-    "channel", "level", "reference", "status", "converged", "model", "reynolds", "mesh_kind",
+    "channel", "flow_model", "production", "level", "reference", "status", "converged", "model",
+    "reynolds", "mesh_kind",
     "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
     "flow_rate_fluctuation", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
     "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
-    "cfd_area_ratio", "pressure_rms_error", "pressure_max_error", "velum_force_cfd_n",
-    "velum_force_reduced_n", "velum_force_error", "validity_warnings"]
+    "cfd_area_ratio", "separation_ratio_reduced", "pressure_rms_error", "pressure_max_error",
+    "velum_force_cfd_n", "velum_force_reduced_n", "velum_force_error", "validity_warnings",
+    "flow_model_note"]
+#: The metrics shown side by side per flow model.
+SIDE_BY_SIDE = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error",
+                "pressure_max_error", "velum_force_error")
 UNCERTAINTY_COLUMNS = ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
                        "separation_cfd_uncertainty_gaps", "separation_verdict",
                        "status_laminar", "flow_rate_error_laminar", "model_form_flow_uncertainty",
@@ -42,9 +48,36 @@ def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
             writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
 
 
+def read_rows(comparison_files) -> list[dict]:
+    """The rows of comparison.json files (each a list of rows, one per flow model)."""
+    rows = []
+    for f in comparison_files:
+        content = json.loads(Path(f).read_text())
+        rows += content if isinstance(content, list) else [content]
+    return rows
+
+
 def read_csv(path: Path) -> list[dict]:
     with open(path) as handle:
         return list(csv.DictReader(handle))
+
+
+def side_by_side(rows: list[dict], metric: str) -> list[str]:
+    """A Markdown table of one metric: a line per channel and level, a column per flow model
+    (the production model first); runs whose CFD did not converge are marked **NO**."""
+    models = list(dict.fromkeys(r.get("flow_model") for r in rows))
+    runs = list(dict.fromkeys((r["channel"], r.get("level")) for r in rows))
+    table = {(r["channel"], r.get("level"), r.get("flow_model")): r for r in rows}
+    lines = [f"### {metric}", "", "| channel | level | CFD status | " + " | ".join(
+        f"{m}{' (production)' if any(r.get('production') and r.get('flow_model') == m for r in rows) else ''}"
+        for m in models) + " |", "|---|---|---|" + "---|" * len(models)]
+    for name, level in runs:
+        first = next(table[(name, level, m)] for m in models if (name, level, m) in table)
+        cells = [fmt(table.get((name, level, m), {}).get(metric)) or "–" for m in models]
+        status = fmt(first.get("status")) + ("" if first.get("converged") else " **NO**")
+        label = name if first.get("converged") else f"**{name}**"
+        lines.append(f"| {label} | {fmt(level)} | {status} | " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
@@ -52,13 +85,16 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
     """errors.csv and errors.md; an unconverged run is flagged in both and in its status."""
     columns = ERROR_COLUMNS + (UNCERTAINTY_COLUMNS if with_uncertainty else [])
     write_csv(rows, columns, csv_path)
-    shown = ["channel", "level", "status", "converged", "model", "reynolds", "mesh_kind",
+    shown = ["channel", "flow_model", "level", "status", "converged", "model", "reynolds",
+             "mesh_kind",
              "cells", "iterations", "wall_time_s", "pressure_roughness", "y_plus_max",
              "flow_rate_fluctuation",
              "flow_rate_error", "separation_error_gaps", "cfd_area_ratio",
-             "pressure_rms_error", "pressure_max_error", "velum_force_error"]
-    if any(row.get("validity_warnings") for row in rows):
-        shown.append("validity_warnings")
+             "separation_ratio_reduced", "pressure_rms_error", "pressure_max_error",
+             "velum_force_error"]
+    for optional in ("validity_warnings", "flow_model_note"):
+        if any(row.get(optional) for row in rows):
+            shown.append(optional)
     text = ("Errors of the reduced flow theory at the CFD's own pressure drop "
             "(pipeline/compare.py). Rows whose CFD did not converge are marked **NO** and must "
             "not be read as agreement.")
@@ -72,8 +108,13 @@ def write_error_tables(rows: list[dict], csv_path: Path, md_path: Path,
                  "the same mesh); model_form_* is the spread of the two references, "
                  "|laminar - primary| (flow over the primary's, separation in minimum gaps): "
                  "the reference's own model-form uncertainty.")
-    lines = ["# Reduced model vs CFD", "", text, "",
-             "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
+    lines = ["# Reduced model vs CFD", "", text, "", "## The flow models side by side", "",
+             "Each flow model of reduced_model/flow on the same CFD answers (errors as "
+             "fractions of the CFD flow rate, of dp, of dp L w, or in minimum gaps); – : the "
+             "model has no answer there (flow_model_note in the full table).", ""]
+    for metric in SIDE_BY_SIDE:
+        lines += side_by_side(rows, metric)
+    lines += ["## Every row", "", "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
     for row in rows:
         cells = [fmt(row.get(k)) for k in shown]
         if not row.get("converged"):
@@ -124,9 +165,9 @@ def attach_model_form(rows: list[dict], laminar_rows: list[dict]) -> None:
     level, and the spread of the two references: ``model_form_flow_uncertainty`` =
     |Q_laminar - Q_primary| / |Q_primary|, ``model_form_separation_gaps`` = |x_laminar -
     x_primary| / h0 (from the separation errors, which share the reduced model's point)."""
-    table = {(r["channel"], r["level"]): r for r in laminar_rows}
+    table = {(r["channel"], r["level"], r.get("flow_model")): r for r in laminar_rows}
     for row in rows:
-        other = table.get((row["channel"], row["level"]))
+        other = table.get((row["channel"], row["level"], row.get("flow_model")))
         if other is None:
             continue
         row["status_laminar"] = other.get("status")
