@@ -15,7 +15,7 @@ export WM_PROJECT_VERSION := v1912
 export TERM := dumb
 export VTK_DEFAULT_OPENGL_WINDOW := vtkEGLRenderWindow
 
-.PHONY: setup system venv test verify bench clean
+.PHONY: setup system venv test verify bench calibration clean
 
 setup: system venv
 
@@ -50,6 +50,13 @@ verify: setup
 bench: setup
 	$(PY) benchmarks/fem_static.py
 	$(PY) benchmarks/reduced_baseline.py
+	$(PY) benchmarks/flow_models.py
+
+# The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file
+# the model reads (review the diff of reduced_model/flow/calibration.yaml before committing).
+calibration: setup
+	$(VENV)/bin/snakemake calibration --cores 2
+	cp results/calibration/calibration.yaml reduced_model/flow/calibration.yaml
 
 clean:
 	rm -rf results .pytest_cache

@@ -1,12 +1,20 @@
-"""The verification gate: reduced-vs-CFD errors of a CI set of channels against tolerances.
+"""The verification gate: reduced-vs-CFD errors of a CI set of channels against tolerances, per
+flow model.
 
-``cases/tolerances.yaml`` names the channels, the level and, per channel, the largest allowed
-absolute value of each error metric of :mod:`pipeline.compare`. The gate fails when a CFD run of
-the set did not converge or when any error passes its tolerance. The errors are recomputed from
-each run's summary and wall data with the production reduced model as ``reduced-model run``
-uses it (reduced_model.production_flow_options, read at call time), so a change of a production
-default is judged too; the same CFD answers can judge a variant (``separation_ratio``,
-``upstream_area_term``: the broken models of the gate's tests).
+``cases/tolerances.yaml`` names the channels and the level and, per flow model, two kinds of
+bound on the absolute value of the error metrics of :mod:`pipeline.compare`:
+
+- ``claims``: metric -> bound on every channel of the set, a statement about the model's
+  physics in the set's regime (written in the file's comments);
+- ``locks``: channel -> metric -> bound, regression locks (the error measured when the file
+  was written plus a margin), which claim nothing.
+
+The gate fails when a CFD run of the set did not converge or when any error passes its bound.
+The errors are recomputed from each run's summary and wall data with the reduced model as
+``reduced-model run`` uses it (reduced_model.production_flow_options, read at call time) with
+only the flow model's name changed, so a change of a production default is judged too; the
+same CFD answers judge a variant (``separation_ratio``, ``upstream_area_term``, ...: the broken
+models of the gate's tests).
 
     python -m pipeline.gate             # check the current results (after snakemake)
     python -m pipeline.gate --propose   # measured errors + margin, to review into the file
@@ -23,7 +31,8 @@ import numpy as np
 
 from channel_format import load_channel, read_mapping_file
 from pipeline.channels import channel_path, result_dir
-from pipeline.compare import compare
+from pipeline.compare import FLOW_MODELS, compare
+from reduced_model import production_flow_options
 from pipeline.post import read_wall_csv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,55 +42,87 @@ METRICS = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error",
 
 
 def load_tolerances(path: Path = TOLERANCES) -> dict:
-    raw = read_mapping_file(Path(path), "tolerance file", "with keys level, margin, channels")
-    for name, metrics in raw.get("channels", {}).items():
-        unknown = set(metrics) - set(METRICS)
+    raw = read_mapping_file(Path(path), "tolerance file",
+                            "with keys level, margin, channels, models")
+    for model, entry in (raw.get("models") or {}).items():
+        if model not in FLOW_MODELS:
+            raise ValueError(f"{path}: models: unknown flow model {model!r}; known: "
+                             f"{', '.join(FLOW_MODELS)}")
+        limits = [entry.get("claims") or {}] + list((entry.get("locks") or {}).values())
+        for metrics in limits:
+            unknown = set(metrics) - set(METRICS)
+            if unknown:
+                raise ValueError(f"{path}: models.{model}: unknown metric(s) "
+                                 f"{sorted(unknown)}; known: {', '.join(METRICS)}")
+        unknown = set(entry.get("locks") or {}) - set(raw["channels"])
         if unknown:
-            raise ValueError(f"{path}: channel {name}: unknown metric(s) {sorted(unknown)}; "
-                             f"known: {', '.join(METRICS)}")
+            raise ValueError(f"{path}: models.{model}.locks: channel(s) {sorted(unknown)} are "
+                             "not in 'channels'")
     return raw
 
 
-def errors(name: str, level: str, root: Path = ROOT, **model) -> dict:
-    """The comparison row of one channel's CFD result against the reduced model ``model``."""
+def errors(name: str, level: str, root: Path = ROOT, **variant) -> dict:
+    """The comparison row of one channel's CFD result against the reduced model ``variant``
+    (options of pipeline.compare.reduced_answer, ``model`` among them)."""
     folder = result_dir(name, level, root)
     summary = json.loads((folder / "summary.json").read_text())
     channel = load_channel(channel_path(name, root))
     profiles = read_wall_csv(folder / "walls.csv") or None
-    return compare(channel, summary, profiles, **model)
+    return compare(channel, summary, profiles, **variant)
 
 
-def check(tolerances: dict, root: Path = ROOT, **model) -> list[str]:
-    """Failures (empty when the gate passes) of the reduced model ``model``."""
+def bounds(tolerances: dict, model: str, name: str) -> dict:
+    """metric -> (bound, kind) of ``model`` on channel ``name``: the tighter of its claim and
+    its lock."""
+    entry = (tolerances.get("models") or {}).get(model) or {}
+    out = {m: (float(v), "claim") for m, v in (entry.get("claims") or {}).items()}
+    for metric, value in ((entry.get("locks") or {}).get(name) or {}).items():
+        if metric not in out or float(value) < out[metric][0]:
+            out[metric] = (float(value), "lock")
+    return out
+
+
+def check(tolerances: dict, root: Path = ROOT, model: str | None = None, **variant) -> list[str]:
+    """Failures (empty when the gate passes) of the flow model ``model`` (the production one
+    when None), or of its variant ``variant``, against that model's bounds."""
+    model = model or production_flow_options()["model"]
+    if model not in (tolerances.get("models") or {}):
+        return [f"flow model {model!r} has no entry under 'models' in the tolerance file"]
     level = tolerances["level"]
     failures = []
-    for name, limits in tolerances["channels"].items():
-        row = errors(name, level, root, **model)
+    for name in tolerances["channels"]:
+        row = errors(name, level, root, model=model, **variant)
         if not row.get("converged"):
             failures.append(f"{name}/{level}: the CFD run did not converge ({row.get('status')})")
             continue
-        for metric, limit in limits.items():
+        for metric, (limit, kind) in bounds(tolerances, model, name).items():
             value = row.get(metric)
             if value is None:
-                failures.append(f"{name}/{level}: {metric} could not be measured")
+                failures.append(f"{model} {name}/{level}: {metric} could not be measured "
+                                f"({row.get('flow_model_note') or 'no value'})")
             elif abs(value) > limit:
-                failures.append(f"{name}/{level}: |{metric}| = {abs(value):.4f} > {limit}")
+                failures.append(f"{model} {name}/{level}: |{metric}| = {abs(value):.4f} > "
+                                f"{limit} ({kind})")
     return failures
 
 
 def propose(tolerances: dict, root: Path = ROOT) -> str:
-    """Tolerance lines: measured |error| + margin, rounded up to 0.001."""
+    """Lock lines of every flow model: measured |error| + margin, rounded up to 0.001 (a
+    claim the measured error already passes is left out of the locks)."""
     level, margin = tolerances["level"], float(tolerances["margin"])
-    lines = ["channels:"]
-    for name in tolerances["channels"]:
-        row = errors(name, level, root)
-        lines.append(f"  {name}:")
-        for metric in METRICS:
-            value = row.get(metric)
-            if value is None:
-                continue
-            limit = np.ceil((abs(value) + margin) * 1000) / 1000
-            lines.append(f"    {metric}: {limit:.3f}  # measured {value:+.4f}, + {margin}")
+    lines = ["models:"]
+    for model in FLOW_MODELS:
+        lines += [f"  {model}:", "    locks:"]
+        for name in tolerances["channels"]:
+            row = errors(name, level, root, model=model)
+            lines.append(f"      {name}:")
+            for metric in METRICS:
+                value = row.get(metric)
+                if value is None:
+                    continue
+                limit = np.ceil((abs(value) + margin) * 1000) / 1000
+                lines.append(f"        {metric}: {limit:.3f}  # measured {value:+.4f}, "
+                             f"+ {margin}")
     return "\n".join(lines)
 
 
@@ -94,7 +135,7 @@ def main(argv=None) -> int:
     if args.propose:
         print(propose(tolerances))
         return 0
-    failures = check(tolerances)
+    failures = [f for model in tolerances["models"] for f in check(tolerances, model=model)]
     for failure in failures:
         print(f"FAIL {failure}")
     print("gate: " + ("passed" if not failures else f"{len(failures)} failure(s)"))

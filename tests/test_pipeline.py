@@ -359,3 +359,60 @@ def test_a_channel_gmsh_cannot_mesh_is_a_failed_run_not_a_crash(tmp_path, monkey
     assert "could not recombine" in summary["status_message"]
     row = json.loads((w / "comparison.json").read_text())
     assert row["status"] == "failed" and row.get("flow_rate_error") is None
+
+
+def test_every_flow_model_gets_a_row_production_first():
+    """compare_models: one row per flow model on the same CFD answer, the production model
+    (paper) first and marked; the paper row is compare()'s own."""
+    from pipeline.compare import FLOW_MODELS, compare_models
+    from reduced_model.flow import bernoulli_flow
+
+    channel = load_channel(CHANNELS / "cosine_bump_re300.yaml")
+    dp = 50.0
+    reduced = bernoulli_flow(channel.lower, channel.upper, dp, p_inlet_pa=dp,
+                             depth_m=channel.depth_m, model="viscous",
+                             kinematic_viscosity_m2_s=channel.kinematic_viscosity_m2_s)
+    summary = {"pressure_drop_pa": dp, "flow_rate_m3s": reduced.flow_m3s, "converged": True,
+               "status": "steady",
+               "walls": {"lower": {"separation_m": [], "force_n": [0, 0]},
+                         "upper": {"separation_m": [reduced.x_sep_m],
+                                   "force_n": list(reduced.upper_force_n)}}}
+    rows = compare_models(channel, summary)
+    assert [r["flow_model"] for r in rows] == list(FLOW_MODELS)
+    assert rows[0]["production"] and not any(r["production"] for r in rows[1:])
+    assert rows[0] == compare(channel, summary)
+    viscous = next(r for r in rows if r["flow_model"] == "viscous")
+    assert viscous["flow_rate_error"] == pytest.approx(0, abs=1e-12)
+    assert abs(rows[0]["flow_rate_error"]) > 1e-4  # another theory, another flow rate
+
+
+def test_a_model_without_an_answer_is_marked_not_guessed(monkeypatch):
+    from reduced_model.errors import InputError
+    from reduced_model.flow import calibrated
+
+    def missing():
+        raise InputError("flow model 'calibrated': no calibration file x.yaml")
+
+    monkeypatch.setattr(calibrated, "load_calibration", missing)
+    channel = load_channel(CHANNELS / "cosine_bump_re300.yaml")
+    summary = {"pressure_drop_pa": 50.0, "flow_rate_m3s": 1e-4, "converged": True,
+               "walls": {"lower": {"separation_m": [], "force_n": [0, 0]},
+                         "upper": {"separation_m": [], "force_n": [0, 0]}}}
+    row = compare(channel, summary, model="calibrated")
+    assert row["flow_model_note"] == "no answer: flow model 'calibrated': no calibration " \
+        "file x.yaml"
+    assert row.get("flow_rate_error") is None and row["flow_model"] == "calibrated"
+
+
+def test_side_by_side_table_marks_unconverged_runs():
+    from pipeline.tables import side_by_side
+
+    rows = [{"channel": "a", "level": "small", "flow_model": m, "production": m == "paper",
+             "status": "steady", "converged": True, "flow_rate_error": e}
+            for m, e in (("paper", 0.5), ("viscous", 0.1))]
+    rows += [{"channel": "b", "level": "small", "flow_model": "paper", "production": True,
+              "status": "not_converged", "converged": False, "flow_rate_error": 0.2}]
+    lines = side_by_side(rows, "flow_rate_error")
+    assert "paper (production) | viscous" in lines[2]
+    assert lines[4] == "| a | small | steady | 0.5 | 0.1 |"
+    assert lines[5].startswith("| **b** | small | not_converged **NO** | 0.2 | – |")

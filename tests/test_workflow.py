@@ -71,7 +71,7 @@ def repo(tmp_path_factory):
 @pytest.mark.slow
 def test_editing_the_flow_theory_reruns_the_comparison_and_no_cfd_of_a_channel_file(repo):
     assert "Nothing to be done" in snakemake(repo, "verify", "-n")
-    with open(repo / "reduced_model" / "flow.py", "a") as handle:
+    with open(repo / "reduced_model" / "flow" / "paper.py", "a") as handle:
         handle.write("# an edit that changes no result\n")
     plan = planned(snakemake(repo, "verify", "-n"))
     assert {"compare", "verify_table", "reduced_baseline"} <= set(plan), plan

@@ -1,12 +1,18 @@
 """``calibrated``: the ``viscous`` model (Bernoulli plus Poiseuille loss, no recovery) whose
-separation ratio is a fitted function of the Reynolds number Re = |Phi| / (w nu):
+jet-area ratio (the paper's separation ratio) is a fitted function of the Reynolds number
+Re = |Phi| / (w nu):
 
-    A_s / A0 = s(Re) = s_inf + c / sqrt(Re),
+    A_jet / A0 = s(Re) = s_inf + c / sqrt(Re),
 
 the laminar boundary layer's Re^-1/2 scaling. s_inf and c are least-squares fits to the CFD of
 the envelope's constrictions (``snakemake calibration``): at each CFD point the ratio with
 which ``viscous`` reproduces the CFD's flow rate at the CFD's pressure drop. The fit, its data
 and its residual are in ``calibration.yaml`` beside this module (README, "Flow models").
+
+Where s >= 1 the jet separates where the area reaches s A0, as in the paper. Where s < 1 (the
+CFD's flow is below even a jet of the throat's area with Poiseuille loss: entrance losses and
+a jet narrower than the throat) the jet leaves at the throat with the contracted area s A0, a
+vena contracta: p falls by Bernoulli and Poiseuille to the throat and to p2 after it.
 
 Since s depends on the flow rate it sets, Phi is the fixed point of Phi -> viscous(s(Re(Phi))).
 Outside the fitted Reynolds range s is held at the range's end with a warning: below it the
@@ -29,6 +35,8 @@ from reduced_model.flow.base import FlowSettings, Jet, fixed_ratio_exit
 from reduced_model.flow.viscous import jet_with_loss
 
 CALIBRATION_FILE = Path(__file__).with_name("calibration.yaml")
+#: A floor under the fitted ratio (a jet of a fifth of the throat), never reached in the data.
+LOWEST_RATIO = 0.2
 
 
 class CalibrationRangeWarning(UserWarning):
@@ -57,7 +65,7 @@ class Calibration:
                 f"flow model 'calibrated' used at Re = {reynolds:.4g}, outside its data "
                 f"(Re {self.reynolds_min:g}-{self.reynolds_max:g}); its separation ratio is "
                 f"held at the value of Re = {held:g}"), stacklevel=3)
-        return max(1.0, self.s_inf + self.c / np.sqrt(held))
+        return max(LOWEST_RATIO, self.s_inf + self.c / np.sqrt(held))
 
 
 @functools.lru_cache(maxsize=4)

@@ -7,12 +7,36 @@ rule envelope_maps:
     output:
         csv=report("results/envelope/envelope.csv", caption="../report/envelope.rst",
                    category="Where the reduced model holds", labels={"figure": "table"}),
-        maps=report(directory("results/envelope/maps"), patterns=["{metric}.png"],
+        maps=report(directory("results/envelope/maps"), patterns=["{figure}.png"],
                     caption="../report/envelope_map.rst",
-                    category="Where the reduced model holds", labels={"figure": "{metric}"}),
+                    category="Where the reduced model holds", labels={"figure": "{figure}"}),
     log:
         "results/logs/envelope_maps.log",
     run:
         with steps.logged(log[0]):
             envelope_grid.write_maps(envelope_grid.collect([Path(f) for f in input.comparisons]),
                                      Path(output.csv), Path(output.maps))
+
+
+# The calibrated flow model's fit to the CFD of the calibration bumps (pipeline/calibrate.py);
+# `make calibration` installs results/calibration/calibration.yaml as the model's file.
+rule calibration_fit:
+    input:
+        channels=expand("results/channels/{name}.yaml", name=CALIBRATION),
+        summaries=expand("results/cfd/{name}/{level}/summary.json", name=CALIBRATION,
+                         level=CALIBRATION_LEVEL),
+        code=CALIBRATION_CODE,
+    output:
+        fit="results/calibration/calibration.yaml",
+        data="results/calibration/data.csv",
+        plot=report("results/calibration/fit.png", caption="../report/calibration.rst",
+                    category="Flow models", labels={"figure": "calibration"}),
+    params:
+        level=CALIBRATION_LEVEL,
+    log:
+        "results/logs/calibration.log",
+    run:
+        with steps.logged(log[0]):
+            calibrate.calibration_step([Path(f) for f in input.channels],
+                                       [Path(f) for f in input.summaries], params.level,
+                                       Path(output.fit), Path(output.data), Path(output.plot))

@@ -51,6 +51,30 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: [0.0025, 0.0075, 0.0125, 0.0175, 0.02]
+  calibration:
+    description: >-
+      the envelope-style cosine bumps (same height as the envelope's) whose CFD the calibrated
+      flow model is fitted to (snakemake calibration), at a level
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      level: {type: string, enum: [small, medium, fine], default: small}
+      reynolds:
+        type: array
+        minItems: 2
+        items: {type: number, exclusiveMinimum: 0}
+        default: [100, 200, 500, 1000, 2000, 5000, 10000]
+      gap_ratio:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        default: [0.2, 0.4]
+      length_ratio:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
+        default: [1.5, 3.0]
   envelope:
     description: cosine-bump constrictions of a channel of height H over Re = q/nu, h0/H, L/H
     type: object

@@ -1,0 +1,36 @@
+"""One evaluation of each flow model on a 100-station channel (the size of the coupled
+solver's face): the bar is 1 ms (issue: every model keeps the coupled solver's speed).
+
+    python benchmarks/flow_models.py
+"""
+
+import time
+import warnings
+
+import numpy as np
+
+from reduced_model.flow import MODELS, FlowSettings, flow_on_stations
+
+STATIONS = 100
+REPEATS = 2000
+
+
+def main() -> None:
+    x = np.linspace(0.0, 0.03, STATIONS)
+    gap = 2e-3 + 8e-3 * 0.5 * (1 + np.cos(2 * np.pi * x / 0.03))
+    settings = FlowSettings()
+    print(f"flow models, one evaluation on {STATIONS} stations (median of {REPEATS}):")
+    for name in MODELS:
+        times = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for _ in range(REPEATS):
+                start = time.perf_counter()
+                flow_on_stations(x, gap, 200.0, 200.0, settings, name)
+                times.append(time.perf_counter() - start)
+        print(f"  {name:15s} {np.median(times) * 1e6:8.1f} us   (95th percentile "
+              f"{np.percentile(times, 95) * 1e6:.1f} us; bar 1000 us)")
+
+
+if __name__ == "__main__":
+    main()

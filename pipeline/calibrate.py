@@ -1,0 +1,164 @@
+"""The ``calibrated`` flow model's fit: its separation ratio as a function of the Reynolds number,
+fitted to the CFD of the envelope's constrictions (reduced_model/flow/calibrated.py).
+
+At each converged CFD point the jet-area ratio s* with which the ``viscous`` model reproduces
+the CFD's flow rate at the CFD's pressure drop is found (the viscous flow rate grows with s
+until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s = s_inf + c / sqrt(Re), Re = q / nu of the CFD, is fitted to
+those s* by linear least squares. ``snakemake calibration`` writes the fit, its data and its
+residual to results/calibration/; ``make calibration`` also installs the fit as
+reduced_model/flow/calibration.yaml, the file the model reads.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import warnings
+from datetime import date
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy.optimize import brentq
+
+from channel_format import Channel, load_channel
+from reduced_model.flow import FlowSettings, channel_gap
+from reduced_model.flow.calibrated import jet_at_ratio
+
+#: The smallest jet-area ratio searched: a jet contracted to a fifth of the throat, far below
+#: the contraction coefficients of orifices (about 0.6, Batchelor 1967, sec. 6.13).
+LOWEST_RATIO = 0.2
+DATA_COLUMNS = ["channel", "reynolds", "gap_ratio", "length_ratio", "status", "converged",
+                "model", "pressure_drop_pa", "flow_rate_cfd_m3s", "fitted_ratio", "note",
+                "fit_ratio", "residual"]
+
+
+def viscous_flow_at(channel: Channel, dp_pa: float, ratio: float) -> float:
+    """The ``viscous`` model's flow rate on ``channel`` at separation ratio ``ratio``."""
+    x, gap = channel_gap(channel.lower, channel.upper)
+    settings = FlowSettings(density_kg_m3=channel.density_kg_m3,
+                            kinematic_viscosity_m2_s=channel.kinematic_viscosity_m2_s,
+                            depth_m=channel.depth_m)
+    return jet_at_ratio(x, channel.depth_m * gap, dp_pa, settings, ratio).flow_m3s
+
+
+def fitted_ratio(channel: Channel, dp_pa: float, flow_m3s: float) -> tuple[float | None, str]:
+    """s* with viscous(s*) = the CFD's flow rate, and a note where there is none (the CFD's
+    flow is below the s = 1 answer, or above that of a jet leaving at the outlet)."""
+    _, gap = channel_gap(channel.lower, channel.upper)
+    i_min = int(np.argmin(gap))
+    top = float(gap[i_min:].max() / gap[i_min]) * (1 - 1e-9)
+    low = viscous_flow_at(channel, dp_pa, LOWEST_RATIO) - flow_m3s
+    high = viscous_flow_at(channel, dp_pa, top) - flow_m3s
+    if low > 0:
+        return None, f"CFD flow below viscous at s = {LOWEST_RATIO}"
+    if high < 0:
+        return None, "CFD flow above viscous with the jet at the outlet"
+    return brentq(lambda s: viscous_flow_at(channel, dp_pa, s) - flow_m3s, LOWEST_RATIO, top,
+                  xtol=1e-10), ""
+
+
+def data_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict]:
+    from pipeline.envelope import parse_name
+
+    rows = []
+    for channel_file, summary_file in zip(channel_files, summary_files):
+        channel = load_channel(channel_file)
+        summary = json.loads(Path(summary_file).read_text())
+        reynolds, gap_ratio, length_ratio = parse_name(channel.name)
+        row = {"channel": channel.name, "reynolds": summary.get("reynolds") or reynolds,
+               "gap_ratio": gap_ratio, "length_ratio": length_ratio,
+               "status": summary.get("status"), "converged": bool(summary.get("converged")),
+               "model": summary.get("model"),
+               "pressure_drop_pa": summary.get("pressure_drop_pa"),
+               "flow_rate_cfd_m3s": summary.get("flow_rate_m3s")}
+        if row["converged"] and row["pressure_drop_pa"] and row["flow_rate_cfd_m3s"]:
+            row["fitted_ratio"], row["note"] = fitted_ratio(
+                channel, row["pressure_drop_pa"], row["flow_rate_cfd_m3s"])
+        else:
+            row["fitted_ratio"], row["note"] = None, "CFD not converged: not used"
+        rows.append(row)
+    return rows
+
+
+def fit(rows: list[dict]) -> dict:
+    """Least squares of s* = s_inf + c Re^-1/2 over the rows with a fitted ratio."""
+    used = [r for r in rows if r.get("fitted_ratio") is not None]
+    if len(used) < 3:
+        raise ValueError(f"calibration: {len(used)} usable CFD points; at least 3 are needed")
+    re = np.array([r["reynolds"] for r in used], float)
+    s = np.array([r["fitted_ratio"] for r in used], float)
+    matrix = np.column_stack([np.ones_like(re), re ** -0.5])
+    (s_inf, c), *_ = np.linalg.lstsq(matrix, s, rcond=None)
+    for r in rows:
+        r["fit_ratio"] = float(s_inf + c / np.sqrt(r["reynolds"]))
+        if r.get("fitted_ratio") is not None:
+            r["residual"] = r["fitted_ratio"] - r["fit_ratio"]
+    residual = np.array([r["residual"] for r in used])
+    return {"s_inf": float(s_inf), "c": float(c), "points": len(used),
+            "residual_rms": float(np.sqrt(np.mean(residual**2))),
+            "residual_max": float(np.max(np.abs(residual))),
+            "reynolds_range": [float(re.min()), float(re.max())]}
+
+
+def write_calibration(rows: list[dict], result: dict, level: str, out_yaml: Path,
+                      out_csv: Path, out_png: Path) -> None:
+    out_yaml.parent.mkdir(parents=True, exist_ok=True)
+    with open(out_csv, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=DATA_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: "" if r.get(k) is None else r.get(k) for k in DATA_COLUMNS})
+    document = {
+        "model": "calibrated (reduced_model/flow/calibrated.py)",
+        "form": "separation_ratio = s_inf + c / sqrt(Re), Re = |Phi| / (w nu)",
+        "fit": {"s_inf": round(result["s_inf"], 6), "c": round(result["c"], 6)},
+        "reynolds_range": result["reynolds_range"],
+        "far_factor": 10.0,
+        "residual": {"rms": round(result["residual_rms"], 5),
+                     "max": round(result["residual_max"], 5), "points": result["points"]},
+        "source": {"command": "make calibration (snakemake calibration)",
+                   "cfd_level": level, "written": date.today().isoformat(),
+                   "channels": "envelope cosine bumps (pipeline/envelope.py), config key "
+                               "'calibration'"},
+        "data": [{k: r.get(k) for k in ("channel", "reynolds", "status", "fitted_ratio")}
+                 for r in rows],
+    }
+    out_yaml.write_text("# The calibrated flow model's fit; written by `make calibration`, do "
+                        "not edit by hand.\n" + yaml.safe_dump(document, sort_keys=False))
+    _plot(rows, result, out_png)
+
+
+def _plot(rows, result, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for (gap, length), marker in zip(sorted({(r["gap_ratio"], r["length_ratio"]) for r in rows}),
+                                     "osD^v<>"):
+        pts = [r for r in rows if (r["gap_ratio"], r["length_ratio"]) == (gap, length)
+               and r.get("fitted_ratio") is not None]
+        ax.plot([r["reynolds"] for r in pts], [r["fitted_ratio"] for r in pts], marker,
+                ls="none", label=f"h0/H {gap:g}, L/H {length:g}")
+    re = np.geomspace(*result["reynolds_range"], 100)
+    ax.plot(re, result["s_inf"] + result["c"] / np.sqrt(re), "k-",
+            label=f"{result['s_inf']:.3f} + {result['c']:.3f}/√Re")
+    ax.axhline(1.2, color="0.5", ls=":", label="paper: 1.2")
+    ax.set_xscale("log")
+    ax.set_xlabel("Re = q/ν (CFD)")
+    ax.set_ylabel("separation ratio that matches the CFD flow")
+    ax.set_title(f"calibrated model: residual RMS {result['residual_rms']:.3f}")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def calibration_step(channel_files: list[Path], summary_files: list[Path], level: str,
+                     out_yaml: Path, out_csv: Path, out_png: Path) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rows = data_rows(channel_files, summary_files)
+    write_calibration(rows, fit(rows), level, out_yaml, out_csv, out_png)
