@@ -3,8 +3,10 @@ fitted to the CFD of the envelope's constrictions (reduced_model/flow/calibrated
 
 At each converged CFD point the jet-area ratio s* with which the ``viscous`` model reproduces
 the CFD's flow rate at the CFD's pressure drop is found (the viscous flow rate grows with s
-until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s = s_inf + c / sqrt(Re), Re = q / nu of the CFD, is fitted to
-those s* by linear least squares. ``snakemake calibration`` writes the fit, its data and its
+until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s = s_inf + c / sqrt(Re) + d beta, Re = q / nu of the CFD, is fitted to
+those s* by linear least squares, with the convergence slope beta of
+reduced_model.flow.calibrated.convergence_slope as the geometry's term:
+s = s_inf + c / sqrt(Re) + d beta. ``snakemake calibration`` writes the fit, its data and its
 residual to results/calibration/; ``make calibration`` also installs the fit as
 reduced_model/flow/calibration.yaml, the file the model reads.
 """
@@ -23,12 +25,13 @@ from scipy.optimize import brentq
 
 from channel_format import Channel, load_channel
 from reduced_model.flow import FlowSettings, channel_gap
-from reduced_model.flow.calibrated import jet_at_ratio
+from reduced_model.flow.calibrated import convergence_slope, jet_at_ratio
 
 #: The smallest jet-area ratio searched: a jet contracted to a fifth of the throat, far below
 #: the contraction coefficients of orifices (about 0.6, Batchelor 1967, sec. 6.13).
 LOWEST_RATIO = 0.2
-DATA_COLUMNS = ["channel", "reynolds", "gap_ratio", "length_ratio", "status", "converged",
+DATA_COLUMNS = ["channel", "reynolds", "gap_ratio", "length_ratio", "slope", "status",
+                "converged",
                 "model", "pressure_drop_pa", "flow_rate_cfd_m3s", "fitted_ratio", "note",
                 "fit_ratio", "residual"]
 
@@ -68,6 +71,7 @@ def data_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict
         reynolds, gap_ratio, length_ratio = parse_name(channel.name)
         row = {"channel": channel.name, "reynolds": summary.get("reynolds") or reynolds,
                "gap_ratio": gap_ratio, "length_ratio": length_ratio,
+               "slope": float(convergence_slope(*channel_gap(channel.lower, channel.upper))),
                "status": summary.get("status"), "converged": bool(summary.get("converged")),
                "model": summary.get("model"),
                "pressure_drop_pa": summary.get("pressure_drop_pa"),
@@ -82,23 +86,29 @@ def data_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict
 
 
 def fit(rows: list[dict]) -> dict:
-    """Least squares of s* = s_inf + c Re^-1/2 over the rows with a fitted ratio."""
+    """Least squares of s* = s_inf + c Re^-1/2 + d beta over the rows with a fitted ratio;
+    also the Re-only fit's residual, to show what the geometry's term buys."""
     used = [r for r in rows if r.get("fitted_ratio") is not None]
-    if len(used) < 3:
-        raise ValueError(f"calibration: {len(used)} usable CFD points; at least 3 are needed")
+    if len(used) < 4:
+        raise ValueError(f"calibration: {len(used)} usable CFD points; at least 4 are needed")
     re = np.array([r["reynolds"] for r in used], float)
+    slope = np.array([r["slope"] for r in used], float)
     s = np.array([r["fitted_ratio"] for r in used], float)
-    matrix = np.column_stack([np.ones_like(re), re ** -0.5])
-    (s_inf, c), *_ = np.linalg.lstsq(matrix, s, rcond=None)
+    matrix = np.column_stack([np.ones_like(re), re ** -0.5, slope])
+    (s_inf, c, d), *_ = np.linalg.lstsq(matrix, s, rcond=None)
+    re_only, *_ = np.linalg.lstsq(matrix[:, :2], s, rcond=None)
+    re_only_residual = s - matrix[:, :2] @ re_only
     for r in rows:
-        r["fit_ratio"] = float(s_inf + c / np.sqrt(r["reynolds"]))
+        r["fit_ratio"] = float(s_inf + c / np.sqrt(r["reynolds"]) + d * r["slope"])
         if r.get("fitted_ratio") is not None:
             r["residual"] = r["fitted_ratio"] - r["fit_ratio"]
     residual = np.array([r["residual"] for r in used])
-    return {"s_inf": float(s_inf), "c": float(c), "points": len(used),
+    return {"s_inf": float(s_inf), "c": float(c), "d": float(d), "points": len(used),
             "residual_rms": float(np.sqrt(np.mean(residual**2))),
             "residual_max": float(np.max(np.abs(residual))),
-            "reynolds_range": [float(re.min()), float(re.max())]}
+            "reynolds_only_residual_rms": float(np.sqrt(np.mean(re_only_residual**2))),
+            "reynolds_range": [float(re.min()), float(re.max())],
+            "slope_range": [float(slope.min()), float(slope.max())]}
 
 
 def write_calibration(rows: list[dict], result: dict, level: str, out_yaml: Path,
@@ -111,18 +121,24 @@ def write_calibration(rows: list[dict], result: dict, level: str, out_yaml: Path
             writer.writerow({k: "" if r.get(k) is None else r.get(k) for k in DATA_COLUMNS})
     document = {
         "model": "calibrated (reduced_model/flow/calibrated.py)",
-        "form": "separation_ratio = s_inf + c / sqrt(Re), Re = |Phi| / (w nu)",
-        "fit": {"s_inf": round(result["s_inf"], 6), "c": round(result["c"], 6)},
+        "form": "jet-area ratio = s_inf + c / sqrt(Re) + d beta, Re = |Phi| / (w nu), beta the "
+                "throat's convergence slope",
+        "fit": {"s_inf": round(result["s_inf"], 6), "c": round(result["c"], 6),
+                "d": round(result["d"], 6)},
         "reynolds_range": result["reynolds_range"],
+        "slope_range": [round(v, 6) for v in result["slope_range"]],
         "far_factor": 10.0,
         "residual": {"rms": round(result["residual_rms"], 5),
-                     "max": round(result["residual_max"], 5), "points": result["points"]},
+                     "max": round(result["residual_max"], 5), "points": result["points"],
+                     "rms_without_the_slope_term":
+                         round(result["reynolds_only_residual_rms"], 5)},
         "source": {"command": "make calibration (snakemake calibration)",
                    "cfd_level": level, "written": date.today().isoformat(),
                    "channels": "envelope cosine bumps (pipeline/envelope.py), config key "
                                "'calibration'"},
-        "data": [{k: r.get(k) for k in ("channel", "reynolds", "status", "fitted_ratio")}
-                 for r in rows],
+        "data": [{k: (round(float(r[k]), 6) if isinstance(r.get(k), float) else r.get(k))
+                  for k in ("channel", "reynolds", "slope", "status", "fitted_ratio",
+                            "residual")} for r in rows],
     }
     out_yaml.write_text("# The calibrated flow model's fit; written by `make calibration`, do "
                         "not edit by hand.\n" + yaml.safe_dump(document, sort_keys=False))
@@ -143,13 +159,15 @@ def _plot(rows, result, path: Path) -> None:
         ax.plot([r["reynolds"] for r in pts], [r["fitted_ratio"] for r in pts], marker,
                 ls="none", label=f"h0/H {gap:g}, L/H {length:g}")
     re = np.geomspace(*result["reynolds_range"], 100)
-    ax.plot(re, result["s_inf"] + result["c"] / np.sqrt(re), "k-",
-            label=f"{result['s_inf']:.3f} + {result['c']:.3f}/√Re")
+    for slope, style in zip(sorted({round(r["slope"], 3) for r in rows}), ("-", "--", "-.", ":")):
+        ax.plot(re, result["s_inf"] + result["c"] / np.sqrt(re) + result["d"] * slope, "k",
+                ls=style, lw=1, label=f"fit at β = {slope:g}")
     ax.axhline(1.2, color="0.5", ls=":", label="paper: 1.2")
     ax.set_xscale("log")
     ax.set_xlabel("Re = q/ν (CFD)")
     ax.set_ylabel("separation ratio that matches the CFD flow")
-    ax.set_title(f"calibrated model: residual RMS {result['residual_rms']:.3f}")
+    ax.set_title(f"s = {result['s_inf']:.3f} {result['c']:+.3f}/√Re {result['d']:+.3f} β; "
+                 f"residual RMS {result['residual_rms']:.3f}", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

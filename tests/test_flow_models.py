@@ -7,16 +7,18 @@ import pytest
 from reduced_model.errors import InputError
 from reduced_model.flow import MODELS, FlowSettings, bernoulli_flow
 from reduced_model.flow.boundary_layer import separation_point, thwaites
-from reduced_model.flow.calibrated import Calibration, CalibrationRangeWarning
+from reduced_model.flow.calibrated import (Calibration, CalibrationRangeWarning,
+                                           convergence_slope)
 from reduced_model.flow.calibrated import jet as calibrated_jet
 
 RHO = 1.2  # air, kg/m^3
 NU = 1.5e-5  # air, m^2/s
 DEPTH = 0.03  # the paper's frontal width, m
 MU = RHO * NU
-#: A calibration of the form s_inf + c / sqrt(Re) for the tests that need one, independent of
-#: the fitted file: s = 1.05 + 2 / sqrt(Re) is 1.25 at Re 100 and 1.07 at Re 10^4.
-TEST_CALIBRATION = Calibration(s_inf=1.05, c=2.0, reynolds_min=100.0, reynolds_max=1e4)
+#: A calibration for the tests that need one, independent of the fitted file: s = 1.05 +
+#: 2 / sqrt(Re) + 0.1 beta is 1.25 at Re 100 and 1.07 at Re 10^4 (beta = 0).
+TEST_CALIBRATION = Calibration(s_inf=1.05, c=2.0, d=0.1, reynolds_min=100.0, reynolds_max=1e4,
+                               slope_min=0.0, slope_max=2.0)
 FIXED_RATIO_MODELS = ("paper", "consistent", "viscous")
 CONSISTENT_MODELS = ("consistent", "viscous", "boundary_layer", "calibrated")
 
@@ -192,7 +194,7 @@ def test_boundary_layer_separation_depends_on_shape_not_on_reynolds():
 def test_calibrated_is_viscous_at_its_own_fixed_point_ratio():
     lower, upper = bump()
     result = calibrated(lower, upper, 100.0)
-    ratio = TEST_CALIBRATION.ratio(result.reynolds)
+    ratio = TEST_CALIBRATION.ratio(result.reynolds, convergence_slope(upper[:, 0], upper[:, 1]))
     assert result.separation_area_ratio == pytest.approx(ratio, rel=1e-9)
     same = flow("viscous", lower, upper, 100.0, separation_ratio=ratio)
     assert result.flow_m3s == pytest.approx(same.flow_m3s, rel=1e-9)
@@ -204,6 +206,20 @@ def test_calibrated_warns_outside_its_data_and_refuses_far_outside():
         calibrated(lower, upper, 0.01)  # Re about 1
     with pytest.raises(InputError, match="far outside its data"):
         calibrated(*bump(h0=8e-3), 5000.0, nu=1e-8)  # Re about 10^7
+
+
+def test_convergence_slope_of_a_cosine_bump():
+    """h = h0 + (H - h0)(1 + cos(2 pi x / L)) / 2 reaches 2 h0 where cos = 2 h0 / (H - h0) - 1
+    upstream of the throat at L/2: beta = h0 / (L/2 - x_a); inlet narrower than 2 h0: from the
+    inlet; a throat at the inlet: 0."""
+    h0, big, length = 2e-3, 10e-3, 30e-3
+    x = np.linspace(0, length, 20001)
+    gap = h0 + (big - h0) * 0.5 * (1 + np.cos(2 * np.pi * x / length))
+    x_a = length / (2 * np.pi) * np.arccos(2 * h0 / (big - h0) - 1)
+    assert convergence_slope(x, gap) == pytest.approx(h0 / (length / 2 - x_a), rel=1e-6)
+    shallow = h0 + (3e-3 - h0) * 0.5 * (1 + np.cos(2 * np.pi * x / length))
+    assert convergence_slope(x, shallow) == pytest.approx(1e-3 / (length / 2), rel=1e-6)
+    assert convergence_slope(x, h0 + x) == 0.0
 
 
 # -- every model --------------------------------------------------------------------------

@@ -1,13 +1,16 @@
 """``calibrated``: the ``viscous`` model (Bernoulli plus Poiseuille loss, no recovery) whose
 jet-area ratio (the paper's separation ratio) is a fitted function of the Reynolds number
-Re = |Phi| / (w nu):
+Re = |Phi| / (w nu) and of the throat's convergence slope beta:
 
-    A_jet / A0 = s(Re) = s_inf + c / sqrt(Re),
+    A_jet / A0 = s(Re, beta) = s_inf + c / sqrt(Re) + d beta,
 
-the laminar boundary layer's Re^-1/2 scaling. s_inf and c are least-squares fits to the CFD of
-the envelope's constrictions (``snakemake calibration``): at each CFD point the ratio with
-which ``viscous`` reproduces the CFD's flow rate at the CFD's pressure drop. The fit, its data
-and its residual are in ``calibration.yaml`` beside this module (README, "Flow models").
+the laminar boundary layer's Re^-1/2 scaling, and a sharper convergence contracting the jet
+more (as an orifice's vena contracta does). beta = (h_a - h0) / (x0 - x_a) is the wall's mean
+convergence over the last stretch upstream of the throat x0 where the gap falls from h_a =
+2 h0 (or from the inlet gap, if that is smaller) to h0. s_inf, c and d are least-squares fits
+to the CFD of the calibration bumps (``snakemake calibration``): at each CFD point the ratio
+with which ``viscous`` reproduces the CFD's flow rate at the CFD's pressure drop. The fit, its
+data and its residual are in ``calibration.yaml`` beside this module (README, "Flow models").
 
 Where s >= 1 the jet separates where the area reaches s A0, as in the paper. Where s < 1 (the
 CFD's flow is below even a jet of the throat's area with Poiseuille loss: entrance losses and
@@ -15,9 +18,9 @@ a jet narrower than the throat) the jet leaves at the throat with the contracted
 vena contracta: p falls by Bernoulli and Poiseuille to the throat and to p2 after it.
 
 Since s depends on the flow rate it sets, Phi is the fixed point of Phi -> viscous(s(Re(Phi))).
-Outside the fitted Reynolds range s is held at the range's end with a warning: below it the
-viscous loss dominates and the ratio matters less and less; above ``far_factor`` times the
-range's top the model refuses (InputError).
+Outside the fitted ranges of Re and beta, each is held at its range's end with a warning: below
+the Reynolds range the viscous loss dominates and the ratio matters less and less; above
+``far_factor`` times the range's top the model refuses (InputError).
 """
 
 from __future__ import annotations
@@ -40,51 +43,75 @@ LOWEST_RATIO = 0.2
 
 
 class CalibrationRangeWarning(UserWarning):
-    """The calibrated model was used outside the Reynolds range of its data."""
+    """The calibrated model was used outside the range of its data."""
+
+
+def convergence_slope(x: np.ndarray, gap: np.ndarray) -> float:
+    """beta = (h_a - h0) / (x0 - x_a): the mean wall convergence from h_a = min(2 h0, inlet
+    gap) down to the throat's h0 (0 when the throat is the inlet)."""
+    i_min = int(np.argmin(gap))
+    h0 = float(gap[i_min])
+    if i_min == 0:
+        return 0.0
+    h_a = min(2 * h0, float(gap[:i_min].max()))
+    upstream = np.flatnonzero(gap[:i_min] >= h_a)
+    j = int(upstream[-1])
+    # linear between station j (gap >= h_a) and j + 1 (gap < h_a)
+    g0, g1 = gap[j], gap[j + 1]
+    x_a = x[j] + (g0 - h_a) / (g0 - g1) * (x[j + 1] - x[j]) if g0 != g1 else x[j]
+    return (h_a - h0) / (x[i_min] - x_a) if x[i_min] > x_a else 0.0
 
 
 @dataclass(frozen=True)
 class Calibration:
     s_inf: float
     c: float
+    d: float
     reynolds_min: float
     reynolds_max: float
+    slope_min: float
+    slope_max: float
     far_factor: float = 10.0
 
-    def ratio(self, reynolds: float) -> float:
-        """s(Re), Re held within the fitted range (warning when it had to be)."""
+    def ratio(self, reynolds: float, slope: float) -> float:
+        """s(Re, beta), each held within its fitted range (with a warning when it had to
+        be)."""
         if reynolds > self.far_factor * self.reynolds_max:
             raise InputError(
                 f"flow model 'calibrated': Re = {reynolds:.4g} is far outside its data "
                 f"(Re {self.reynolds_min:g}-{self.reynolds_max:g}; refused above "
                 f"{self.far_factor:g} x {self.reynolds_max:g}); use flow.model 'viscous' or "
                 "'paper', or extend the calibration (snakemake calibration)")
-        held = min(max(reynolds, self.reynolds_min), self.reynolds_max)
-        if held != reynolds and reynolds > 0:
+        re_held = min(max(reynolds, self.reynolds_min), self.reynolds_max)
+        slope_held = min(max(slope, self.slope_min), self.slope_max)
+        if (re_held != reynolds and reynolds > 0) or slope_held != slope:
             warnings.warn(CalibrationRangeWarning(
-                f"flow model 'calibrated' used at Re = {reynolds:.4g}, outside its data "
-                f"(Re {self.reynolds_min:g}-{self.reynolds_max:g}); its separation ratio is "
-                f"held at the value of Re = {held:g}"), stacklevel=3)
-        return max(LOWEST_RATIO, self.s_inf + self.c / np.sqrt(held))
+                f"flow model 'calibrated' used at Re = {reynolds:.4g}, convergence slope "
+                f"{slope:.3g}, outside its data (Re {self.reynolds_min:g}-"
+                f"{self.reynolds_max:g}, slope {self.slope_min:.3g}-{self.slope_max:.3g}); "
+                "held at the range's end"), stacklevel=3)
+        return max(LOWEST_RATIO, self.s_inf + self.c / np.sqrt(re_held) + self.d * slope_held)
 
 
 @functools.lru_cache(maxsize=4)
 def load_calibration(path: Path = CALIBRATION_FILE) -> Calibration:
-    """The fit in ``path`` (written by ``snakemake calibration``)."""
+    """The fit in ``path`` (written by ``make calibration``)."""
     if not Path(path).is_file():
         raise InputError(f"flow model 'calibrated': no calibration file {path}; make it with "
-                         "`snakemake calibration`")
+                         "`make calibration`")
     raw = yaml.safe_load(Path(path).read_text())
     fit = raw["fit"]
-    return Calibration(s_inf=float(fit["s_inf"]), c=float(fit["c"]),
+    return Calibration(s_inf=float(fit["s_inf"]), c=float(fit["c"]), d=float(fit["d"]),
                        reynolds_min=float(raw["reynolds_range"][0]),
                        reynolds_max=float(raw["reynolds_range"][1]),
+                       slope_min=float(raw["slope_range"][0]),
+                       slope_max=float(raw["slope_range"][1]),
                        far_factor=float(raw.get("far_factor", 10.0)))
 
 
 def jet_at_ratio(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
                  ratio: float) -> Jet:
-    """``viscous`` at the separation ratio ``ratio``."""
+    """``viscous`` at the jet-area ratio ``ratio``."""
     x_sep, x_jet, a_jet = fixed_ratio_exit(x, area, ratio)
     return jet_with_loss(x, area, dp_pa, settings, x_sep, x_jet, a_jet, "calibrated")
 
@@ -93,10 +120,11 @@ def jet(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
         calibration: Calibration | None = None) -> Jet:
     calibration = calibration or load_calibration()
     scale = settings.depth_m * settings.kinematic_viscosity_m2_s
-    ratio = calibration.ratio(calibration.reynolds_max)
+    slope = convergence_slope(x, area / settings.depth_m)
+    ratio = calibration.ratio(calibration.reynolds_max, slope)
     for _ in range(100):
         answer = jet_at_ratio(x, area, dp_pa, settings, ratio)
-        new_ratio = calibration.ratio(answer.flow_m3s / scale)
+        new_ratio = calibration.ratio(answer.flow_m3s / scale, slope)
         if abs(new_ratio - ratio) <= 1e-12 * ratio:
             break
         ratio = new_ratio

@@ -32,7 +32,10 @@ CHANNEL_CODE = code("channel_format/*.py")
 # The settings themselves (defaults from the schema filled in) are each rule's params, so the
 # schema file is no input: editing a description or an unrelated default reruns nothing.
 SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py")
-REDUCED_CODE = code("reduced_model/**/*.py")
+REDUCED_SOURCE = code("reduced_model/**/*.py")
+# The calibrated flow model reads its fit at run time: a new fit reruns every comparison (but
+# not the calibration, whose output the fit is).
+REDUCED_CODE = REDUCED_SOURCE + code("reduced_model/flow/calibration.yaml")
 MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py")
 SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
                                                  "pipeline/foam/templates/*/*")
@@ -40,8 +43,8 @@ POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/pl
                                                 "pipeline/mesh.py", "pipeline/blocks.py")
 COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
     "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py")
-CALIBRATION_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code("pipeline/calibrate.py",
-                                                                    "pipeline/envelope.py")
+CALIBRATION_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_SOURCE + code(
+    "pipeline/calibrate.py", "pipeline/envelope.py")
 TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",
                                   "pipeline/envelope.py")
 
