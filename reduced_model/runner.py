@@ -132,6 +132,18 @@ def estimate_resources(case: Case, geometry: VelumGeometry) -> dict:
     return {"triangles": int(triangles), "outputs": outputs}
 
 
+def check_flow_model(case: Case, model: CoupledModel) -> None:
+    """Before any step: the case's flow model must have an answer for the undeformed channel at
+    +-pmax (a calibrated model far outside its data, an inviscid jet wider than its inlet are
+    refused here, naming the key, rather than in the middle of a run)."""
+    pmax = case.get("drive.pmax_pa")
+    try:
+        for dp in (pmax, -pmax):
+            model.rigid_flow_m3s(dp)
+    except InputError as exc:
+        raise CaseError(f"{case.source}: key 'flow.model': {exc}") from None
+
+
 def run_case(case: Case, progress=None) -> CaseResult:
     """Build and integrate the coupled model of ``case``."""
     geometry = build_geometry(case)
@@ -141,6 +153,7 @@ def run_case(case: Case, progress=None) -> CaseResult:
     except InputError as exc:
         raise CaseError(f"{case.source}: {exc}") from None
     drive = Drive(pmax_pa=case.get("drive.pmax_pa"), frequency_hz=case.get("drive.frequency_hz"))
+    check_flow_model(case, model)
     times = output_times(case)
     solver = case.config["solver"]
     run = model.run(drive, case.get("drive.duration_s"), rtol=solver["rtol"],

@@ -63,6 +63,14 @@ def test_run_writes_every_output(run_dir):
     (["--set", "drive.pmax_pa=lots"], "drive.pmax_pa"),
     (["--set", "airway.min_gap_m=0"], "airway.min_gap_m"),
     (["--set", "flow.separation_ratio=0.8"], r"flow.separation_ratio.*\[1, 5\]"),
+    (["--set", "flow.model=ideal"],
+     r"flow.model.*'ideal'.*one of 'paper', 'consistent', 'viscous', 'boundary_layer', "
+     r"'calibrated'"),
+    (["--set", "flow.thwaites_separation=0.1"], r"flow.thwaites_separation.*\(-1, 0\)"),
+    # A 40 mm gap at pmax 10 kPa: Re = 1.2 h0 sqrt(2 pmax / rho) / nu = 4e5, 40 x the top of
+    # the calibration's data (Re 1e4), beyond its refusal factor of 10.
+    (["--set", "flow.model=calibrated", "--set", "drive.pmax_pa=1e4", "--set",
+      "airway.min_gap_m=0.04"], r"flow.model.*calibrated.*far outside its data"),
     (["--set", "nonsense"], "expected KEY=VALUE"),
 ])
 def test_bad_overrides_exit_non_zero_and_write_nothing(tmp_path, capsys, args, message):
