@@ -416,3 +416,54 @@ def test_side_by_side_table_marks_unconverged_runs():
     assert "paper (production) | viscous" in lines[2]
     assert lines[4] == "| a | small | steady | 0.5 | 0.1 |"
     assert lines[5].startswith("| **b** | small | not_converged **NO** | 0.2 | – |")
+
+
+def test_envelope_maps_per_model_and_the_best_model(tmp_path):
+    """A map per flow model and metric, and best_model.png; the best model of a cell is the one
+    whose larger of |flow_rate_error| and |pressure_rms_error| is smallest; an unconverged
+    cell has none."""
+    import csv
+
+    from pipeline.envelope import METRICS, best_models, envelope_name, write_maps
+
+    rows = []
+    for re, converged in ((100.0, True), (500.0, False)):
+        for model, flow_error, p_error in (("paper", 0.5, 0.2), ("viscous", 0.1, 0.15),
+                                           ("boundary_layer", 0.05, 0.3)):
+            rows.append({"channel": envelope_name(re, 0.2, 3.0), "reynolds": re,
+                         "gap_ratio": 0.2, "length_ratio": 3.0, "flow_model": model,
+                         "converged": converged, "status": "steady",
+                         "flow_rate_error": flow_error, "pressure_rms_error": p_error,
+                         "separation_error_gaps": 0.1, "velum_force_error": 0.01})
+    assert best_models(rows) == {(100.0, 0.2, 3.0): ("viscous", 0.15)}
+    write_maps(rows, tmp_path / "envelope.csv", tmp_path / "maps")
+    for model in ("paper", "viscous", "boundary_layer"):
+        for metric in METRICS:
+            assert (tmp_path / "maps" / f"{model}_{metric}.png").exists()
+    assert (tmp_path / "maps" / "best_model.png").exists()
+    with open(tmp_path / "envelope.csv") as handle:
+        table = list(csv.DictReader(handle))
+    assert len(table) == 6
+    assert {r["best_model"] for r in table if r["reynolds"] == "100.0"} == {"viscous"}
+    assert {r["best_model"] for r in table if r["reynolds"] == "500.0"} == {""}
+
+
+def test_calibration_recovers_the_ratio_and_the_fit_that_made_the_data():
+    """fitted_ratio inverts the viscous model (a flow made with s = 0.9 or 1.1 gives back that
+    s); fit() recovers s_inf, c and d of data made from them, to round-off."""
+    from pipeline.calibrate import fit, fitted_ratio, viscous_flow_at
+    from pipeline.envelope import constriction
+
+    channel = constriction("env_re500_g0.2_l3", height_m=0.01)
+    for s in (0.9, 1.1):
+        ratio, note = fitted_ratio(channel, 5.0, viscous_flow_at(channel, 5.0, s))
+        assert note == "" and ratio == pytest.approx(s, rel=1e-8)
+    ratio, note = fitted_ratio(channel, 5.0, 1e-12)
+    assert ratio is None and "below" in note
+    rows = [{"reynolds": re, "slope": b, "fitted_ratio": 1.02 - 1.3 / np.sqrt(re) - 0.1 * b}
+            for re in (100, 1000, 10000) for b in (0.2, 0.5, 0.9)]
+    result = fit(rows)
+    assert (result["s_inf"], result["c"], result["d"]) == pytest.approx((1.02, -1.3, -0.1),
+                                                                       rel=1e-9)
+    assert result["residual_max"] < 1e-12
+    assert result["reynolds_range"] == [100.0, 10000.0] and result["slope_range"] == [0.2, 0.9]
