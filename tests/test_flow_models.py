@@ -200,6 +200,25 @@ def test_calibrated_is_viscous_at_its_own_fixed_point_ratio():
     assert result.flow_m3s == pytest.approx(same.flow_m3s, rel=1e-9)
 
 
+def test_calibrated_contracts_only_a_converging_jet():
+    """With a fit whose ratio is below 1 (s = 0.8), a bump's jet leaves at its throat with 0.8
+    A0, while a straight channel (throat at the inlet) stays plane Poiseuille."""
+    contracting = Calibration(s_inf=0.8, c=0.0, d=0.0, reynolds_min=1.0, reynolds_max=1e4,
+                              slope_min=0.0, slope_max=2.0)
+    saved = TEST_CALIBRATION
+    globals()["TEST_CALIBRATION"] = contracting
+    try:
+        bumped = calibrated(*bump(), 100.0)
+        x = np.linspace(0, 0.05, 11)
+        straight = calibrated(np.column_stack([x, 0 * x]), np.column_stack([x, 0 * x + 1e-3]),
+                              20.0)
+    finally:
+        globals()["TEST_CALIBRATION"] = saved
+    assert bumped.x_sep_m == pytest.approx(bumped.x_min_m) and \
+        bumped.separation_area_ratio == pytest.approx(1.0)
+    assert straight.flow_m3s == pytest.approx(20.0 * DEPTH * 1e-9 / (12 * MU * 0.05), rel=1e-12)
+
+
 def test_calibrated_warns_outside_its_data_and_refuses_far_outside():
     lower, upper = bump(h0=0.2e-3)
     with pytest.warns(CalibrationRangeWarning, match="outside its data"):

@@ -45,11 +45,12 @@ class Jet:
 def fixed_ratio_exit(x: np.ndarray, area: np.ndarray, separation_ratio: float
                      ) -> tuple[float | None, float, float]:
     """(x_sep, x_jet, A_jet): the jet separates where the area first reaches
-    ``separation_ratio`` * A0 downstream of the minimum A0; where it never does, it leaves at
-    the outlet with the outlet's area."""
+    ``separation_ratio`` * A0 downstream of the minimum A0 (at the throat itself for a ratio
+    of 1 or less); where it never does, or where that would be at a throat that is the inlet,
+    it leaves at the outlet with the outlet's area."""
     i_min = int(np.argmin(area))
     a_sep = separation_ratio * float(area[i_min])
     x_sep = first_crossing(x, area, i_min, a_sep)
-    if x_sep is None:
+    if x_sep is None or (i_min == 0 and x_sep == x[0]):
         return None, float(x[-1]), float(area[-1])
     return x_sep, x_sep, a_sep

@@ -15,7 +15,9 @@ data and its residual are in ``calibration.yaml`` beside this module (README, "F
 Where s >= 1 the jet separates where the area reaches s A0, as in the paper. Where s < 1 (the
 CFD's flow is below even a jet of the throat's area with Poiseuille loss: entrance losses and
 a jet narrower than the throat) the jet leaves at the throat with the contracted area s A0, a
-vena contracta: p falls by Bernoulli and Poiseuille to the throat and to p2 after it.
+vena contracta: p falls by Bernoulli and Poiseuille to the throat and to p2 after it. A channel
+whose throat is its inlet (straight, or widening) has no contraction: its jet leaves at the
+outlet unless the area reaches s A0 > A0 (the viscous model's Poiseuille limit).
 
 Since s depends on the flow rate it sets, Phi is the fixed point of Phi -> viscous(s(Re(Phi))).
 Outside the fitted ranges of Re and beta, each is held at its range's end with a warning: below
