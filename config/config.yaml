@@ -20,13 +20,13 @@ baseline:
   shape_times_s: [0.0025, 0.0075, 0.0125, 0.0175, 0.02]
 
 # The CFD the calibrated flow model is fitted to (snakemake calibration; make calibration also
-# installs the fit as reduced_model/flow/calibration.yaml): 28 bumps, about 25 minutes on 2
+# installs the fit as reduced_model/flow/calibration.yaml): 42 bumps, about 50 minutes on 2
 # cores; the envelope's 12 are among them.
 calibration:
   level: small
   reynolds: [100, 200, 500, 1000, 2000, 5000, 10000]
   gap_ratio: [0.2, 0.4]
-  length_ratio: [1.5, 3.0]
+  length_ratio: [1.5, 3.0, 6.0]
 
 # Where the reduced model holds (snakemake envelope). The default grid (12 runs) takes about
 # 10 minutes on 2 cores; for a cluster, e.g.

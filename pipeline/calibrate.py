@@ -3,10 +3,9 @@ fitted to the CFD of the envelope's constrictions (reduced_model/flow/calibrated
 
 At each converged CFD point the jet-area ratio s* with which the ``viscous`` model reproduces
 the CFD's flow rate at the CFD's pressure drop is found (the viscous flow rate grows with s
-until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s = s_inf + c / sqrt(Re) + d beta, Re = q / nu of the CFD, is fitted to
-those s* by linear least squares, with the convergence slope beta of
-reduced_model.flow.calibrated.convergence_slope as the geometry's term:
-s = s_inf + c / sqrt(Re) + d beta. ``snakemake calibration`` writes the fit, its data and its
+until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s(Re, beta) of reduced_model.flow.calibrated, Re = q / nu of the CFD, is fitted to
+those s* by linear least squares in the form of reduced_model.flow.calibrated (lg Re, the
+convergence slope beta and their product). ``snakemake calibration`` writes the fit, its data and its
 residual to results/calibration/; ``make calibration`` also installs the fit as
 reduced_model/flow/calibration.yaml, the file the model reads.
 """
@@ -25,7 +24,7 @@ from scipy.optimize import brentq
 
 from channel_format import Channel, load_channel
 from reduced_model.flow import FlowSettings, channel_gap
-from reduced_model.flow.calibrated import convergence_slope, jet_at_ratio
+from reduced_model.flow.calibrated import FORM_TERMS, convergence_slope, form, jet_at_ratio
 
 #: The smallest jet-area ratio searched: a jet contracted to a fifth of the throat, far below
 #: the contraction coefficients of orifices (about 0.6, Batchelor 1967, sec. 6.13).
@@ -85,28 +84,51 @@ def data_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict
     return rows
 
 
+def design(reynolds, slope) -> np.ndarray:
+    """The columns of reduced_model.flow.calibrated.form: 1, lg Re, beta, beta lg Re."""
+    lg = np.log10(np.asarray(reynolds, float))
+    slope = np.asarray(slope, float)
+    return np.column_stack([np.ones_like(lg), lg, slope, slope * lg])
+
+
+def leave_one_out(matrix: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The residual of each point under the fit of all the others."""
+    out = np.empty(len(values))
+    for i in range(len(values)):
+        keep = np.arange(len(values)) != i
+        coefficients, *_ = np.linalg.lstsq(matrix[keep], values[keep], rcond=None)
+        out[i] = values[i] - matrix[i] @ coefficients
+    return out
+
+
 def fit(rows: list[dict]) -> dict:
-    """Least squares of s* = s_inf + c Re^-1/2 + d beta over the rows with a fitted ratio;
-    also the Re-only fit's residual, to show what the geometry's term buys."""
+    """Least squares of s* to reduced_model.flow.calibrated.form over the rows with a fitted
+    ratio, with the residuals and leave-one-out residuals; and the same for the Re-only fit
+    (s0 + s_re lg Re), to show what the slope's terms buy."""
     used = [r for r in rows if r.get("fitted_ratio") is not None]
-    if len(used) < 4:
-        raise ValueError(f"calibration: {len(used)} usable CFD points; at least 4 are needed")
+    if len(used) < 5:
+        raise ValueError(f"calibration: {len(used)} usable CFD points; at least 5 are needed")
     re = np.array([r["reynolds"] for r in used], float)
     slope = np.array([r["slope"] for r in used], float)
     s = np.array([r["fitted_ratio"] for r in used], float)
-    matrix = np.column_stack([np.ones_like(re), re ** -0.5, slope])
-    (s_inf, c, d), *_ = np.linalg.lstsq(matrix, s, rcond=None)
+    matrix = design(re, slope)
+    coefficients, *_ = np.linalg.lstsq(matrix, s, rcond=None)
+    loo = leave_one_out(matrix, s)
     re_only, *_ = np.linalg.lstsq(matrix[:, :2], s, rcond=None)
-    re_only_residual = s - matrix[:, :2] @ re_only
     for r in rows:
-        r["fit_ratio"] = float(s_inf + c / np.sqrt(r["reynolds"]) + d * r["slope"])
+        r["fit_ratio"] = float(form(r["reynolds"], r["slope"], coefficients))
         if r.get("fitted_ratio") is not None:
             r["residual"] = r["fitted_ratio"] - r["fit_ratio"]
     residual = np.array([r["residual"] for r in used])
-    return {"s_inf": float(s_inf), "c": float(c), "d": float(d), "points": len(used),
-            "residual_rms": float(np.sqrt(np.mean(residual**2))),
-            "residual_max": float(np.max(np.abs(residual))),
-            "reynolds_only_residual_rms": float(np.sqrt(np.mean(re_only_residual**2))),
+
+    def rms(v):
+        return float(np.sqrt(np.mean(v**2)))
+
+    return {**dict(zip(FORM_TERMS, map(float, coefficients))), "points": len(used),
+            "residual_rms": rms(residual), "residual_max": float(np.max(np.abs(residual))),
+            "leave_one_out_rms": rms(loo), "leave_one_out_max": float(np.max(np.abs(loo))),
+            "reynolds_only_residual_rms": rms(s - matrix[:, :2] @ re_only),
+            "reynolds_only_leave_one_out_rms": rms(leave_one_out(matrix[:, :2], s)),
             "reynolds_range": [float(re.min()), float(re.max())],
             "slope_range": [float(slope.min()), float(slope.max())]}
 
@@ -121,17 +143,20 @@ def write_calibration(rows: list[dict], result: dict, level: str, out_yaml: Path
             writer.writerow({k: "" if r.get(k) is None else r.get(k) for k in DATA_COLUMNS})
     document = {
         "model": "calibrated (reduced_model/flow/calibrated.py)",
-        "form": "jet-area ratio = s_inf + c / sqrt(Re) + d beta, Re = |Phi| / (w nu), beta the "
-                "throat's convergence slope",
-        "fit": {"s_inf": round(result["s_inf"], 6), "c": round(result["c"], 6),
-                "d": round(result["d"], 6)},
+        "form": "jet-area ratio = s0 + s_re lg Re + beta (s_slope + s_slope_re lg Re), "
+                "Re = |Phi| / (w nu), beta the throat's convergence slope",
+        "fit": {k: round(result[k], 6) for k in FORM_TERMS},
         "reynolds_range": result["reynolds_range"],
         "slope_range": [round(v, 6) for v in result["slope_range"]],
         "far_factor": 10.0,
         "residual": {"rms": round(result["residual_rms"], 5),
                      "max": round(result["residual_max"], 5), "points": result["points"],
-                     "rms_without_the_slope_term":
-                         round(result["reynolds_only_residual_rms"], 5)},
+                     "leave_one_out_rms": round(result["leave_one_out_rms"], 5),
+                     "leave_one_out_max": round(result["leave_one_out_max"], 5),
+                     "rms_without_the_slope_terms":
+                         round(result["reynolds_only_residual_rms"], 5),
+                     "leave_one_out_rms_without_the_slope_terms":
+                         round(result["reynolds_only_leave_one_out_rms"], 5)},
         "source": {"command": "make calibration (snakemake calibration)",
                    "cfd_level": level, "written": date.today().isoformat(),
                    "channels": "envelope cosine bumps (pipeline/envelope.py), config key "
@@ -159,15 +184,16 @@ def _plot(rows, result, path: Path) -> None:
         ax.plot([r["reynolds"] for r in pts], [r["fitted_ratio"] for r in pts], marker,
                 ls="none", label=f"h0/H {gap:g}, L/H {length:g}")
     re = np.geomspace(*result["reynolds_range"], 100)
-    for slope, style in zip(sorted({round(r["slope"], 3) for r in rows}), ("-", "--", "-.", ":")):
-        ax.plot(re, result["s_inf"] + result["c"] / np.sqrt(re) + result["d"] * slope, "k",
-                ls=style, lw=1, label=f"fit at β = {slope:g}")
+    coefficients = [result[k] for k in FORM_TERMS]
+    for slope in sorted({round(r["slope"], 3) for r in rows}):
+        ax.plot(re, form(re, slope, coefficients), "k-", lw=0.8, alpha=0.4 + 0.6 * slope)
+        ax.annotate(f"β {slope:g}", (re[-1], form(re[-1], slope, coefficients)), fontsize=6)
     ax.axhline(1.2, color="0.5", ls=":", label="paper: 1.2")
     ax.set_xscale("log")
     ax.set_xlabel("Re = q/ν (CFD)")
     ax.set_ylabel("separation ratio that matches the CFD flow")
-    ax.set_title(f"s = {result['s_inf']:.3f} {result['c']:+.3f}/√Re {result['d']:+.3f} β; "
-                 f"residual RMS {result['residual_rms']:.3f}", fontsize=9)
+    ax.set_title(f"calibrated: residual RMS {result['residual_rms']:.3f}, leave-one-out "
+                 f"{result['leave_one_out_rms']:.3f} (lines: the fit at each β)", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -167,10 +167,15 @@ def write_maps(rows: list[dict], out_csv: Path, folder: Path) -> None:
         if key not in best:
             return None, "×\nnot conv."
         model, score = best[key]
-        return (colours[model] + 0.5) / len(models), f"{model}\n{score:.2f}"
+        return colours[model] + 0.5, f"{model}\n{score:.2f}"
 
     fig = _grid_figure(rows, "which model where: smallest max(|flow_rate_error|, "
-                       "|pressure_rms_error|)", best_cell, "", cmap="Pastel1",
+                       "|pressure_rms_error|)", best_cell, "", cmap="Set2", vmax=8,
                        categories=models)
+    from matplotlib.patches import Patch
+
+    palette = plt.get_cmap("Set2")
+    fig.legend(handles=[Patch(color=palette((colours[m] + 0.5) / 8), label=m) for m in models],
+               loc="outside lower center", ncol=len(models), fontsize=8)
     fig.savefig(folder / "best_model.png", dpi=120)
     plt.close(fig)

@@ -15,10 +15,11 @@ RHO = 1.2  # air, kg/m^3
 NU = 1.5e-5  # air, m^2/s
 DEPTH = 0.03  # the paper's frontal width, m
 MU = RHO * NU
-#: A calibration for the tests that need one, independent of the fitted file: s = 1.05 +
-#: 2 / sqrt(Re) + 0.1 beta is 1.25 at Re 100 and 1.07 at Re 10^4 (beta = 0).
-TEST_CALIBRATION = Calibration(s_inf=1.05, c=2.0, d=0.1, reynolds_min=100.0, reynolds_max=1e4,
-                               slope_min=0.0, slope_max=2.0)
+#: A calibration for the tests that need one, independent of the fitted file: s = 1.45 -
+#: 0.1 lg Re + 0.1 beta is 1.25 at Re 100 and 1.05 at Re 10^4 (beta = 0).
+TEST_CALIBRATION = Calibration(s0=1.45, s_re=-0.1, s_slope=0.1, s_slope_re=0.0,
+                               reynolds_min=100.0, reynolds_max=1e4, slope_min=0.0,
+                               slope_max=2.0)
 FIXED_RATIO_MODELS = ("paper", "consistent", "viscous")
 CONSISTENT_MODELS = ("consistent", "viscous", "boundary_layer", "calibrated")
 
@@ -203,8 +204,8 @@ def test_calibrated_is_viscous_at_its_own_fixed_point_ratio():
 def test_calibrated_contracts_only_a_converging_jet():
     """With a fit whose ratio is below 1 (s = 0.8), a bump's jet leaves at its throat with 0.8
     A0, while a straight channel (throat at the inlet) stays plane Poiseuille."""
-    contracting = Calibration(s_inf=0.8, c=0.0, d=0.0, reynolds_min=1.0, reynolds_max=1e4,
-                              slope_min=0.0, slope_max=2.0)
+    contracting = Calibration(s0=0.8, s_re=0.0, s_slope=0.0, s_slope_re=0.0,
+                              reynolds_min=1.0, reynolds_max=1e4, slope_min=0.0, slope_max=2.0)
     saved = TEST_CALIBRATION
     globals()["TEST_CALIBRATION"] = contracting
     try:

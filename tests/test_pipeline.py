@@ -460,10 +460,12 @@ def test_calibration_recovers_the_ratio_and_the_fit_that_made_the_data():
         assert note == "" and ratio == pytest.approx(s, rel=1e-8)
     ratio, note = fitted_ratio(channel, 5.0, 1e-12)
     assert ratio is None and "below" in note
-    rows = [{"reynolds": re, "slope": b, "fitted_ratio": 1.02 - 1.3 / np.sqrt(re) - 0.1 * b}
+    rows = [{"reynolds": re, "slope": b,
+             "fitted_ratio": 0.5 + 0.2 * np.log10(re) + b * (0.35 - 0.19 * np.log10(re))}
             for re in (100, 1000, 10000) for b in (0.2, 0.5, 0.9)]
     result = fit(rows)
-    assert (result["s_inf"], result["c"], result["d"]) == pytest.approx((1.02, -1.3, -0.1),
-                                                                       rel=1e-9)
+    assert [result[k] for k in ("s0", "s_re", "s_slope", "s_slope_re")] == pytest.approx(
+        [0.5, 0.2, 0.35, -0.19], rel=1e-9)
+    assert result["leave_one_out_max"] < 1e-12
     assert result["residual_max"] < 1e-12
     assert result["reynolds_range"] == [100.0, 10000.0] and result["slope_range"] == [0.2, 0.9]

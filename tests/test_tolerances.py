@@ -40,7 +40,7 @@ def shifted_calibration(shift):
     from reduced_model.flow import calibrated
 
     fit = calibrated.load_calibration()
-    return replace(fit, s_inf=fit.s_inf + shift)
+    return replace(fit, s0=fit.s0 + shift)
 
 
 #: Broken variants of each flow model that its gate entry must catch: separation ratios far

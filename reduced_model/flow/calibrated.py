@@ -2,15 +2,17 @@
 jet-area ratio (the paper's separation ratio) is a fitted function of the Reynolds number
 Re = |Phi| / (w nu) and of the throat's convergence slope beta:
 
-    A_jet / A0 = s(Re, beta) = s_inf + c / sqrt(Re) + d beta,
+    A_jet / A0 = s(Re, beta) = s0 + s_re lg Re + beta (s_slope + s_slope_re lg Re),
 
-the laminar boundary layer's Re^-1/2 scaling, and a sharper convergence contracting the jet
-more (as an orifice's vena contracta does). beta = (h_a - h0) / (x0 - x_a) is the wall's mean
-convergence over the last stretch upstream of the throat x0 where the gap falls from h_a =
-2 h0 (or from the inlet gap, if that is smaller) to h0. s_inf, c and d are least-squares fits
-to the CFD of the calibration bumps (``snakemake calibration``): at each CFD point the ratio
-with which ``viscous`` reproduces the CFD's flow rate at the CFD's pressure drop. The fit, its
-data and its residual are in ``calibration.yaml`` beside this module (README, "Flow models").
+lg the decimal logarithm. beta = (h_a - h0) / (x0 - x_a) is the wall's mean convergence over
+the last stretch upstream of the throat x0 where the gap falls from h_a = 2 h0 (or from the
+inlet gap, if that is smaller) to h0. The coefficients are least-squares fits to the CFD of the
+calibration bumps (``make calibration``): at each CFD point the ratio with which ``viscous``
+reproduces the CFD's flow rate at the CFD's pressure drop. The data ask for both terms: the
+ratio grows with Re (0.82-0.94 at Re 100, 0.92-1.29 at Re 10^4), and the more so the gentler
+the bump (the long bumps' turbulent jets stay attached to A/A0 = 1.2-1.3). The form was chosen
+over Re^-1/2 forms by leave-one-out cross-validation; the fit, its data and its residuals are in
+``calibration.yaml`` beside this module (README, "Flow models").
 
 Where s >= 1 the jet separates where the area reaches s A0, as in the paper. Where s < 1 (the
 CFD's flow is below even a jet of the throat's area with Poiseuille loss: entrance losses and
@@ -64,11 +66,22 @@ def convergence_slope(x: np.ndarray, gap: np.ndarray) -> float:
     return (h_a - h0) / (x[i_min] - x_a) if x[i_min] > x_a else 0.0
 
 
+def form(reynolds, slope, coefficients):
+    """s0 + s_re lg Re + beta (s_slope + s_slope_re lg Re)."""
+    s0, s_re, s_slope, s_slope_re = coefficients
+    lg = np.log10(reynolds)
+    return s0 + s_re * lg + slope * (s_slope + s_slope_re * lg)
+
+
+FORM_TERMS = ("s0", "s_re", "s_slope", "s_slope_re")
+
+
 @dataclass(frozen=True)
 class Calibration:
-    s_inf: float
-    c: float
-    d: float
+    s0: float
+    s_re: float
+    s_slope: float
+    s_slope_re: float
     reynolds_min: float
     reynolds_max: float
     slope_min: float
@@ -92,7 +105,11 @@ class Calibration:
                 f"{slope:.3g}, outside its data (Re {self.reynolds_min:g}-"
                 f"{self.reynolds_max:g}, slope {self.slope_min:.3g}-{self.slope_max:.3g}); "
                 "held at the range's end"), stacklevel=3)
-        return max(LOWEST_RATIO, self.s_inf + self.c / np.sqrt(re_held) + self.d * slope_held)
+        return max(LOWEST_RATIO, form(re_held, slope_held, self.coefficients))
+
+    @property
+    def coefficients(self) -> tuple[float, float, float, float]:
+        return (self.s0, self.s_re, self.s_slope, self.s_slope_re)
 
 
 @functools.lru_cache(maxsize=4)
@@ -102,13 +119,18 @@ def load_calibration(path: Path = CALIBRATION_FILE) -> Calibration:
         raise InputError(f"flow model 'calibrated': no calibration file {path}; make it with "
                          "`make calibration`")
     raw = yaml.safe_load(Path(path).read_text())
-    fit = raw["fit"]
-    return Calibration(s_inf=float(fit["s_inf"]), c=float(fit["c"]), d=float(fit["d"]),
-                       reynolds_min=float(raw["reynolds_range"][0]),
-                       reynolds_max=float(raw["reynolds_range"][1]),
-                       slope_min=float(raw["slope_range"][0]),
-                       slope_max=float(raw["slope_range"][1]),
-                       far_factor=float(raw.get("far_factor", 10.0)))
+    try:
+        fit = raw["fit"]
+        return Calibration(**{k: float(fit[k]) for k in FORM_TERMS},
+                           reynolds_min=float(raw["reynolds_range"][0]),
+                           reynolds_max=float(raw["reynolds_range"][1]),
+                           slope_min=float(raw["slope_range"][0]),
+                           slope_max=float(raw["slope_range"][1]),
+                           far_factor=float(raw.get("far_factor", 10.0)))
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        raise InputError(f"flow model 'calibrated': {path} is not a calibration file of this "
+                         f"version (missing or bad {exc}); remake it with `make calibration`"
+                         ) from None
 
 
 def jet_at_ratio(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,

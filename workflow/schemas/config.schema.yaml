@@ -74,7 +74,7 @@ properties:
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0}
-        default: [1.5, 3.0]
+        default: [1.5, 3.0, 6.0]
   envelope:
     description: cosine-bump constrictions of a channel of height H over Re = q/nu, h0/H, L/H
     type: object
