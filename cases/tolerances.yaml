@@ -1,41 +1,165 @@
-# Reduced-vs-CFD tolerance gate (pipeline/gate.py, pytest -m tolerances): a regression lock.
+# Reduced-vs-CFD tolerance gate (pipeline/gate.py, pytest -m tolerances), per flow model.
 # The CI set: the paper baseline's shapes at 2.5, 7.5 and 17.5 ms (kOmegaSST, wall-resolved
 # structured meshes, y+ < 0.4, Re 2.6k-4.7k, gap 5.0 to 2.7 mm) and the laminar cosine bump at
 # Re 100, all at level medium: the level whose own grid uncertainty (snakemake convergence,
 # 2026-12-15) is at most 0.4 % in flow rate, 1.6 % in pressure drop and 0.06 minimum gaps in the
 # separation point on these channels (small reaches 3.4-3.8 % in pressure drop).
-# How each tolerance was set: the error measured at level medium on 2026-12-15 with the
-# structured reference (python -m pipeline.gate --propose) plus a margin of 0.02 (absolute, in
-# the metric's own unit: fractions of the CFD flow rate, of dp, of dp L w, or minimum gaps). The
-# CFD runs are deterministic for a given mesh and their outputs steady to 0.2 %, so the margin
-# covers that and floating-point differences between machines, and no more: it is smaller than
-# the change any of the broken models of tests/test_tolerances.py makes. These tolerances claim
-# no physics: they lock today's errors so that a change of the model or of the reference shows.
+#
+# Two kinds of bound, per flow model (reduced_model/flow/):
+# - claims: metric -> bound on every channel of the set, a statement about the model's physics
+#   in the set's regime, said in the comment above it;
+# - locks: channel -> metric -> bound, regression locks that claim nothing: the error measured
+#   at level medium on 2026-12-15 (python -m pipeline.gate --propose) plus a margin of 0.02
+#   (absolute, in the metric's own unit: fractions of the CFD flow rate, of dp, of dp L w, or
+#   minimum gaps). The CFD runs are deterministic for a given mesh and their outputs steady to
+#   0.2 %, so the margin covers that and floating-point differences between machines, and no
+#   more: it is smaller than the change any of the broken models of tests/test_tolerances.py
+#   makes.
+# Where both bound a metric, the tighter one holds.
 level: medium
 margin: 0.02
-channels:
-  baseline_t0.0025:
-    flow_rate_error: 0.105  # measured +0.0846, + 0.02
-    separation_error_gaps: 0.637  # measured +0.6170, + 0.02
-    pressure_rms_error: 0.104  # measured +0.0833, + 0.02
-    pressure_max_error: 0.172  # measured +0.1512, + 0.02
-    velum_force_error: 0.044  # measured +0.0232, + 0.02
-  baseline_t0.0075:
-    flow_rate_error: 0.058  # measured +0.0374, + 0.02
-    separation_error_gaps: 0.759  # measured +0.7387, + 0.02
-    pressure_rms_error: 0.112  # measured +0.0915, + 0.02
-    pressure_max_error: 0.187  # measured +0.1662, + 0.02
-    velum_force_error: 0.084  # measured +0.0633, + 0.02
-  baseline_t0.0175:
-    flow_rate_error: 0.154  # measured +0.1339, + 0.02
-    separation_error_gaps: 0.598  # measured +0.5776, + 0.02
-    pressure_rms_error: 0.113  # measured +0.0928, + 0.02
-    pressure_max_error: 0.211  # measured +0.1909, + 0.02
-    velum_force_error: 0.060  # measured -0.0399, + 0.02
-  cosine_bump_re100:
-    flow_rate_error: 0.558  # measured +0.5374, + 0.02
-    separation_error_gaps: 0.412  # measured -0.3917, + 0.02
-    pressure_rms_error: 0.200  # measured +0.1792, + 0.02
-    pressure_max_error: 0.438  # measured +0.4175, + 0.02
-    velum_force_error: 0.059  # measured -0.0382, + 0.02
-
+channels: [baseline_t0.0025, baseline_t0.0075, baseline_t0.0175, cosine_bump_re100]
+models:
+  paper:
+    locks:
+      baseline_t0.0025:
+        flow_rate_error: 0.105  # measured +0.0846, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
+        pressure_rms_error: 0.104  # measured +0.0833, + 0.02
+        pressure_max_error: 0.172  # measured +0.1512, + 0.02
+        velum_force_error: 0.044  # measured +0.0232, + 0.02
+      baseline_t0.0075:
+        flow_rate_error: 0.058  # measured +0.0374, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
+        pressure_rms_error: 0.112  # measured +0.0915, + 0.02
+        pressure_max_error: 0.187  # measured +0.1662, + 0.02
+        velum_force_error: 0.084  # measured +0.0633, + 0.02
+      baseline_t0.0175:
+        flow_rate_error: 0.154  # measured +0.1339, + 0.02
+        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
+        pressure_rms_error: 0.113  # measured +0.0928, + 0.02
+        pressure_max_error: 0.211  # measured +0.1909, + 0.02
+        velum_force_error: 0.060  # measured -0.0399, + 0.02
+      cosine_bump_re100:
+        flow_rate_error: 0.558  # measured +0.5374, + 0.02
+        separation_error_gaps: 0.412  # measured -0.3917, + 0.02
+        pressure_rms_error: 0.200  # measured +0.1792, + 0.02
+        pressure_max_error: 0.438  # measured +0.4175, + 0.02
+        velum_force_error: 0.059  # measured -0.0382, + 0.02
+  consistent:
+    locks:
+      baseline_t0.0025:
+        flow_rate_error: 0.314  # measured +0.2933, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
+        pressure_rms_error: 0.396  # measured +0.3758, + 0.02
+        pressure_max_error: 0.615  # measured +0.5941, + 0.02
+        velum_force_error: 0.235  # measured -0.2149, + 0.02
+      baseline_t0.0075:
+        flow_rate_error: 0.242  # measured +0.2215, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
+        pressure_rms_error: 0.326  # measured +0.3058, + 0.02
+        pressure_max_error: 0.524  # measured +0.5032, + 0.02
+        velum_force_error: 0.180  # measured -0.1596, + 0.02
+      baseline_t0.0175:
+        flow_rate_error: 0.208  # measured +0.1877, + 0.02
+        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
+        pressure_rms_error: 0.193  # measured +0.1725, + 0.02
+        pressure_max_error: 0.336  # measured +0.3159, + 0.02
+        velum_force_error: 0.121  # measured -0.1009, + 0.02
+      cosine_bump_re100:
+        flow_rate_error: 0.604  # measured +0.5836, + 0.02
+        separation_error_gaps: 0.412  # measured -0.3917, + 0.02
+        pressure_rms_error: 0.238  # measured +0.2176, + 0.02
+        pressure_max_error: 0.517  # measured +0.4963, + 0.02
+        velum_force_error: 0.074  # measured -0.0538, + 0.02
+  viscous:
+    locks:
+      baseline_t0.0025:
+        flow_rate_error: 0.285  # measured +0.2641, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
+        pressure_rms_error: 0.362  # measured +0.3412, + 0.02
+        pressure_max_error: 0.566  # measured +0.5454, + 0.02
+        velum_force_error: 0.213  # measured -0.1926, + 0.02
+      baseline_t0.0075:
+        flow_rate_error: 0.225  # measured +0.2048, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
+        pressure_rms_error: 0.306  # measured +0.2851, + 0.02
+        pressure_max_error: 0.495  # measured +0.4741, + 0.02
+        velum_force_error: 0.167  # measured -0.1464, + 0.02
+      baseline_t0.0175:
+        flow_rate_error: 0.184  # measured +0.1634, + 0.02
+        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
+        pressure_rms_error: 0.168  # measured +0.1475, + 0.02
+        pressure_max_error: 0.297  # measured +0.2761, + 0.02
+        velum_force_error: 0.104  # measured -0.0839, + 0.02
+      cosine_bump_re100:
+        flow_rate_error: 0.228  # measured +0.2078, + 0.02
+        separation_error_gaps: 0.412  # measured -0.3917, + 0.02
+        pressure_rms_error: 0.079  # measured +0.0582, + 0.02
+        pressure_max_error: 0.175  # measured +0.1541, + 0.02
+        velum_force_error: 0.034  # measured +0.0132, + 0.02
+  boundary_layer:
+    # Claim: Thwaites' separation with the Poiseuille loss of the core gives the flow rate
+    # within 15 % of the CFD on every channel of the set: laminar Re 100 to turbulent (RANS)
+    # Re 4,500, gaps 2.7-5 mm, velum outlines and a cosine bump (measured 2026-12-15:
+    # -1.6 ... +12.3 %; on all nine verify channels at most 12.3 %).
+    claims:
+      flow_rate_error: 0.15
+    locks:
+      baseline_t0.0025:
+        flow_rate_error: 0.052  # measured +0.0317, + 0.02
+        separation_error_gaps: 0.357  # measured -0.3368, + 0.02
+        pressure_rms_error: 0.113  # measured +0.0921, + 0.02
+        pressure_max_error: 0.199  # measured +0.1787, + 0.02
+        velum_force_error: 0.064  # measured +0.0439, + 0.02
+      baseline_t0.0075:
+        flow_rate_error: 0.036  # measured -0.0157, + 0.02
+        separation_error_gaps: 0.267  # measured -0.2463, + 0.02
+        pressure_rms_error: 0.155  # measured +0.1344, + 0.02
+        pressure_max_error: 0.288  # measured +0.2680, + 0.02
+        velum_force_error: 0.109  # measured +0.0883, + 0.02
+      baseline_t0.0175:
+        flow_rate_error: 0.029  # measured -0.0089, + 0.02
+        separation_error_gaps: 1.002  # measured -0.9818, + 0.02
+        pressure_rms_error: 0.130  # measured +0.1097, + 0.02
+        pressure_max_error: 0.267  # measured +0.2463, + 0.02
+        velum_force_error: 0.101  # measured +0.0802, + 0.02
+      cosine_bump_re100:
+        flow_rate_error: 0.144  # measured +0.1233, + 0.02
+        separation_error_gaps: 1.122  # measured -1.1017, + 0.02
+        pressure_rms_error: 0.091  # measured +0.0702, + 0.02
+        pressure_max_error: 0.277  # measured +0.2561, + 0.02
+        velum_force_error: 0.056  # measured +0.0355, + 0.02
+  calibrated:
+    # Claim: the fitted jet-area ratio gives the flow rate within 10 % of the CFD on every
+    # channel of the set (measured 2026-12-15: -0.6 ... +8.1 %). The baseline shapes are
+    # velum outlines the fit never saw (it was made on cosine bumps at level small); the
+    # cosine bump at Re 100 is of the fit's family. The wall pressure claims nothing: 5-13 %
+    # of dp RMS, the locks below.
+    claims:
+      flow_rate_error: 0.10
+    locks:
+      baseline_t0.0025:
+        flow_rate_error: 0.102  # measured +0.0815, + 0.02
+        separation_error_gaps: 0.038  # measured -0.0170, + 0.02
+        pressure_rms_error: 0.102  # measured +0.0816, + 0.02
+        pressure_max_error: 0.172  # measured +0.1513, + 0.02
+        velum_force_error: 0.023  # measured +0.0027, + 0.02
+      baseline_t0.0075:
+        flow_rate_error: 0.093  # measured +0.0722, + 0.02
+        separation_error_gaps: 0.297  # measured +0.2761, + 0.02
+        pressure_rms_error: 0.107  # measured +0.0862, + 0.02
+        pressure_max_error: 0.180  # measured +0.1598, + 0.02
+        velum_force_error: 0.028  # measured +0.0075, + 0.02
+      baseline_t0.0175:
+        flow_rate_error: 0.099  # measured +0.0788, + 0.02
+        separation_error_gaps: 0.051  # measured -0.0307, + 0.02
+        pressure_rms_error: 0.071  # measured +0.0506, + 0.02
+        pressure_max_error: 0.151  # measured +0.1308, + 0.02
+        velum_force_error: 0.026  # measured +0.0050, + 0.02
+      cosine_bump_re100:
+        flow_rate_error: 0.026  # measured -0.0055, + 0.02
+        separation_error_gaps: 1.483  # measured -1.4630, + 0.02
+        pressure_rms_error: 0.146  # measured +0.1254, + 0.02
+        pressure_max_error: 0.430  # measured +0.4097, + 0.02
+        velum_force_error: 0.079  # measured +0.0582, + 0.02
