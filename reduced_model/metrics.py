@@ -11,7 +11,7 @@ Definitions (over the inspiratory part of the run, dp > 0):
   flow-limitation indices (ATS workshop report, Pamidi et al., Ann. Am. Thorac. Soc. 2017);
   0 when flow follows dp.
 - ``closure_fraction``: share of the time with dp > 10 % of pmax during which the channel is
-  closed.
+  closed; ``first_closure_s``: the first time the channel is closed (None if never).
 
 Classification, in this order: apnea if volume_ratio <= 0.1; hypopnea if volume_ratio <= 0.5;
 flow-limited if NED >= FLOW_LIMITED_NED; normal otherwise. The volume, not the peak, is used
@@ -30,6 +30,12 @@ FLOW_LIMITED_NED = 0.10
 CLASSES = ("normal", "flow-limited", "hypopnea", "apnea")
 
 
+def first_closure_s(t_s: np.ndarray, closed: np.ndarray) -> float | None:
+    """The first time at which the channel is closed, or None."""
+    shut = np.flatnonzero(closed)
+    return float(t_s[shut[0]]) if shut.size else None
+
+
 def breath_measures(t_s, dp_pa, flow_m3s, rigid_flow_m3s, closed) -> dict:
     """Measures of the inspiratory (dp > 0) part of a run; see the module docstring."""
     t_s, dp_pa = np.asarray(t_s, float), np.asarray(dp_pa, float)
@@ -40,6 +46,7 @@ def breath_measures(t_s, dp_pa, flow_m3s, rigid_flow_m3s, closed) -> dict:
         return {"peak_flow_m3s": 0.0, "rigid_peak_flow_m3s": 0.0, "flow_ratio": None,
                 "volume_ratio": None,
                 "negative_effort_dependence": None, "closure_fraction": 0.0,
+                "first_closure_s": first_closure_s(t_s, closed),
                 "inspired_volume_m3": 0.0, "rigid_inspired_volume_m3": 0.0}
     q = np.where(inspiring, flow, 0.0)
     qr = np.where(inspiring, rigid, 0.0)
@@ -54,6 +61,7 @@ def breath_measures(t_s, dp_pa, flow_m3s, rigid_flow_m3s, closed) -> dict:
             "flow_ratio": peak / rigid_peak if rigid_peak > 0 else None,
             "volume_ratio": volume / rigid_volume if rigid_volume > 0 else None,
             "negative_effort_dependence": float(ned), "closure_fraction": closure,
+            "first_closure_s": first_closure_s(t_s, closed),
             "inspired_volume_m3": volume, "rigid_inspired_volume_m3": rigid_volume}
 
 

@@ -157,3 +157,22 @@ def test_geometry_of_the_default_case():
     from reduced_model.geometry import signed_area
     # Mean thickness 5 mm over the 30 mm length (seed paper, sec. 3); the tip cap adds 0.05 mm.
     assert signed_area(geometry.outline) / 0.030 == pytest.approx(0.005, rel=0.02)
+
+
+def test_breath_measures_of_a_channel_that_closes_half_way():
+    """dp = sin(pi t) over [0, 1], flow = rigid flow until t = 0.5, then closed: the volume
+    ratio is the integral of sin over [0, 0.5] over that over [0, 1], 1/2; the first closure
+    is at the first closed sample."""
+    from reduced_model.metrics import breath_measures
+
+    t = np.linspace(0, 1, 2001)
+    dp = np.sin(np.pi * t)
+    closed = t > 0.5
+    rigid = dp.copy()
+    flow = np.where(closed, 0.0, dp)
+    m = breath_measures(t, dp, flow, rigid, closed)
+    # The trapezoidal rule across the step at 0.5 adds half a sample: (dt/2) / (2/pi) = 4e-4.
+    assert m["volume_ratio"] == pytest.approx(0.5 + 0.25e-3 * np.pi / 2, rel=1e-6)
+    assert m["first_closure_s"] == pytest.approx(t[np.flatnonzero(closed)[0]])
+    never = breath_measures(t, dp, dp, rigid, np.zeros_like(closed))
+    assert never["first_closure_s"] is None and never["volume_ratio"] == pytest.approx(1.0)
