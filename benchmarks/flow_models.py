@@ -1,5 +1,6 @@
 """One evaluation of each flow model on a 100-station channel (the size of the coupled
-solver's face): the bar is 1 ms (issue: every model keeps the coupled solver's speed).
+solver's face): the bar is 1 ms (every model keeps the coupled solver's speed); and the
+paper's baseline run under each model (best of 2, one core).
 
     python benchmarks/flow_models.py
 """
@@ -7,9 +8,15 @@ solver's face): the bar is 1 ms (issue: every model keeps the coupled solver's s
 import time
 import warnings
 
+from pathlib import Path
+
 import numpy as np
 
+from reduced_model.case import load_case
 from reduced_model.flow import MODELS, FlowSettings, flow_on_stations
+from reduced_model.runner import run_case
+
+BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"
 
 STATIONS = 100
 REPEATS = 2000
@@ -30,6 +37,18 @@ def main() -> None:
                 times.append(time.perf_counter() - start)
         print(f"  {name:15s} {np.median(times) * 1e6:8.1f} us   (95th percentile "
               f"{np.percentile(times, 95) * 1e6:.1f} us; bar 1000 us)")
+    print("the paper's baseline (cases/paper/baseline.yaml) under each model, best of 2:")
+    for name in MODELS:
+        best, result = np.inf, None
+        for _ in range(2):
+            case = load_case(BASELINE, overrides=[f"flow.model={name}"])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                start = time.perf_counter()
+                result = run_case(case)
+                best = min(best, time.perf_counter() - start)
+        print(f"  {name:15s} {best:6.2f} s  ({result.run.stats.accepted} steps, "
+              f"{result.classification}, volume ratio {result.measures['volume_ratio']:.3f})")
 
 
 if __name__ == "__main__":
