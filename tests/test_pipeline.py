@@ -357,8 +357,9 @@ def test_a_channel_gmsh_cannot_mesh_is_a_failed_run_not_a_crash(tmp_path, monkey
     summary = json.loads((w / "summary.json").read_text())
     assert summary["status"] == "failed" and not summary["converged"]
     assert "could not recombine" in summary["status_message"]
-    row = json.loads((w / "comparison.json").read_text())
-    assert row["status"] == "failed" and row.get("flow_rate_error") is None
+    rows = json.loads((w / "comparison.json").read_text())
+    assert len(rows) == 5  # one per flow model, each marked failed with no numbers
+    assert all(r["status"] == "failed" and r.get("flow_rate_error") is None for r in rows)
 
 
 def test_every_flow_model_gets_a_row_production_first():
