@@ -8,8 +8,8 @@ p(x) with p2 after separation, wall forces, both flow directions, closure):
 - ``consistent`` (:mod:`.consistent`): the same with the upstream area kept in the flow rate;
 - ``viscous`` (:mod:`.viscous`): Bernoulli plus Poiseuille loss up to separation;
 - ``boundary_layer`` (:mod:`.boundary_layer`): separation by Thwaites' criterion;
-- ``calibrated`` (:mod:`.calibrated`): ``viscous`` with the separation ratio fitted to the CFD
-  as a function of the Reynolds number.
+- ``calibrated`` (:mod:`.calibrated`): ``viscous`` with the jet's area ratio fitted to the CFD
+  as a function of the Reynolds number and of the throat's convergence slope.
 
 The flow runs from the first to the last point when p1 > p2 and the other way (expiration)
 when p1 < p2.
