@@ -1,13 +1,14 @@
-"""The ``calibrated`` flow model's fit: its separation ratio as a function of the Reynolds number,
-fitted to the CFD of the envelope's constrictions (reduced_model/flow/calibrated.py).
+"""The ``calibrated`` flow model's fit: its jet-area ratio as a function of the Reynolds number
+and the convergence slope, fitted to the CFD of cosine bumps (reduced_model/flow/calibrated.py).
 
 At each converged CFD point the jet-area ratio s* with which the ``viscous`` model reproduces
 the CFD's flow rate at the CFD's pressure drop is found (the viscous flow rate grows with s
-until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then s(Re, beta) of reduced_model.flow.calibrated, Re = q / nu of the CFD, is fitted to
-those s* by linear least squares in the form of reduced_model.flow.calibrated (lg Re, the
-convergence slope beta and their product). ``snakemake calibration`` writes the fit, its data and its
-residual to results/calibration/; ``make calibration`` also installs the fit as
-reduced_model/flow/calibration.yaml, the file the model reads.
+until the jet leaves at the outlet; s* < 1 is a jet contracted below the throat's area); then
+the form of reduced_model.flow.calibrated (lg Re, the convergence slope beta and their
+product), Re = q / nu of the CFD, is fitted to those s* by linear least squares.
+``snakemake calibration`` writes the fit, its data and its residual to results/calibration/;
+``make calibration`` also installs the fit as reduced_model/flow/calibration.yaml, the file the
+model reads.
 """
 
 from __future__ import annotations
@@ -23,46 +24,52 @@ import yaml
 from scipy.optimize import brentq
 
 from channel_format import Channel, load_channel
+from pipeline.envelope import parse_name
 from reduced_model.flow import FlowSettings, channel_gap
-from reduced_model.flow.calibrated import FORM_TERMS, convergence_slope, form, jet_at_ratio
+from reduced_model.flow.calibrated import (FORM_TERMS, LOWEST_RATIO, convergence_slope,
+                                           form, jet_at_ratio)
+from reduced_model.flow.viscous import poiseuille_resistance
 
-#: The smallest jet-area ratio searched: a jet contracted to a fifth of the throat, far below
-#: the contraction coefficients of orifices (about 0.6, Batchelor 1967, sec. 6.13).
-LOWEST_RATIO = 0.2
 DATA_COLUMNS = ["channel", "reynolds", "gap_ratio", "length_ratio", "slope", "status",
-                "converged",
-                "model", "pressure_drop_pa", "flow_rate_cfd_m3s", "fitted_ratio", "note",
-                "fit_ratio", "residual"]
+                "converged", "model", "pressure_drop_pa", "flow_rate_cfd_m3s", "fitted_ratio",
+                "note", "fit_ratio", "residual"]
 
 
-def viscous_flow_at(channel: Channel, dp_pa: float, ratio: float) -> float:
-    """The ``viscous`` model's flow rate on ``channel`` at separation ratio ``ratio``."""
+def viscous_flow(channel: Channel, dp_pa: float):
+    """ratio -> the ``viscous`` model's flow rate on ``channel`` at ``dp_pa`` with that jet-area
+    ratio (the channel's stations and resistance computed once)."""
     x, gap = channel_gap(channel.lower, channel.upper)
+    area = channel.depth_m * gap
     settings = FlowSettings(density_kg_m3=channel.density_kg_m3,
                             kinematic_viscosity_m2_s=channel.kinematic_viscosity_m2_s,
                             depth_m=channel.depth_m)
-    return jet_at_ratio(x, channel.depth_m * gap, dp_pa, settings, ratio).flow_m3s
+    resistance = poiseuille_resistance(x, area, settings)
+    return lambda ratio: jet_at_ratio(x, area, dp_pa, settings, ratio, resistance).flow_m3s
+
+
+def viscous_flow_at(channel: Channel, dp_pa: float, ratio: float) -> float:
+    """The ``viscous`` model's flow rate on ``channel`` at jet-area ratio ``ratio``."""
+    return viscous_flow(channel, dp_pa)(ratio)
 
 
 def fitted_ratio(channel: Channel, dp_pa: float, flow_m3s: float) -> tuple[float | None, str]:
     """s* with viscous(s*) = the CFD's flow rate, and a note where there is none (the CFD's
-    flow is below the s = 1 answer, or above that of a jet leaving at the outlet)."""
+    flow is below the answer at the lowest ratio searched, or above that of a jet leaving at
+    the outlet). The lowest ratio is the calibrated model's floor, a jet of a fifth of the
+    throat, far below the contraction coefficients of orifices (about 0.6, Batchelor 1967,
+    sec. 6.13)."""
     _, gap = channel_gap(channel.lower, channel.upper)
     i_min = int(np.argmin(gap))
     top = float(gap[i_min:].max() / gap[i_min]) * (1 - 1e-9)
-    low = viscous_flow_at(channel, dp_pa, LOWEST_RATIO) - flow_m3s
-    high = viscous_flow_at(channel, dp_pa, top) - flow_m3s
-    if low > 0:
+    flow_at = viscous_flow(channel, dp_pa)
+    if flow_at(LOWEST_RATIO) > flow_m3s:
         return None, f"CFD flow below viscous at s = {LOWEST_RATIO}"
-    if high < 0:
+    if flow_at(top) < flow_m3s:
         return None, "CFD flow above viscous with the jet at the outlet"
-    return brentq(lambda s: viscous_flow_at(channel, dp_pa, s) - flow_m3s, LOWEST_RATIO, top,
-                  xtol=1e-10), ""
+    return brentq(lambda s: flow_at(s) - flow_m3s, LOWEST_RATIO, top, xtol=1e-10), ""
 
 
 def data_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict]:
-    from pipeline.envelope import parse_name
-
     rows = []
     for channel_file, summary_file in zip(channel_files, summary_files):
         channel = load_channel(channel_file)

@@ -88,9 +88,6 @@ def best_models(rows: list[dict]) -> dict[tuple, tuple[str, float]]:
 
 def _grid_figure(rows, title, cell, colour_label, cmap="magma", vmax=1.0, categories=None):
     """A panel per L/H of cells over (Re, h0/H); ``cell(row_list) -> (value, text)``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     lengths = sorted({r["length_ratio"] for r in rows})
@@ -128,7 +125,11 @@ def write_maps(rows: list[dict], out_csv: Path, folder: Path) -> None:
     map per flow model and metric (|error| over (Re, h0/H), a panel per L/H; runs that did not
     converge are crossed out, never coloured) and best_model.png, the "which model where"
     map."""
+    import matplotlib
+
+    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
     folder.mkdir(parents=True, exist_ok=True)
     best = best_models(rows)
@@ -172,8 +173,6 @@ def write_maps(rows: list[dict], out_csv: Path, folder: Path) -> None:
     fig = _grid_figure(rows, "which model where: smallest max(|flow_rate_error|, "
                        "|pressure_rms_error|)", best_cell, "", cmap="Set2", vmax=8,
                        categories=models)
-    from matplotlib.patches import Patch
-
     palette = plt.get_cmap("Set2")
     fig.legend(handles=[Patch(color=palette((colours[m] + 0.5) / 8), label=m) for m in models],
                loc="outside lower center", ncol=len(models), fontsize=8)

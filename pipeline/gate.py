@@ -32,8 +32,8 @@ import numpy as np
 from channel_format import load_channel, read_mapping_file
 from pipeline.channels import channel_path, result_dir
 from pipeline.compare import FLOW_MODELS, compare
-from reduced_model import production_flow_options
 from pipeline.post import read_wall_csv
+from reduced_model import production_flow_options
 
 ROOT = Path(__file__).resolve().parents[1]
 TOLERANCES = ROOT / "cases" / "tolerances.yaml"

@@ -66,11 +66,12 @@ def side_by_side(rows: list[dict], metric: str) -> list[str]:
     """A Markdown table of one metric: a line per channel and level, a column per flow model
     (the production model first); runs whose CFD did not converge are marked **NO**."""
     models = list(dict.fromkeys(r.get("flow_model") for r in rows))
+    production = {r.get("flow_model") for r in rows if r.get("production")}
     runs = list(dict.fromkeys((r["channel"], r.get("level")) for r in rows))
     table = {(r["channel"], r.get("level"), r.get("flow_model")): r for r in rows}
-    lines = [f"### {metric}", "", "| channel | level | CFD status | " + " | ".join(
-        f"{m}{' (production)' if any(r.get('production') and r.get('flow_model') == m for r in rows) else ''}"
-        for m in models) + " |", "|---|---|---|" + "---|" * len(models)]
+    header = [f"{m} (production)" if m in production else str(m) for m in models]
+    lines = [f"### {metric}", "", "| channel | level | CFD status | " + " | ".join(header)
+             + " |", "|---|---|---|" + "---|" * len(models)]
     for name, level in runs:
         first = next(table[(name, level, m)] for m in models if (name, level, m) in table)
         cells = [fmt(table.get((name, level, m), {}).get(metric)) or "–" for m in models]

@@ -26,10 +26,6 @@ class FaceFlowLoad:
         self.model = model
         self.other_faces_choice = other_faces_pressure
 
-    @property
-    def depth_m(self) -> float:
-        return self.settings.depth_m
-
     def channel(self, face_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) walls of the rigid channel of a face at ``face_position`` (K, 2),
         inlet to outlet; x made non-decreasing, the face clipped to the wall."""

@@ -39,10 +39,10 @@ def flow(model, lower, upper, dp, nu=NU, **kw):
                           kinematic_viscosity_m2_s=nu, **kw)
 
 
-def calibrated(lower, upper, dp, nu=NU, **kw):
-    """The calibrated model with TEST_CALIBRATION (the registered one reads the fitted file)."""
+def calibrated(lower, upper, dp, nu=NU, calibration=TEST_CALIBRATION, **kw):
+    """The calibrated model with ``calibration`` (the registered one reads the fitted file)."""
     saved = MODELS["calibrated"]
-    MODELS["calibrated"] = lambda x, a, d, s: calibrated_jet(x, a, d, s, TEST_CALIBRATION)
+    MODELS["calibrated"] = lambda x, a, d, s: calibrated_jet(x, a, d, s, calibration)
     try:
         return bernoulli_flow(lower, upper, dp_pa=dp, p_inlet_pa=kw.pop("p_inlet_pa", dp),
                               depth_m=DEPTH, density_kg_m3=RHO, model="calibrated",
@@ -206,15 +206,10 @@ def test_calibrated_contracts_only_a_converging_jet():
     A0, while a straight channel (throat at the inlet) stays plane Poiseuille."""
     contracting = Calibration(s0=0.8, s_re=0.0, s_slope=0.0, s_slope_re=0.0,
                               reynolds_min=1.0, reynolds_max=1e4, slope_min=0.0, slope_max=2.0)
-    saved = TEST_CALIBRATION
-    globals()["TEST_CALIBRATION"] = contracting
-    try:
-        bumped = calibrated(*bump(), 100.0)
-        x = np.linspace(0, 0.05, 11)
-        straight = calibrated(np.column_stack([x, 0 * x]), np.column_stack([x, 0 * x + 1e-3]),
-                              20.0)
-    finally:
-        globals()["TEST_CALIBRATION"] = saved
+    bumped = calibrated(*bump(), 100.0, calibration=contracting)
+    x = np.linspace(0, 0.05, 11)
+    straight = calibrated(np.column_stack([x, 0 * x]), np.column_stack([x, 0 * x + 1e-3]),
+                          20.0, calibration=contracting)
     assert bumped.x_sep_m == pytest.approx(bumped.x_min_m) and \
         bumped.separation_area_ratio == pytest.approx(1.0)
     assert straight.flow_m3s == pytest.approx(20.0 * DEPTH * 1e-9 / (12 * MU * 0.05), rel=1e-12)

@@ -39,7 +39,7 @@ import yaml
 
 from reduced_model.errors import InputError
 from reduced_model.flow.base import FlowSettings, Jet, fixed_ratio_exit
-from reduced_model.flow.viscous import jet_with_loss
+from reduced_model.flow.viscous import jet_with_loss, poiseuille_resistance
 
 CALIBRATION_FILE = Path(__file__).with_name("calibration.yaml")
 #: A floor under the fitted ratio (a jet of a fifth of the throat), never reached in the data.
@@ -134,10 +134,12 @@ def load_calibration(path: Path = CALIBRATION_FILE) -> Calibration:
 
 
 def jet_at_ratio(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
-                 ratio: float) -> Jet:
-    """``viscous`` at the jet-area ratio ``ratio``."""
+                 ratio: float, resistance: np.ndarray | None = None) -> Jet:
+    """``viscous`` at the jet-area ratio ``ratio`` (``resistance``: the channel's K(x), when
+    known)."""
     x_sep, x_jet, a_jet = fixed_ratio_exit(x, area, ratio)
-    return jet_with_loss(x, area, dp_pa, settings, x_sep, x_jet, a_jet, "calibrated")
+    return jet_with_loss(x, area, dp_pa, settings, x_sep, x_jet, a_jet, "calibrated",
+                         resistance)
 
 
 def jet(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
@@ -145,9 +147,10 @@ def jet(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
     calibration = calibration or load_calibration()
     scale = settings.depth_m * settings.kinematic_viscosity_m2_s
     slope = convergence_slope(x, area / settings.depth_m)
+    resistance = poiseuille_resistance(x, area, settings)
     ratio = calibration.ratio(calibration.reynolds_max, slope)
     for _ in range(100):
-        answer = jet_at_ratio(x, area, dp_pa, settings, ratio)
+        answer = jet_at_ratio(x, area, dp_pa, settings, ratio, resistance)
         new_ratio = calibration.ratio(answer.flow_m3s / scale, slope)
         if abs(new_ratio - ratio) <= 1e-12 * ratio:
             break

@@ -32,10 +32,13 @@ def poiseuille_resistance(x: np.ndarray, area: np.ndarray, settings: FlowSetting
 
 
 def jet_with_loss(x: np.ndarray, area: np.ndarray, dp_pa: float, settings: FlowSettings,
-                  x_sep: float | None, x_jet: float, a_jet: float, model: str) -> Jet:
+                  x_sep: float | None, x_jet: float, a_jet: float, model: str,
+                  resistance: np.ndarray | None = None) -> Jet:
     """The flow of a jet leaving at ``x_jet`` with area ``a_jet``, Bernoulli plus Poiseuille
-    loss (the module's equations), for any separation rule."""
-    resistance = poiseuille_resistance(x, area, settings)
+    loss (the module's equations), for any separation rule; ``resistance``: K(x) of
+    :func:`poiseuille_resistance`, when the caller already has it."""
+    if resistance is None:
+        resistance = poiseuille_resistance(x, area, settings)
     k_jet = float(np.interp(x_jet, x, resistance))
     a = 0.5 * settings.density_kg_m3 * (1 / a_jet**2 - 1 / area[0] ** 2)
     discriminant = k_jet**2 + 4 * a * dp_pa
