@@ -24,7 +24,7 @@ import yaml
 from scipy.optimize import brentq
 
 from channel_format import Channel, load_channel
-from pipeline.envelope import parse_name
+from pipeline.constrictions import parse_name
 from reduced_model.flow import FlowSettings, channel_gap
 from reduced_model.flow.calibrated import (FORM_TERMS, LOWEST_RATIO, convergence_slope,
                                            form, jet_at_ratio)

@@ -1,58 +1,19 @@
-"""Where the reduced model holds: a grid of rigid constrictions and maps of its errors.
-
-Each constriction is a cosine bump on the upper wall of a straight channel of height H:
-gap(x) = h0 + (H - h0)(1 + cos(2 pi x / L)) / 2 over 0 <= x <= L (the shape of NOTES.md's
-measurements), at a Reynolds number Re = q / nu (q the flow rate per unit depth) with a
-parabolic inlet. The grid spans Re, h0 / H and L / H; `snakemake envelope` solves each at level
-small and draws one map per error metric.
+"""Where the reduced model holds: maps of every flow model's errors over a grid of rigid
+constrictions (pipeline/constrictions.py: cosine bumps over Re, h0 / H and L / H), which
+`snakemake envelope` solves at level small.
 """
 
 from __future__ import annotations
 
 import csv
-import itertools
 from pathlib import Path
 
 import numpy as np
 
-from channel_format import Channel, write_channel
+from pipeline.constrictions import parse_name
 from pipeline.tables import read_rows
-from reduced_model import defaults
 
 METRICS = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error", "velum_force_error")
-
-
-def envelope_name(reynolds: float, gap_ratio: float, length_ratio: float) -> str:
-    return f"env_re{reynolds:g}_g{gap_ratio:g}_l{length_ratio:g}"
-
-
-def grid_names(grid: dict) -> list[str]:
-    return [envelope_name(re, g, length) for re, g, length in itertools.product(
-        grid["reynolds"], grid["gap_ratio"], grid["length_ratio"])]
-
-
-def parse_name(name: str) -> tuple[float, float, float]:
-    parts = name[len("env_"):].split("_")
-    return float(parts[0][2:]), float(parts[1][1:]), float(parts[2][1:])
-
-
-def constriction(name: str, height_m: float, points: int = 61) -> Channel:
-    """The named constriction, in air, over the production model's default depth."""
-    reynolds, gap_ratio, length_ratio = parse_name(name)
-    length = length_ratio * height_m
-    x = np.linspace(0.0, length, points)
-    h0 = gap_ratio * height_m
-    gap = h0 + (height_m - h0) * 0.5 * (1 + np.cos(2 * np.pi * x / length))
-    nu, depth_m = defaults.AIR_KINEMATIC_VISCOSITY_M2_S, defaults.DEPTH_M
-    return Channel(name=name, lower=np.column_stack([x, 0 * x])[[0, -1]],
-                   upper=np.column_stack([x, gap]), depth_m=depth_m,
-                   density_kg_m3=defaults.AIR_DENSITY_KG_M3, kinematic_viscosity_m2_s=nu,
-                   inlet_profile="parabolic", flow_rate_m3s=float(reynolds * nu * depth_m),
-                   model="auto")
-
-
-def write_constriction(name: str, height_m: float, out: Path) -> None:
-    write_channel(constriction(name, height_m), out)
 
 
 def collect(comparison_files: list[Path]) -> list[dict]:

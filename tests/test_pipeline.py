@@ -186,7 +186,7 @@ def test_poiseuille_pressure_drop_within_one_percent_at_medium(tmp_path):
 
 
 def test_envelope_constrictions_have_the_named_parameters(tmp_path):
-    from pipeline.envelope import constriction, envelope_name, grid_names, parse_name
+    from pipeline.constrictions import constriction, envelope_name, grid_names, parse_name
 
     name = envelope_name(500, 0.2, 3.0)
     assert parse_name(name) == (500.0, 0.2, 3.0)
@@ -425,7 +425,8 @@ def test_envelope_maps_per_model_and_the_best_model(tmp_path):
     cell has none."""
     import csv
 
-    from pipeline.envelope import METRICS, best_models, envelope_name, write_maps
+    from pipeline.constrictions import envelope_name
+    from pipeline.envelope import METRICS, best_models, write_maps
 
     rows = []
     for re, converged in ((100.0, True), (500.0, False)):
@@ -453,7 +454,7 @@ def test_calibration_recovers_the_ratio_and_the_fit_that_made_the_data():
     """fitted_ratio inverts the viscous model (a flow made with s = 0.9 or 1.1 gives back that
     s); fit() recovers s_inf, c and d of data made from them, to round-off."""
     from pipeline.calibrate import fit, fitted_ratio, viscous_flow_at
-    from pipeline.envelope import constriction
+    from pipeline.constrictions import constriction
 
     channel = constriction("env_re500_g0.2_l3", height_m=0.01)
     for s in (0.9, 1.1):

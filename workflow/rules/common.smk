@@ -7,16 +7,16 @@
 from glob import glob
 from pathlib import Path
 
+from pipeline import calibrate, constrictions, steps
 from pipeline import envelope as envelope_grid
-from pipeline import calibrate, steps
 from pipeline.channels import channel_path
 
 BASE = config["baseline"]
 BASELINE_NAMES = [f"baseline_t{t:.4f}" for t in BASE["shape_times_s"]]
 VERIFY = list(config["verify_channels"]) + BASELINE_NAMES
 CONVERGENCE = list(config["convergence_channels"])
-ENVELOPE = envelope_grid.grid_names(config["envelope"])
-CALIBRATION = envelope_grid.grid_names(config["calibration"])
+ENVELOPE = constrictions.grid_names(config["envelope"])
+CALIBRATION = constrictions.grid_names(config["calibration"])
 CALIBRATION_LEVEL = config["calibration"]["level"]
 LEVEL = config["verify_level"]
 MODEL_FORM_LEVEL = config["model_form_level"]
@@ -44,9 +44,9 @@ POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/pl
 COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
     "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py")
 CALIBRATION_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_SOURCE + code(
-    "pipeline/calibrate.py", "pipeline/envelope.py")
+    "pipeline/calibrate.py", "pipeline/constrictions.py")
 TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",
-                                  "pipeline/envelope.py")
+                                  "pipeline/envelope.py", "pipeline/constrictions.py")
 
 wildcard_constraints:
     level="small|medium|fine",

@@ -24,7 +24,7 @@ checkpoint reduced_baseline:
 
 rule envelope_channel:
     input:
-        code=CHANNEL_CODE + code("pipeline/envelope.py"),
+        code=CHANNEL_CODE + code("pipeline/constrictions.py"),
     output:
         "results/channels/env_{spec}.yaml",
     params:
@@ -33,5 +33,5 @@ rule envelope_channel:
         "results/logs/channels/env_{spec}.log",
     run:
         with steps.logged(log[0]):
-            envelope_grid.write_constriction(f"env_{wildcards.spec}", params.height_m,
+            constrictions.write_constriction(f"env_{wildcards.spec}", params.height_m,
                                              Path(output[0]))
