@@ -21,6 +21,7 @@ from channel_format.yaml_io import read_mapping_file as _read_mapping_file
 from reduced_model import defaults as D
 from reduced_model.errors import InputError
 from reduced_model.flow import MODELS as FLOW_MODELS
+from reduced_model.reduction import REDUCTIONS
 
 DEFAULTS = {
     "name": "case",
@@ -43,7 +44,8 @@ DEFAULTS = {
              "thwaites_separation": D.THWAITES_SEPARATION},
     "drive": {"pmax_pa": D.PMAX_PA, "frequency_hz": D.FREQUENCY_HZ, "duration_s": D.DURATION_S},
     "solver": {"rtol": D.RTOL, "atol_m": D.ATOL_M, "rho_inf": D.RHO_INF,
-               "max_steps": D.MAX_STEPS},
+               "max_steps": D.MAX_STEPS, "reduction": D.REDUCTION,
+               "reduction_cutoff_hz": D.REDUCTION_CUTOFF_HZ},
     "output": {"shape_interval_s": D.SHAPE_INTERVAL_S},
 }
 
@@ -103,7 +105,9 @@ SCHEMA = {
             "rtol": _number(exclusive_min=0, maximum=0.1),
             "atol_m": _number(exclusive_min=0, maximum=1e-3),
             "rho_inf": _number(minimum=0, maximum=1),
-            "max_steps": {"type": "integer", "minimum": 10, "maximum": 10_000_000}}},
+            "max_steps": {"type": "integer", "minimum": 10, "maximum": 10_000_000},
+            "reduction": {"enum": list(REDUCTIONS)},
+            "reduction_cutoff_hz": _number(exclusive_min=0, maximum=1e6)}},
         "output": {"type": "object", "additionalProperties": False, "properties": {
             "shape_interval_s": _number(exclusive_min=0, maximum=60)}},
     },

@@ -15,12 +15,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
+import scipy.sparse as sp
 
 from reduced_model import defaults
 from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad
+from reduced_model.reduction import ReducedSystem, craig_bampton
 from reduced_model.solid import VelumOperator
 from reduced_model.timeint import ContactPoints, GeneralizedAlpha
 from reduced_model.velum import VelumGeometry
@@ -65,21 +68,53 @@ class ModelParameters:
 
 @dataclass
 class Record:
-    """One accepted time: the channel's state and the velum's displacement."""
+    """One accepted time: the channel's state and the velum's displacement, ``dofs`` (all FE
+    unknowns [u; p]), expanded from the solver's own coordinates ``state`` when first asked."""
 
     t_s: float
     dp_pa: float
     flow: ChannelFlow
     contact: bool
     rigid_flow_m3s: float
-    dofs: np.ndarray
+    state: np.ndarray = field(repr=False)
+    expansion: "StateExpansion" = field(repr=False)
+
+    @cached_property
+    def dofs(self) -> np.ndarray:
+        return self.expansion.full(self.state)
+
+    def dofs_at(self, index: np.ndarray) -> np.ndarray:
+        """The FE unknowns ``index`` (any shape) only: cheap where ``dofs`` is not."""
+        return self.expansion.rows(self.state, index)
+
+
+class StateExpansion:
+    """The map from the solver's coordinates to the FE unknowns [u; p], dense (a reduced
+    basis) or sparse (the clamp's), with its rows for a few unknowns kept for reuse."""
+
+    def __init__(self, matrix):
+        self.matrix = matrix
+        self._rows: dict[bytes, object] = {}
+
+    def full(self, state: np.ndarray) -> np.ndarray:
+        return self.matrix @ state
+
+    def rows(self, state: np.ndarray, index: np.ndarray) -> np.ndarray:
+        index = np.asarray(index)
+        key = index.tobytes() + bytes(str(index.shape), "ascii")
+        rows = self._rows.get(key)
+        if rows is None:
+            rows = self._rows[key] = self.matrix[index.ravel()]
+        return (rows @ state).reshape(index.shape)
 
 
 @dataclass
 class Run:
     records: list[Record] = field(default_factory=list)
     wall_time_s: float = 0.0
+    build_time_s: float = 0.0
     stats: object = None
+    reduced: ReducedSystem | None = None
 
 
 class CoupledModel:
@@ -138,47 +173,99 @@ class CoupledModel:
         return self.wall.gap_and_slope(self.face_position(dofs))
 
     # -- time integration ------------------------------------------------------------------
-    def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
-            atol_m: float = defaults.ATOL_M, output_times=(), progress=None,
-            rho_inf: float = defaults.RHO_INF, max_steps: int = defaults.MAX_STEPS) -> Run:
-        """Integrate from rest over [0, duration_s]; one Record per accepted step."""
-        start = time.perf_counter()
+    def reduced_system(self, cutoff_hz: float = defaults.REDUCTION_CUTOFF_HZ) -> ReducedSystem:
+        """The Craig-Bampton model of the velum on the unknowns of its face's free vertices
+        (reduced_model.reduction): the unknowns the flow and the contact read, kept exact in
+        statics (the load on the face's mid-edge unknowns reaches them through the constraint
+        modes, exactly)."""
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
         face = self.solid.face_operators()
-        integrator = GeneralizedAlpha(M, D, K, error_mask=mask, load_dofs=face.R, rtol=rtol,
+        return craig_bampton(M, D, K, face.R[face.vertex_dofs].ravel(), mask, cutoff_hz)
+
+    def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
+            atol_m: float = defaults.ATOL_M, output_times=(), progress=None,
+            rho_inf: float = defaults.RHO_INF, max_steps: int = defaults.MAX_STEPS,
+            reduction: str = defaults.REDUCTION,
+            cutoff_hz: float = defaults.REDUCTION_CUTOFF_HZ) -> Run:
+        """Integrate from rest over [0, duration_s]; one Record per accepted step.
+
+        ``reduction``: ``craig_bampton`` integrates the reduced-order velum (its fixed-interface
+        modes up to ``cutoff_hz``), ``none`` the full FE model. ``Run.build_time_s`` is the
+        time spent making the solver's matrices (and the reduction), ``wall_time_s`` that of
+        the whole solve, both included."""
+        start = time.perf_counter()
+        face = self.solid.face_operators()
+        T = self.solid.T
+        n_vertices = len(face.vertex_dofs)
+        # The load on R of a pressure p (n,) at the face's quadrature points: load (-p n).
+        n_q = len(face.points_x)
+        pressure_load = (face.load[:, :n_q] @ sp.diags(-face.normals[0])
+                         + face.load[:, n_q:] @ sp.diags(-face.normals[1])).tocsr()
+        if reduction == "craig_bampton":
+            system = self.reduced_system(cutoff_hz)
+            M, D, K = system.M, system.D, system.K
+            mask = np.ones(system.size, dtype=bool)
+            # The load acts on every reduced coordinate, as V_R^T f_R; the face's unknowns are
+            # u_R = V_R z; the free vertices' are the first coordinates themselves.
+            load_dofs = np.arange(system.size)
+            V_R = system.basis[face.R]
+            x_map = np.ascontiguousarray(face.interp_x @ V_R)
+            load_map = np.ascontiguousarray(V_R.T @ pressure_load)
+            vertex_dofs = np.arange(2 * n_vertices).reshape(n_vertices, 2)
+            expansion = StateExpansion(T @ system.basis)
+        elif reduction == "none":
+            system = None
+            M, D, K, mask = self.solid.matrices(self.params.density_kg_m3,
+                                                self.params.damping_ratio)
+            load_dofs = face.R
+            vertex_dofs = face.vertex_dofs
+            x_map, load_map = face.interp_x.tocsr(), pressure_load
+            expansion = StateExpansion(T)
+        else:
+            raise ValueError(f"unknown reduction {reduction!r}; allowed: craig_bampton, none")
+        built = time.perf_counter()
+        integrator = GeneralizedAlpha(M, D, K, error_mask=mask, load_dofs=load_dofs, rtol=rtol,
                                       atol=atol_m, dt_max=self.largest_step(drive, output_times),
                                       rho_inf=rho_inf, max_steps=max_steps)
-        run = Run()
-        T = self.solid.T
+        run = Run(reduced=system)
+        last = {}
+        free_rows = np.flatnonzero(face.free)
+        free_points = self.face_points[free_rows]
 
-        def face_positions(u_sub):
+        def face_positions(sub):
             position = self.face_points.copy()
-            position[face.free] += u_sub[face.vertex_dofs]
+            position[free_rows] = free_points + sub[vertex_dofs]
             return position
 
-        def face_load(t, u_sub):
-            """The coupled residual's load: the flow of the face at u_sub, on R."""
+        def face_load(t, sub):
+            """The coupled residual's load: the flow of the face at ``sub`` (the load subset's
+            unknowns), as a load on them."""
             dp = drive.dp_pa(t)
-            flow = self.fluid.station_flow(face_positions(u_sub), dp)
-            pressure = self.fluid.face_pressure(flow, face.points_x + face.interp_x @ u_sub)
-            return face.load @ (-pressure * face.normals).ravel()
+            flow = self.fluid.station_flow(face_positions(sub), dp)
+            last.update(dp=dp, sub=sub, flow=flow)
+            pressure = self.fluid.face_pressure(flow, face.points_x + x_map @ sub)
+            return load_map @ pressure
 
-        def gaps(u_sub):
-            return self.wall.gap_and_slope(face_positions(u_sub)[face.free])
+        def gaps(sub):
+            return self.wall.gap_and_slope(free_points + sub[vertex_dofs])
 
-        def on_step(t, reduced, active, _result):
-            dofs = T @ reduced
+        def on_step(t, state, active, _result):
             dp = drive.dp_pa(t)
+            sub = state[load_dofs]
+            if last.get("dp") == dp and np.array_equal(last["sub"], sub):
+                flow = last["flow"]
+            else:
+                flow = self.fluid.station_flow(face_positions(sub), dp)
             run.records.append(Record(
-                t_s=t, dp_pa=dp, flow=self.station_flow(dofs, dp), contact=bool(np.any(active)),
-                rigid_flow_m3s=self.rigid_flow_m3s(dp),
-                dofs=dofs))
+                t_s=t, dp_pa=dp, flow=flow, contact=bool(np.any(active)),
+                rigid_flow_m3s=self.rigid_flow_m3s(dp), state=state, expansion=expansion))
 
         integrator.run(np.zeros(K.shape[0]), 0.0, duration_s, 1e-3 / drive.frequency_hz,
                        face_load, on_step, output_times=output_times,
-                       contact=ContactPoints(dofs=face.vertex_dofs, gap_fn=gaps),
+                       contact=ContactPoints(dofs=vertex_dofs, gap_fn=gaps),
                        progress=progress)
         run.wall_time_s = time.perf_counter() - start
+        run.build_time_s = built - start
         run.stats = integrator.stats
         return run
 

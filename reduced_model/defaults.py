@@ -45,6 +45,11 @@ DURATION_S = 0.25
 RTOL = 1e-3
 ATOL_M = 1e-6
 RHO_INF = 0.5
+#: The velum's model in time: ``craig_bampton`` (reduced_model.reduction: the face's unknowns
+#: plus the interior's fixed-interface modes up to REDUCTION_CUTOFF_HZ) or ``none`` (the full
+#: FE model). README, "The reduced-order velum", has the accuracy and the speed of each.
+REDUCTION = "craig_bampton"
+REDUCTION_CUTOFF_HZ = 300.0
 #: Steps (accepted and rejected) after which a run stops with status "stopped": the baseline
 #: takes about 550, an undamped one (damping_ratio 0) 4,600, the slowest of 1,000 random valid
 #: cases (benchmarks/stress_reduced.py) a few thousand; at 3-12 ms a step this bounds a run

@@ -117,7 +117,7 @@ def timeseries_rows(result) -> list[dict]:
     model, tip = result.model, _tip_index(result)
     rows = []
     for r in result.run.records:
-        u_tip = r.dofs[model.face_dofs[tip]]
+        u_tip = r.dofs_at(model.face_dofs[tip])
         rows.append({"t_s": r.t_s, "dp_pa": r.dp_pa, "flow_m3s": r.flow.flow_m3s,
                      "rigid_flow_m3s": r.rigid_flow_m3s, "a_min_m2": r.flow.area_min_m2,
                      "min_gap_m": r.flow.area_min_m2 / model.params.depth_m,
@@ -156,7 +156,8 @@ def summary_document(result) -> dict:
     gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.depth_m
     stats = result.run.stats
     length = float(np.ptp(model.geometry.outline[:, 0]))
-    max_disp = max(float(np.linalg.norm(r.dofs[model.face_dofs], axis=1).max()) for r in records)
+    max_disp = max(float(np.linalg.norm(r.dofs_at(model.face_dofs), axis=1).max())
+                   for r in records)
     warnings = list(stats.warnings)
     mesh_size = float(result.case.config["velum"]["mesh_size_m"])
     if gaps[0] < mesh_size:
@@ -176,13 +177,25 @@ def summary_document(result) -> dict:
         "t_min_gap_s": float(records[int(np.argmin(gaps))].t_s),
         "contact_ever": bool(any(r.contact for r in records)),
         "wall_time_s": float(result.run.wall_time_s),
+        "build_time_s": float(result.run.build_time_s),
         "fe_unknowns": int(model.body.n_dofs),
+        **_reduction_summary(result.run.reduced),
         "steps_accepted": stats.accepted, "steps_rejected": stats.rejected,
         "smallest_step_s": float(stats.smallest_step_s),
         "max_face_displacement_m": max_disp,
         "warnings": warnings,
         "parameters": result.case.config,
     }
+
+
+def _reduction_summary(system) -> dict:
+    if system is None:
+        return {"reduction": "none", "solver_unknowns": None}
+    return {"reduction": "craig_bampton", "solver_unknowns": int(system.size),
+            "reduction_boundary_unknowns": int(system.n_boundary),
+            "reduction_modes_hz": [round(float(f), 3) for f in system.mode_frequencies_hz],
+            "reduction_cutoff_hz": system.cutoff_hz,
+            "reduction_first_dropped_hz": system.first_dropped_hz}
 
 
 def write_velum_series(result, folder: Path) -> None:

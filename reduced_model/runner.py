@@ -12,6 +12,7 @@ from reduced_model.case import Case, CaseError, read_points_csv
 from reduced_model.coupling import CoupledModel, Drive, ModelParameters, Run
 from reduced_model.errors import InputError
 from reduced_model.metrics import breath_measures, classify
+from reduced_model.reduction import ReductionError
 from reduced_model.velum import VelumGeometry, default_velum
 
 
@@ -156,9 +157,14 @@ def run_case(case: Case, progress=None) -> CaseResult:
     check_flow_model(case, model)
     times = output_times(case)
     solver = case.config["solver"]
-    run = model.run(drive, case.get("drive.duration_s"), rtol=solver["rtol"],
-                    atol_m=solver["atol_m"], rho_inf=solver["rho_inf"], output_times=times,
-                    progress=progress, max_steps=solver["max_steps"])
+    try:
+        run = model.run(drive, case.get("drive.duration_s"), rtol=solver["rtol"],
+                        atol_m=solver["atol_m"], rho_inf=solver["rho_inf"],
+                        output_times=times, progress=progress, max_steps=solver["max_steps"],
+                        reduction=solver["reduction"],
+                        cutoff_hz=solver["reduction_cutoff_hz"])
+    except ReductionError as exc:
+        raise CaseError(f"{case.source}: key 'solver.reduction_cutoff_hz': {exc}") from None
     records = run.records
     measures = breath_measures([r.t_s for r in records], [r.dp_pa for r in records],
                                [r.flow.flow_m3s for r in records],

@@ -156,10 +156,36 @@ class _Level:
             np.zeros((self.n, 0))
 
 
+class _DenseLevel:
+    """The same for a small dense system (a reduced-order model): the inverse itself, so a
+    solve is a product and W, S come with the factorization."""
+
+    def __init__(self, matrix, load_dofs, stats):
+        self.inverse = np.linalg.inv(matrix)
+        self.R = load_dofs
+        self.stats = stats
+        self.steps = 0
+        self.W = np.ascontiguousarray(self.inverse[:, load_dofs])
+        self.S = np.ascontiguousarray(self.W[load_dofs])
+        stats.factorizations += 1
+
+    def solve(self, rhs):
+        self.stats.solves += 1
+        return self.inverse @ rhs
+
+    condensed = True
+
+    def condense(self) -> None:
+        pass
+
+    def columns(self, j: np.ndarray) -> np.ndarray:
+        return self.W[:, j]
+
+
 class GeneralizedAlpha:
     """Adaptive generalized-alpha for sparse M, D, K (M, D may vanish on algebraic unknowns,
-    which ``error_mask`` then leaves out of the error estimate), with the load acting on the
-    unknowns ``load_dofs`` (all of them by default)."""
+    which ``error_mask`` then leaves out of the error estimate), or dense ones (a reduced-order
+    model), with the load acting on the unknowns ``load_dofs`` (all of them by default)."""
 
     def __init__(self, M, D, K, error_mask: np.ndarray, load_dofs: np.ndarray | None = None,
                  rtol: float = 1e-3, atol: float = 1e-6, dt_min: float = 1e-7,
@@ -167,10 +193,19 @@ class GeneralizedAlpha:
                  fixed_point_tol: float = 0.1,
                  condense_after_steps: int = CONDENSE_AFTER_STEPS,
                  max_steps: int | None = None):
-        self.M, self.D, self.K = M.tocsr(), D.tocsr(), K.tocsr()
+        self.dense = isinstance(K, np.ndarray)
+        if self.dense:
+            self.M, self.D, self.K = (np.ascontiguousarray(X) for X in (M, D, K))
+        else:
+            self.M, self.D, self.K = M.tocsr(), D.tocsr(), K.tocsr()
         self.mask = np.asarray(error_mask, dtype=bool)
         n = self.K.shape[0]
         self.load_dofs = np.arange(n) if load_dofs is None else np.asarray(load_dofs)
+        #: The load subset as a slice where it is one (a view, not a copy, at every use).
+        self._R = slice(int(self.load_dofs[0]), int(self.load_dofs[-1]) + 1) if (
+            len(self.load_dofs) and np.array_equal(
+                self.load_dofs, np.arange(self.load_dofs[0], self.load_dofs[-1] + 1))
+        ) else self.load_dofs
         self.rtol, self.atol = rtol, atol
         self.dt_min, self.dt_max = dt_min, dt_max
         self.alpha_m, self.alpha_f, self.beta, self.gamma = alpha_parameters(rho_inf)
@@ -187,7 +222,8 @@ class GeneralizedAlpha:
             am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
             A = (1 - am) / (b * dt**2) * self.M + (1 - af) * g / (b * dt) * self.D \
                 + (1 - af) * self.K
-            level = self._levels[dt] = _Level(A, self.load_dofs, self.stats)
+            kind = _DenseLevel if self.dense else _Level
+            level = self._levels[dt] = kind(A, self.load_dofs, self.stats)
         return level
 
     def _scale(self, u):
@@ -198,13 +234,16 @@ class GeneralizedAlpha:
         with Z = W[R] G, G^T (x + Z lam) = r. Returns (x, active, lam, Z columns of W used)."""
         if contact is None:
             return x, active, np.zeros(0), None
-        R = self.load_dofs
+        R = self._R
         base = x
+        at_guess = None
         for _ in range(2 * len(contact.dofs) + 1):
             x, lam, WG = base, np.zeros(0), None
             idx = np.flatnonzero(active)
             if idx.size:
-                gap, slope = contact.gap_fn(guess)
+                if at_guess is None:
+                    at_guess = contact.gap_fn(guess)
+                gap, slope = at_guess
                 dx, dy, s = contact.dofs[idx, 0], contact.dofs[idx, 1], slope[idx]
                 WG = level.columns(dy) - level.columns(dx) * s if np.any(s) else \
                     level.columns(dy)
@@ -214,8 +253,10 @@ class GeneralizedAlpha:
                 lam = np.linalg.solve(Z[dy] - s[:, None] * Z[dx], target - (x[dy] - s * x[dx]))
                 x = base + Z @ lam
             gap_new, _ = contact.gap_fn(x)
-            new_active = active.copy()
-            new_active[gap_new < -1e-12 * (1 + np.abs(gap_new).max())] = True
+            entering = gap_new < -1e-12 * (1 + np.abs(gap_new).max())
+            if not idx.size and not entering.any():
+                return x, active, lam, WG
+            new_active = active | entering
             if idx.size:
                 new_active[idx[lam < 0]] = False
             if np.array_equal(new_active, active):
@@ -229,7 +270,7 @@ class GeneralizedAlpha:
         """One step; None if the load iteration did not converge (with ``force``, its last
         iterate instead, and a warning). ``f_n`` and the forcing live on the load subset."""
         am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
-        R = self.load_dofs
+        R = self._R
         level = self._level(dt)
         u_hat = u + dt * v + dt**2 * (0.5 - b) * a
         v_hat = v + dt * (1 - g) * a
@@ -258,7 +299,7 @@ class GeneralizedAlpha:
                 trial = full[R]
             new, active_new, lam, WG = self._contact(level, trial, guess, contact, active)
             change = np.max(np.abs(new - guess), initial=0.0) / self._scale(new)
-            settled = np.array_equal(active_new, active)
+            settled = active_new is active or np.array_equal(active_new, active)
             if change < self.fixed_point_tol and settled:
                 guess, active = new, active_new
                 break

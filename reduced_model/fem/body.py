@@ -168,7 +168,11 @@ class ElasticBody:
         """Consistent mass int rho u.v in the displacement block, zero pressure block."""
         if not density > 0:
             raise InputError(f"density must be > 0, got {density}")
-        M = asm(BilinearForm(forms.mass), self.displacement_basis, density=float(density))
+        return float(density) * self._unit_mass
+
+    @cached_property
+    def _unit_mass(self) -> sp.csr_matrix:
+        M = asm(BilinearForm(forms.mass), self.displacement_basis, density=1.0)
         return sp.block_diag([M, sp.csr_matrix((self.n_p, self.n_p))]).tocsr()
 
     def damping_matrix(self, density: float, alpha: float | None = None,

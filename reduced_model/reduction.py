@@ -1,0 +1,155 @@
+"""Reduced-order velum: Craig-Bampton reduction onto the airway face with a modal interior.
+
+The unknowns split into the boundary set R (every unknown the face load touches: the face's
+vertex and mid-edge displacements) and the interior I (all other displacements and every
+pressure unknown of the mixed u-p body). The basis (Craig & Bampton 1968, AIAA J. 6:1313;
+Craig & Kurdila, Fundamentals of Structural Dynamics, 2006, sec. 17.2) is
+
+    u = [u_R; u_I] = [[I, 0], [Psi, Phi]] [u_R; q],   Psi = -K_II^-1 K_IR,
+
+with Psi the static constraint modes (the interior's static answer to a face displacement, so
+any static face load is answered exactly) and Phi the lowest fixed-interface modes of the
+interior (K_II phi = omega^2 M_II phi with u_R = 0). The face's unknowns stay physical
+coordinates: the load, the contact constraints and the flow act on them exactly as on the full
+model; only the interior's dynamics is truncated.
+
+Truncation rule: keep every fixed-interface mode below ``cutoff_hz``; the interior's motion
+above it is carried quasi-statically by Psi. The pressure unknowns are interior: Psi and Phi
+carry the pressure of their displacement (the mixed solves give it), so V^T K V is the
+pressure-eliminated stiffness of the basis and V^T M V its mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from reduced_model.errors import InputError
+
+#: Reductions a case may ask for (``solver.reduction``).
+REDUCTIONS = ("craig_bampton", "none")
+
+#: Fixed-interface modes computed in one go before the cutoff is checked; more are asked for
+#: while the highest found is still below the cutoff.
+MODE_BATCH = 16
+#: Most fixed-interface modes a reduction may keep: past it the reduced model is no longer
+#: small (the baseline keeps 12 at its 300 Hz cutoff) and ARPACK's cost grows as their square.
+MAX_MODES = 200
+
+
+class ReductionError(InputError):
+    """A reduction the model cannot honour (its cutoff asks for too many modes)."""
+
+
+@dataclass
+class ReducedSystem:
+    """M, D, K (dense, m x m) on the reduced coordinates z = [u_R; q]; ``basis`` (n x m) maps
+    them to the full unknowns; the first ``n_boundary`` coordinates are the unknowns
+    ``boundary`` of the full vector. ``mode_frequencies_hz``: the kept fixed-interface modes;
+    ``first_dropped_hz``: the lowest one left out (None if the interior has no more)."""
+
+    M: np.ndarray
+    D: np.ndarray
+    K: np.ndarray
+    basis: np.ndarray
+    boundary: np.ndarray
+    mode_frequencies_hz: np.ndarray
+    first_dropped_hz: float | None
+    cutoff_hz: float
+
+    @property
+    def n_boundary(self) -> int:
+        return len(self.boundary)
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+    def expand(self, z: np.ndarray) -> np.ndarray:
+        """Full unknowns of reduced coordinates z (m,) or (m, k)."""
+        return self.basis @ z
+
+
+def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
+                           solve) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """Lowest modes of K_II phi = omega^2 M_II phi below ``cutoff_hz``, their frequencies and
+    the first frequency above it (None if there is none). ``solve`` applies K_II^-1 (mixed:
+    the pressure unknowns, massless, are eliminated exactly by it); ARPACK's shift-invert
+    mode about 0 needs only that and M."""
+    idx = np.flatnonzero(displacement)
+    n_all, n_disp = len(displacement), len(idx)
+    M_uu = sp.csr_matrix(M_II)[idx][:, idx].tocsc()
+
+    def inverse(x):
+        rhs = np.zeros(n_all)
+        rhs[idx] = np.ravel(x)
+        return solve(rhs)[idx]
+
+    def never(_x):  # mode 3 of ARPACK applies OPinv and M only
+        raise RuntimeError("shift-invert eigsh applied K itself")
+
+    count = min(MODE_BATCH, n_disp - 2)
+    while True:
+        values, vectors = spla.eigsh(
+            spla.LinearOperator((n_disp, n_disp), matvec=never, dtype=float), k=count,
+            M=M_uu, sigma=0.0, which="LM", v0=np.ones(n_disp),
+            OPinv=spla.LinearOperator((n_disp, n_disp), matvec=inverse, dtype=float))
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        freqs = np.sqrt(np.abs(values)) / (2 * np.pi)
+        if freqs[-1] > cutoff_hz or count >= n_disp - 2:
+            break
+        if count >= MAX_MODES:
+            raise ReductionError(
+                f"a cutoff of {cutoff_hz:g} Hz keeps more than {MAX_MODES} fixed-interface "
+                f"modes (the {count}th is at {freqs[-1]:.4g} Hz); allowed: up to "
+                f"{freqs[-1]:.4g} Hz, or no reduction (solver.reduction: none)")
+        count = min(2 * count, n_disp - 2, MAX_MODES)
+    keep = freqs <= cutoff_hz
+    shapes = np.zeros((n_all, int(keep.sum())))
+    for j, (value, v) in enumerate(zip(values[keep], vectors[:, keep].T)):
+        rhs = np.zeros(n_all)
+        rhs[idx] = M_uu @ v
+        shapes[:, j] = value * solve(rhs)  # [phi; p(phi)] = omega^2 K_II^-1 M phi
+    dropped = float(freqs[~keep][0]) if np.any(~keep) else None
+    return shapes, freqs[keep], dropped
+
+
+def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
+                  cutoff_hz: float) -> ReducedSystem:
+    """Craig-Bampton reduction of M a + D v + K u = f with f on ``boundary``; ``displacement``
+    marks the unknowns with mass (the others are the body's pressures). Fixed-interface modes
+    up to ``cutoff_hz`` are kept; each is scaled to a largest displacement of 1 so that the
+    modal coordinates are lengths like the boundary's (the step's error estimate mixes both)."""
+    if not (np.isfinite(cutoff_hz) and cutoff_hz > 0):
+        raise InputError(f"the reduction's cutoff must be > 0 Hz, got {cutoff_hz}")
+    n = K.shape[0]
+    boundary = np.asarray(boundary)
+    interior = np.setdiff1d(np.arange(n), boundary)
+    K = sp.csr_matrix(K)
+    K_II = K[interior][:, interior].tocsc()
+    K_IR = K[interior][:, boundary]
+    lu = spla.splu(K_II)
+    psi = -lu.solve(K_IR.toarray())
+    phi, freqs, dropped = _fixed_interface_modes(
+        sp.csr_matrix(M)[interior][:, interior], np.asarray(displacement)[interior],
+        cutoff_hz, lu.solve)
+    disp_rows = np.asarray(displacement)[interior]
+    if phi.shape[1]:
+        phi /= np.abs(phi[disp_rows]).max(axis=0)
+    nb, nm = len(boundary), phi.shape[1]
+    basis = np.zeros((n, nb + nm))
+    basis[boundary, np.arange(nb)] = 1.0
+    basis[np.ix_(interior, np.arange(nb))] = psi
+    basis[np.ix_(interior, nb + np.arange(nm))] = phi
+
+    def project(A):
+        return basis.T @ (sp.csr_matrix(A) @ basis)
+
+    Mr, Dr, Kr = project(M), project(D), project(K)
+    return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=0.5 * (Kr + Kr.T),
+                         basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
+                         first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
