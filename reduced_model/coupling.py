@@ -174,13 +174,13 @@ class CoupledModel:
 
     # -- time integration ------------------------------------------------------------------
     def reduced_system(self, cutoff_hz: float = defaults.REDUCTION_CUTOFF_HZ) -> ReducedSystem:
-        """The Craig-Bampton model of the velum on the unknowns of its face's free vertices
-        (reduced_model.reduction): the unknowns the flow and the contact read, kept exact in
-        statics (the load on the face's mid-edge unknowns reaches them through the constraint
-        modes, exactly)."""
+        """The Craig-Bampton model of the velum on every unknown of its airway face (vertices
+        and mid-edges: all the face load touches), reduced_model.reduction. A boundary of the
+        vertices alone is statically exact there too, but misses the mid-edges' dynamics:
+        1.7 % of the peak flow off the full model on the baseline, against 0.4 % (README, "The
+        reduced-order velum")."""
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
-        face = self.solid.face_operators()
-        return craig_bampton(M, D, K, face.R[face.vertex_dofs].ravel(), mask, cutoff_hz)
+        return craig_bampton(M, D, K, self.solid.face_operators().R, mask, cutoff_hz)
 
     def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
             atol_m: float = defaults.ATOL_M, output_times=(), progress=None,
@@ -196,7 +196,6 @@ class CoupledModel:
         start = time.perf_counter()
         face = self.solid.face_operators()
         T = self.solid.T
-        n_vertices = len(face.vertex_dofs)
         # The load on R of a pressure p (n,) at the face's quadrature points: load (-p n).
         n_q = len(face.points_x)
         pressure_load = (face.load[:, :n_q] @ sp.diags(-face.normals[0])
@@ -205,13 +204,11 @@ class CoupledModel:
             system = self.reduced_system(cutoff_hz)
             M, D, K = system.M, system.D, system.K
             mask = np.ones(system.size, dtype=bool)
-            # The load acts on every reduced coordinate, as V_R^T f_R; the face's unknowns are
-            # u_R = V_R z; the free vertices' are the first coordinates themselves.
-            load_dofs = np.arange(system.size)
-            V_R = system.basis[face.R]
-            x_map = np.ascontiguousarray(face.interp_x @ V_R)
-            load_map = np.ascontiguousarray(V_R.T @ pressure_load)
-            vertex_dofs = np.arange(2 * n_vertices).reshape(n_vertices, 2)
+            # The face's unknowns are the first coordinates, z = [u_R; q]: the load, the flow
+            # and the contact act on them as on the full model's.
+            load_dofs = np.arange(system.n_boundary)
+            x_map, load_map = face.interp_x.tocsr(), pressure_load
+            vertex_dofs = face.vertex_dofs
             expansion = StateExpansion(T @ system.basis)
         elif reduction == "none":
             system = None

@@ -1,0 +1,142 @@
+"""The Craig-Bampton reduction (reduced_model.reduction) against closed forms, the static limit
+and the full FE velum, and the reduced-order velum against the full one in time."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from reduced_model.case import CaseError, load_case
+from reduced_model.coupling import CoupledModel, Drive
+from reduced_model.reduction import ReductionError, craig_bampton
+from reduced_model.runner import build_geometry, build_parameters, run_case
+
+CASES = "cases/paper"
+
+
+def chain(n: int, stiffness: float = 1.0, mass: float = 1.0):
+    """n equal masses in a line, joined by equal springs, the first one tied to the ground."""
+    main = np.full(n, 2 * stiffness)
+    main[-1] = stiffness
+    K = sp.diags([main, -stiffness * np.ones(n - 1), -stiffness * np.ones(n - 1)], [0, 1, -1])
+    return mass * sp.identity(n), K.tocsr()
+
+
+def test_fixed_interface_modes_of_a_chain_are_the_fixed_fixed_chain():
+    # Holding the free end of a fixed-free chain of n masses leaves a fixed-fixed chain of
+    # n - 1: omega_j = 2 sqrt(k/m) sin(j pi / (2 n)) (Meirovitch, Elements of Vibration
+    # Analysis, 1986, sec. 4.5).
+    n = 40
+    M, K = chain(n)
+    cutoff = 0.2  # Hz: keeps the lowest few modes
+    system = craig_bampton(M, 0 * M, K, np.array([n - 1]), np.ones(n, bool), cutoff)
+    j = np.arange(1, len(system.mode_frequencies_hz) + 1)
+    exact = 2 * np.sin(j * np.pi / (2 * n)) / (2 * np.pi)
+    assert len(j) >= 3
+    assert np.allclose(system.mode_frequencies_hz, exact, rtol=1e-9)
+    assert system.first_dropped_hz > cutoff
+
+
+def test_reduced_chain_frequencies_are_upper_bounds_that_converge_with_the_cutoff():
+    # Fixed-free chain: omega_k = 2 sqrt(k/m) sin((2k - 1) pi / (2 (2n + 1))) (Meirovitch,
+    # sec. 4.5). A Ritz basis bounds each frequency from above, and more interior modes
+    # tighten it.
+    n = 40
+    M, K = chain(n)
+    exact = 2 * np.sin((2 * np.arange(1, 4) - 1) * np.pi / (2 * (2 * n + 1))) / (2 * np.pi)
+    errors = []
+    for cutoff in (0.05, 0.1, 0.2):
+        s = craig_bampton(M, 0 * M, K, np.array([n - 1]), np.ones(n, bool), cutoff)
+        values = np.sort(np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(s.M, s.K)))))
+        found = values[:3] / (2 * np.pi)
+        assert np.all(found >= exact * (1 - 1e-10))
+        errors.append(float(np.max(found / exact - 1)))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-3
+
+
+@pytest.fixture(scope="module")
+def velum():
+    case = load_case(f"{CASES}/baseline.yaml")
+    return CoupledModel(build_geometry(case), build_parameters(case))
+
+
+def test_the_reduced_velum_answers_a_static_face_load_exactly(velum):
+    # Guyan's condensation is exact in statics on the boundary (the constraint modes carry the
+    # interior's static answer): a face load on the mid-edge unknowns too reaches the vertices
+    # exactly.
+    solid = velum.solid
+    M, D, K, _ = solid.matrices(1000.0, 0.1)
+    face = solid.face_operators()
+    system = velum.reduced_system()
+    rng = np.random.default_rng(0)
+    f = np.zeros(K.shape[0])
+    f[face.R] = rng.normal(size=len(face.R))
+    full = sp.linalg.spsolve(K.tocsc(), f)
+    z = np.linalg.solve(system.K, system.basis.T @ f)
+    boundary = system.boundary
+    assert np.allclose(z[: system.n_boundary], full[boundary],
+                       atol=1e-9 * np.abs(full[boundary]).max())
+
+
+def test_the_reduced_velum_keeps_the_full_models_lowest_frequencies(velum):
+    # The velum's four lowest modes (4.7-37.5 Hz) from the full FE body; the reduction's are
+    # Ritz upper bounds that tighten with the cutoff, within 0.3 % at the default 300 Hz
+    # (measured: 0.006, 0.07, 0.24, 0.11 %).
+    from reduced_model.fem import Clamped
+
+    body = velum.body
+    exact, _ = body.natural_modes({tuple(velum.geometry.attached_edges): Clamped()}, 1000.0, 4)
+    errors = {}
+    for cutoff in (1.0, 150.0, 300.0):
+        system = velum.reduced_system(cutoff)
+        values = np.sort(np.abs(np.linalg.eigvals(np.linalg.solve(system.M, system.K))).real)
+        found = np.sqrt(values[:4]) / (2 * np.pi)
+        assert np.all(found >= exact * (1 - 1e-9))
+        errors[cutoff] = found / exact - 1
+    assert np.all(errors[1.0] > errors[150.0]) and np.all(errors[150.0] > errors[300.0])
+    assert np.all(errors[300.0] < 3e-3)
+
+
+def _sampled(run, model, times):
+    tip = int(np.argmax(model.face_points[:, 0]))
+    t = np.array([r.t_s for r in run.records])
+    index = [int(np.argmin(np.abs(t - x))) for x in times]
+    assert np.allclose(t[index], times, atol=1e-12)
+    flow = np.array([run.records[i].flow.flow_m3s for i in index])
+    u_tip = np.array([run.records[i].dofs_at(model.face_dofs[tip]) for i in index])
+    return flow, u_tip
+
+
+@pytest.mark.parametrize("youngs_modulus_pa", [1e4, 3e4, 1e5, 3e5, 1e6, 3e6])
+def test_the_reduced_velum_follows_the_full_one_on_the_stiffness_sweep(youngs_modulus_pa):
+    # Issue #12's bar: tip displacement and flow within 1 % of their peaks, same verdict, on
+    # the baseline (1e4) and every run of cases/paper/stiffness_sweep.yaml. Both solvers step
+    # on the same 1 ms samples, and at rtol 1e-4, where the full model is within 0.3 % of its
+    # time-converged answer (README, "The reduced-order velum"): the comparison measures the
+    # reduction, not two step sequences (at the production 1e-3 each model is itself 0.6-2.6 %
+    # of the peak flow off its converged answer). The verdicts are compared at the production
+    # settings.
+    overrides = [f"velum.youngs_modulus_pa={youngs_modulus_pa}"]
+    case = load_case(f"{CASES}/baseline.yaml", overrides=overrides)
+    model = CoupledModel(build_geometry(case), build_parameters(case))
+    drive = Drive(case.get("drive.pmax_pa"), case.get("drive.frequency_hz"))
+    samples = np.round(np.arange(1, 250) * 1e-3, 12)
+    runs = {name: model.run(drive, 0.25, output_times=samples, reduction=name, rtol=1e-4)
+            for name in ("none", "craig_bampton")}
+    (q_full, u_full), (q_red, u_red) = (_sampled(runs[k], model, samples)
+                                        for k in ("none", "craig_bampton"))
+    assert np.abs(q_red - q_full).max() <= 0.01 * np.abs(q_full).max()
+    assert np.abs(u_red - u_full).max() <= 0.01 * np.linalg.norm(u_full, axis=1).max()
+    verdicts = {name: run_case(load_case(f"{CASES}/baseline.yaml", overrides=overrides + [
+        f"solver.reduction={name}"])).classification for name in ("none", "craig_bampton")}
+    assert verdicts["none"] == verdicts["craig_bampton"]
+
+
+def test_a_cutoff_asking_for_too_many_modes_is_refused_before_any_step(tmp_path):
+    case = load_case(f"{CASES}/baseline.yaml",
+                     overrides=["solver.reduction_cutoff_hz=1e5"])
+    with pytest.raises(CaseError, match="solver.reduction_cutoff_hz"):
+        run_case(case)
+    with pytest.raises(CaseError, match="solver.reduction"):
+        load_case(f"{CASES}/baseline.yaml", overrides=["solver.reduction=modal"])
+    assert issubclass(ReductionError, Exception)
