@@ -1,5 +1,5 @@
 """Command line: ``reduced-model run CASE.yaml --out DIR [--set key=value]...`` and
-``reduced-model sweep SWEEP.yaml --out DIR [--jobs N]``."""
+``reduced-model sweep SWEEP.yaml --out DIR [--jobs N] [--fresh] [--chunk K/N | --merge DIR...]``."""
 
 from __future__ import annotations
 
@@ -40,17 +40,35 @@ def _run(args) -> int:
 
 
 def _sweep(args) -> int:
-    from reduced_model.output import output_lock
-    from reduced_model.sweep import load_sweep, run_sweep
+    import shutil
 
+    from reduced_model.output import output_lock
+    from reduced_model.sweep import chunk_runs, load_sweep, merge, run_sweep
+
+    if args.jobs < 1:
+        raise InputError(f"--jobs {args.jobs}: allowed: an integer >= 1")
     plan = load_sweep(Path(args.sweep))
     out = Path(args.out)
+    runs = None
+    if args.chunk:
+        try:
+            k, n = (int(v) for v in args.chunk.split("/"))
+        except ValueError:
+            raise InputError(f"--chunk {args.chunk!r}: expected K/N, for example 0/8") from None
+        runs = chunk_runs(len(plan.cases), k, n)
     with output_lock(out):
-        rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet)
+        if args.merge:
+            merge(plan, [Path(d) for d in args.merge], out)
+            print(f"merged {len(args.merge)} chunk(s) of {plan.name} into {out}")
+            return 0
+        if args.fresh and out.exists():
+            shutil.rmtree(out)
+        rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet, runs=runs)
     failed = [r for r in rows if r["status"] != "ok"]
-    for row in rows:
-        values = ", ".join(f"{k}={row[k]}" for k in plan.keys)
-        print(f"{values}: {row.get('classification', row.get('error'))}")
+    if len(rows) <= 50:
+        for row in rows:
+            values = ", ".join(f"{k}={row[k]}" for k in plan.keys)
+            print(f"{values}: {row.get('classification') or row.get('error')}")
     print(f"wrote {args.out}/sweep.csv ({len(rows)} runs, {len(failed)} failed)")
     return 1 if failed else 0
 
@@ -71,6 +89,12 @@ def main(argv=None) -> int:
     sweep.add_argument("--out", required=True)
     sweep.add_argument("--jobs", type=int, default=1)
     sweep.add_argument("--quiet", action="store_true")
+    sweep.add_argument("--fresh", action="store_true",
+                       help="start over: remove OUT's earlier runs instead of resuming them")
+    sweep.add_argument("--chunk", metavar="K/N",
+                       help="run only the K-th of N slices of the runs (0-based), no pictures")
+    sweep.add_argument("--merge", nargs="+", metavar="CHUNK_DIR",
+                       help="merge the chunks' results into OUT (tables, pictures)")
     sweep.set_defaults(func=_sweep)
     args = parser.parse_args(argv)
     try:

@@ -54,6 +54,7 @@ class ModelParameters:
     air_density_kg_m3: float = defaults.AIR_DENSITY_KG_M3
     separation_ratio: float = defaults.SEPARATION_RATIO
     other_faces_pressure: str | float = defaults.OTHER_FACES_PRESSURE
+    load_past_separation: bool = defaults.LOAD_PAST_SEPARATION
     flow_model: str = defaults.FLOW_MODEL
     air_kinematic_viscosity_m2_s: float = defaults.AIR_KINEMATIC_VISCOSITY_M2_S
     thwaites_separation: float = defaults.THWAITES_SEPARATION
@@ -126,7 +127,7 @@ class CoupledModel:
                                    params.mesh_size_m)
         self.wall = Wall(geometry.wall)
         self.fluid = FaceFlowLoad(self.wall, params.flow_settings, params.flow_model,
-                                  params.other_faces_pressure)
+                                  params.other_faces_pressure, params.load_past_separation)
 
     @property
     def body(self):

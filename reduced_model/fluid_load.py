@@ -18,10 +18,14 @@ class FaceFlowLoad:
     """Reduced flow (the flow model ``model`` with ``settings``) between ``wall`` and the
     velum's airway face; the inlet is at p = max(dp, 0) and the outlet at p = max(dp, 0) - dp
     (the outlet is the zero in inspiration). ``other_faces_pressure``: ``upstream``,
-    ``downstream`` or a number (Pa)."""
+    ``downstream`` or a number (Pa). ``load_past_separation`` False: the face downstream of the
+    separation (or closure) point carries no net load, the seed paper's "integrating the
+    pressure ... up to the flow separation point"."""
 
-    def __init__(self, wall: Wall, settings: FlowSettings, model: str, other_faces_pressure):
+    def __init__(self, wall: Wall, settings: FlowSettings, model: str, other_faces_pressure,
+                 load_past_separation: bool = True):
         self.wall = wall
+        self.load_past_separation = bool(load_past_separation)
         self.settings = settings
         self.model = model
         self.other_faces_choice = other_faces_pressure
@@ -64,5 +68,9 @@ class FaceFlowLoad:
         return float(self.other_faces_choice)
 
     def face_pressure(self, flow: ChannelFlow, x_m) -> np.ndarray:
-        """The net pressure p(x) - p_other pushing on the face at abscissae ``x_m``."""
-        return flow.pressure_at(x_m) - self.other_faces_pressure(flow.dp_pa)
+        """The net pressure p(x) - p_other pushing on the face at abscissae ``x_m`` (0 past the
+        separation point when the face is loaded only up to it)."""
+        net = flow.pressure_at(x_m) - self.other_faces_pressure(flow.dp_pa)
+        if not self.load_past_separation and flow.x_sep_m is not None:
+            net = np.where(flow.past_separation(x_m), 0.0, net)
+        return net

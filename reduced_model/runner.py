@@ -84,6 +84,7 @@ def build_parameters(case: Case) -> ModelParameters:
         depth_m=c["airway"]["depth_m"], air_density_kg_m3=c["fluid"]["density_kg_m3"],
         separation_ratio=c["flow"]["separation_ratio"],
         other_faces_pressure=c["velum"]["other_faces_pressure"],
+        load_past_separation=c["velum"]["load_past_separation"],
         flow_model=c["flow"]["model"],
         air_kinematic_viscosity_m2_s=c["fluid"]["kinematic_viscosity_m2_s"],
         thwaites_separation=c["flow"]["thwaites_separation"])

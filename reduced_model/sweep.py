@@ -1,30 +1,63 @@
-"""Parameter sweeps: a grid of case overrides, run in parallel, tabulated and plotted.
+"""Parameter sweeps and sampled studies: case overrides run in parallel, tabulated, plotted,
+resumable.
 
-A sweep file (YAML)::
+A sweep file (YAML) grids values, or samples ranges::
 
     name: stiffness_sweep
     base: baseline.yaml              # a case file, relative to the sweep file
     vary:                            # dotted case keys and their values; several keys = a grid
       velum.youngs_modulus_pa: [1.0e4, 3.0e4, 1.0e5]
     set: {drive.duration_s: 0.25}    # optional overrides common to all runs
+
+    name: study
+    base: baseline.yaml
+    sample:                          # instead of vary
+      method: latin_hypercube        # random, latin_hypercube or sobol (scipy.stats.qmc)
+      n: 1000
+      seed: 1
+      ranges:
+        velum.youngs_modulus_pa: {low: 3.0e3, high: 1.0e5, scale: log}
+        drive.pmax_pa: {low: 200.0, high: 2000.0}          # scale: linear by default
+
+Results go to OUT/sweep.csv (a row per run, written as each run ends, in the order they end)
+and OUT/runs/run_NNNN.csv; OUT/plan.json holds what was asked (with the fingerprint of the
+model's code). Running the same command again skips the runs already in sweep.csv; a
+different plan or code in the same OUT is refused. OUT/summary.json, the sorted sweep.csv and
+the pictures are written once every run has ended: a study without summary.json is partial.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import itertools
 import json
 import multiprocessing
-from dataclasses import dataclass
+import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from reduced_model.case import Case, CaseError, load_case, read_mapping_file
-from reduced_model.output import staged_directory, timeseries_rows
+from reduced_model.metrics import CLASSES
+from reduced_model.output import timeseries_rows
 from reduced_model.runner import run_case
 
-SWEEP_KEYS = {"name", "base", "vary", "set"}
+SWEEP_KEYS = {"name", "base", "vary", "sample", "set"}
+SAMPLE_KEYS = {"method", "n", "seed", "ranges"}
+RANGE_KEYS = {"low", "high", "scale"}
+METHODS = ("random", "latin_hypercube", "sobol")
+SCALES = ("linear", "log")
+#: Largest sampled study one file may ask for (each run writes its series: ~30 kB).
+MAX_SAMPLES = 1_000_000
+#: The measures of a run, in the order of sweep.csv's columns.
+MEASURES = ("peak_flow_m3s", "rigid_peak_flow_m3s", "flow_ratio", "volume_ratio",
+            "negative_effort_dependence", "closure_fraction", "first_closure_s",
+            "inspired_volume_m3", "rigid_inspired_volume_m3")
+SERIES = ("t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "min_gap_m")
+#: Runs whose flow against time is drawn in flow.png (beyond it the picture is unreadable).
+MAX_DRAWN_SERIES = 30
 
 
 @dataclass
@@ -33,30 +66,130 @@ class SweepPlan:
     keys: list[str]
     combinations: list[tuple]
     cases: list[Case]
+    scales: dict[str, str] = field(default_factory=dict)
+    sampled: bool = False
+    definition: dict = field(default_factory=dict)
+
+    @property
+    def columns(self) -> list[str]:
+        return ["run", *self.keys, "status", "classification", *MEASURES, "wall_time_s",
+                "error"]
+
+
+def code_fingerprint() -> str:
+    """sha256 of the package's Python sources and data files: what a resumed study must
+    share with the runs it keeps."""
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".yaml")
+                       and "__pycache__" not in p.parts):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, str], dict]:
+    """Keys, sampled combinations, scales and the normalized definition of a 'sample' block."""
+    where = f"{source}: key 'sample'"
+    if not isinstance(raw_sample, dict):
+        raise CaseError(f"{where} must be a mapping with keys {sorted(SAMPLE_KEYS)}")
+    unknown = set(raw_sample) - SAMPLE_KEYS
+    if unknown:
+        raise CaseError(f"{where}: unknown key(s) {sorted(unknown)}; known: {sorted(SAMPLE_KEYS)}")
+    method = raw_sample.get("method", "latin_hypercube")
+    if method not in METHODS:
+        raise CaseError(f"{source}: key 'sample.method': {method!r} is not allowed; allowed: "
+                        f"one of {', '.join(METHODS)}")
+    n = raw_sample.get("n")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SAMPLES:
+        raise CaseError(f"{source}: key 'sample.n': {n!r} is not allowed; allowed: an integer "
+                        f"in [1, {MAX_SAMPLES:,}]")
+    seed = raw_sample.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise CaseError(f"{source}: key 'sample.seed': {seed!r} is not allowed; allowed: an "
+                        "integer >= 0")
+    ranges = raw_sample.get("ranges")
+    if not isinstance(ranges, dict) or not ranges:
+        raise CaseError(f"{source}: key 'sample.ranges' must map case keys to "
+                        "{low, high, scale}")
+    keys, lows, highs, scales = [], [], [], {}
+    for key, spec in ranges.items():
+        at = f"{source}: key 'sample.ranges.{key}'"
+        if not isinstance(spec, dict) or set(spec) - RANGE_KEYS or not {"low", "high"} <= set(spec):
+            raise CaseError(f"{at} must be a mapping with low, high and optionally scale "
+                            f"({' or '.join(SCALES)})")
+        low, high, scale = spec["low"], spec["high"], spec.get("scale", "linear")
+        for name, value in (("low", low), ("high", high)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                    not np.isfinite(value):
+                raise CaseError(f"{at}.{name}: {value!r} is not a finite number")
+        if scale not in SCALES:
+            raise CaseError(f"{at}.scale: {scale!r} is not allowed; allowed: one of "
+                            f"{', '.join(SCALES)}")
+        if not low < high:
+            raise CaseError(f"{at}: low {low!r} must be below high {high!r}")
+        if scale == "log" and low <= 0:
+            raise CaseError(f"{at}: a log range must stay above 0 (got low {low!r}); "
+                            "allowed: 0 < low < high, or scale: linear")
+        keys.append(str(key))
+        lows.append(float(low))
+        highs.append(float(high))
+        scales[str(key)] = scale
+    from scipy.stats import qmc
+
+    d = len(keys)
+    if method == "random":
+        unit = np.random.default_rng(seed).random((n, d))
+    elif method == "latin_hypercube":
+        unit = qmc.LatinHypercube(d=d, seed=seed).random(n)
+    else:
+        sobol = qmc.Sobol(d=d, scramble=True, seed=seed)
+        m = int(np.ceil(np.log2(n)))
+        unit = sobol.random_base2(m)[:n]  # the first n of a balanced 2^m sequence
+    values = np.empty_like(unit)
+    for j, key in enumerate(keys):
+        lo, hi = lows[j], highs[j]
+        if scales[key] == "log":
+            values[:, j] = np.exp(np.log(lo) + unit[:, j] * (np.log(hi) - np.log(lo)))
+        else:
+            values[:, j] = lo + unit[:, j] * (hi - lo)
+    combinations = [tuple(float(v) for v in row) for row in values]
+    definition = {"method": method, "n": n, "seed": seed,
+                  "ranges": {k: {"low": lo, "high": hi, "scale": scales[k]}
+                             for k, lo, hi in zip(keys, lows, highs)}}
+    return keys, combinations, scales, definition
 
 
 def load_sweep(path: Path) -> SweepPlan:
-    """Read and check a sweep file; every combination's case is validated before any run."""
+    """Read and check a sweep file; every run's case is validated before any run."""
     path = Path(path)
     source = str(path)
     raw = read_mapping_file(path, "sweep file", f"with keys {sorted(SWEEP_KEYS)}")
     unknown = set(raw) - SWEEP_KEYS
     if unknown:
         raise CaseError(f"{source}: unknown key(s) {sorted(unknown)}; known: {sorted(SWEEP_KEYS)}")
-    if "base" not in raw or "vary" not in raw:
-        raise CaseError(f"{source}: keys 'base' (a case file) and 'vary' are required")
+    if "base" not in raw or ("vary" in raw) == ("sample" in raw):
+        raise CaseError(f"{source}: key 'base' (a case file) and one of 'vary' (a grid) or "
+                        "'sample' (sampled ranges) are required")
     base = Path(raw["base"])
     if not base.is_absolute():
         base = path.parent / base
-    vary = raw["vary"]
-    if not isinstance(vary, dict) or not vary or not all(
-            isinstance(v, list) and v for v in vary.values()):
-        raise CaseError(f"{source}: key 'vary' must map case keys to non-empty lists of values")
     fixed = raw.get("set") or {}
     if not isinstance(fixed, dict):
         raise CaseError(f"{source}: key 'set' must map case keys to values")
-    keys = list(vary)
-    combinations = list(itertools.product(*(vary[k] for k in keys)))
+    if "vary" in raw:
+        vary = raw["vary"]
+        if not isinstance(vary, dict) or not vary or not all(
+                isinstance(v, list) and v for v in vary.values()):
+            raise CaseError(f"{source}: key 'vary' must map case keys to non-empty lists of "
+                            "values")
+        keys = list(vary)
+        combinations = list(itertools.product(*(vary[k] for k in keys)))
+        scales = {k: ("log" if _spans_decades(vary[k]) else "linear") for k in keys}
+        definition = {"vary": vary}
+    else:
+        keys, combinations, scales, definition = _sample(raw["sample"], source)
+        definition = {"sample": definition}
     common = [f"{k}={json.dumps(v)}" for k, v in fixed.items()]
     cases = []
     for combo in combinations:
@@ -65,10 +198,20 @@ def load_sweep(path: Path) -> SweepPlan:
             cases.append(load_case(base, overrides=overrides))
         except CaseError as exc:
             values = ", ".join(f"{k}={v!r}" for k, v in zip(keys, combo))
-            raise CaseError(f"{source}: the combination {values} (of 'vary', with 'set') is "
+            block = "vary" if "vary" in raw else "sample"
+            raise CaseError(f"{source}: the combination {values} (of '{block}', with 'set') is "
                             f"refused: {exc}") from None
+    base_text = base.read_bytes()
+    definition.update({"name": str(raw.get("name", path.stem)), "base": str(base.resolve()),
+                       "base_sha256": hashlib.sha256(base_text).hexdigest(), "set": fixed})
     return SweepPlan(name=str(raw.get("name", path.stem)), keys=keys,
-                     combinations=combinations, cases=cases)
+                     combinations=combinations, cases=cases, scales=scales,
+                     sampled="sample" in raw, definition=definition)
+
+
+def _spans_decades(values) -> bool:
+    numbers = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    return len(numbers) == len(values) and min(numbers) > 0 and max(numbers) / min(numbers) > 20
 
 
 def _run_one(args):
@@ -77,55 +220,172 @@ def _run_one(args):
         result = run_case(case)
     except Exception as exc:  # a failed run is reported in its row, never dropped
         return index, None, f"{type(exc).__name__}: {exc}"
-    series = {k: [row[k] for row in timeseries_rows(result)]
-              for k in ("t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "min_gap_m")}
+    rows = timeseries_rows(result)
+    series = {k: [row[k] for row in rows] for k in SERIES}
     return index, {"measures": result.measures, "classification": result.classification,
                    "wall_time_s": result.run.wall_time_s, "series": series}, None
 
 
-def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True) -> list[dict]:
-    """Run every combination (``jobs`` processes), write sweep.csv, per-run series and plots."""
+def _row(plan: SweepPlan, index: int, payload, error) -> dict:
+    row = {"run": index, **dict(zip(plan.keys, plan.combinations[index]))}
+    if payload is None:
+        row.update({"status": "failed", "error": error})
+    else:
+        row.update({"status": "ok", "classification": payload["classification"],
+                    **{k: payload["measures"].get(k) for k in MEASURES},
+                    "wall_time_s": payload["wall_time_s"]})
+    return {k: ("" if row.get(k) is None else row.get(k)) for k in plan.columns}
+
+
+def _plan_document(plan: SweepPlan) -> dict:
+    return {**plan.definition, "keys": plan.keys, "runs": len(plan.combinations),
+            "code_sha256": code_fingerprint()}
+
+
+def _without_code(document: dict) -> dict:
+    return {k: v for k, v in document.items() if k != "code_sha256"}
+
+
+def _read_done(plan: SweepPlan, table: Path) -> dict[int, dict]:
+    """Rows of an earlier, interrupted run of the same plan: complete lines only, and only
+    those whose values are the plan's own for their run number."""
+    done: dict[int, dict] = {}
+    if not table.exists():
+        return done
+    text = table.read_text()
+    if text and not text.endswith("\n"):  # a hard kill in the middle of a line
+        text = text[: text.rfind("\n") + 1]
+        table.write_text(text)
+    for row in csv.DictReader(text.splitlines()):
+        try:
+            index = int(row["run"])
+            values = [float(row[k]) if isinstance(v, (int, float)) else row[k]
+                      for k, v in zip(plan.keys, plan.combinations[index])]
+        except (KeyError, ValueError, IndexError, TypeError):
+            continue
+        expected = plan.combinations[index]
+        same = all(np.isclose(a, b, rtol=1e-12, atol=0) if isinstance(b, (int, float))
+                   else str(a) == str(b) for a, b in zip(values, expected))
+        if same and row.get("status") in ("ok", "failed"):
+            done[index] = row
+    return done
+
+
+def _write_series(folder: Path, index: int, series: dict) -> None:
+    path = folder / f"run_{index:04d}.csv"
+    tmp = path.with_suffix(".csv.partial")
+    with open(tmp, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(list(series))
+        writer.writerows(zip(*series.values()))
+    os.replace(tmp, path)
+
+
+def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
+              runs: list[int] | None = None) -> list[dict]:
+    """Run the plan's runs (all, or those numbered ``runs``) with ``jobs`` processes into
+    ``out``, skipping those already there; then sort sweep.csv, draw, write summary.json."""
     from tqdm import tqdm
 
-    results: dict[int, tuple] = {}
-    work = list(enumerate(plan.cases))
-    bar = tqdm(total=len(work), desc=plan.name, unit="run", disable=not progress)
-    if jobs > 1:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
-            for index, payload, error in pool.imap_unordered(_run_one, work):
-                results[index] = (payload, error)
-                bar.update()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan_file = out / "plan.json"
+    document = _plan_document(plan)
+    if plan_file.exists():
+        try:
+            earlier = json.loads(plan_file.read_text())
+        except (OSError, ValueError):
+            earlier = None
+        if earlier != json.loads(json.dumps(document)):
+            same_plan = earlier is not None and _without_code(earlier) == _without_code(
+                json.loads(json.dumps(document)))
+            what = "another version of the model's code" if same_plan else "another plan"
+            raise CaseError(f"--out {out}: holds a study made with {what} ({plan_file}); "
+                            "rerun with --fresh to start over, or choose another --out")
     else:
-        for item in work:
-            index, payload, error = _run_one(item)
-            results[index] = (payload, error)
-            bar.update()
-    bar.close()
-    rows = []
-    with staged_directory(out) as stage:
-        (stage / "runs").mkdir()
-        for index, combo in enumerate(plan.combinations):
-            payload, error = results[index]
-            row = {k: v for k, v in zip(plan.keys, combo)}
-            if payload is None:
-                row.update({"status": "failed", "error": error})
-            else:
-                row.update({"status": "ok", "classification": payload["classification"],
-                            **{k: v for k, v in payload["measures"].items()},
-                            "wall_time_s": payload["wall_time_s"]})
-                with open(stage / "runs" / f"run_{index:03d}.csv", "w", newline="") as handle:
-                    writer = csv.writer(handle)
-                    series = payload["series"]
-                    writer.writerow(list(series))
-                    writer.writerows(zip(*series.values()))
-            rows.append(row)
-        fields = list(dict.fromkeys(k for row in rows for k in row))
-        with open(stage / "sweep.csv", "w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=fields)
+        plan_file.write_text(json.dumps(document, indent=1))
+    (out / "summary.json").unlink(missing_ok=True)
+    table = out / "sweep.csv"
+    done = _read_done(plan, table)
+    wanted = range(len(plan.cases)) if runs is None else runs
+    todo = [(i, plan.cases[i]) for i in wanted if i not in done]
+    (out / "runs").mkdir(exist_ok=True)
+    new_file = not table.exists() or table.stat().st_size == 0
+    with open(table, "a", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=plan.columns)
+        if new_file:
             writer.writeheader()
-            writer.writerows(rows)
-        _plot(plan, results, stage)
-    return rows
+        bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), desc=plan.name,
+                   unit="run", disable=not progress)
+
+        def finished(index, payload, error):
+            if payload is not None:
+                _write_series(out / "runs", index, payload["series"])
+            row = _row(plan, index, payload, error)
+            writer.writerow(row)
+            handle.flush()
+            done[index] = {k: str(v) for k, v in row.items()}
+            bar.update()
+
+        if jobs > 1 and len(todo) > 1:
+            with multiprocessing.get_context("fork").Pool(jobs) as pool:
+                for item in pool.imap_unordered(_run_one, todo, chunksize=1):
+                    finished(*item)
+        else:
+            for item in todo:
+                finished(*_run_one(item))
+        bar.close()
+    rows = [done[i] for i in sorted(done)]
+    if runs is None:
+        finish(plan, out, rows)
+    return [done[i] for i in wanted]
+
+
+def finish(plan: SweepPlan, out: Path, rows: list[dict]) -> None:
+    """Sorted sweep.csv, pictures, then summary.json (the mark of a complete study)."""
+    tmp = out / "sweep.csv.partial"
+    with open(tmp, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=plan.columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, out / "sweep.csv")
+    _plot(plan, rows, out)
+    counts = {c: sum(r.get("classification") == c for r in rows) for c in (*CLASSES, "stopped")}
+    summary = {"name": plan.name, "runs": len(plan.combinations), "completed": len(rows),
+               "failed": sum(r["status"] != "ok" for r in rows), "classification": counts,
+               "wall_time_s_total": float(sum(float(r["wall_time_s"] or 0) for r in rows))}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+
+
+def merge(plan: SweepPlan, chunk_dirs: list[Path], out: Path) -> None:
+    """One study from the chunks that ran its runs apart (Snakemake jobs): their rows and
+    series into ``out``, then :func:`finish`."""
+    import shutil
+
+    out = Path(out)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    done: dict[int, dict] = {}
+    for chunk in chunk_dirs:
+        chunk = Path(chunk)
+        for index, row in _read_done(plan, chunk / "sweep.csv").items():
+            done[index] = row
+            series = chunk / "runs" / f"run_{index:04d}.csv"
+            if series.exists():
+                shutil.copyfile(series, out / "runs" / series.name)
+    missing = sorted(set(range(len(plan.cases))) - set(done))
+    if missing:
+        raise CaseError(f"{plan.name}: {len(missing)} run(s) missing from the chunks, first "
+                        f"{missing[0]}")
+    (out / "plan.json").write_text(json.dumps(_plan_document(plan), indent=1))
+    finish(plan, out, [done[i] for i in sorted(done)])
+
+
+def chunk_runs(n_runs: int, chunk: int, chunks: int) -> list[int]:
+    """The run numbers of chunk ``chunk`` (0-based) of ``chunks``: contiguous slices."""
+    if not (chunks >= 1 and 0 <= chunk < chunks):
+        raise CaseError(f"--chunk {chunk}/{chunks}: allowed 0 <= K < N")
+    edges = np.linspace(0, n_runs, chunks + 1).round().astype(int)
+    return list(range(edges[chunk], edges[chunk + 1]))
 
 
 def _label(plan, combo):
@@ -133,48 +393,126 @@ def _label(plan, combo):
                      for k, v in zip(plan.keys, combo))
 
 
-def _plot(plan: SweepPlan, results, stage: Path) -> None:
+#: Colour of each verdict in the pictures.
+CLASS_COLOURS = {"normal": "tab:green", "flow-limited": "tab:olive", "hypopnea": "tab:orange",
+                 "apnea": "tab:red", "stopped": "tab:gray", "failed": "black"}
+
+
+def _number(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    colours = plt.cm.plasma(np.linspace(0, 0.9, max(len(plan.combinations), 2)))
-    for colour, (index, combo) in zip(colours, enumerate(plan.combinations)):
-        payload, _ = results[index]
-        if payload is None:
-            continue
-        s = payload["series"]
-        q = np.array(s["flow_m3s"]) * 1e3
-        a1.plot(s["t_s"], q, color=colour,
-                label=f"{_label(plan, combo)} ({payload['classification']})")
-        a2.plot(s["dp_pa"], q, color=colour)
-    first = next((p for p, _ in results.values() if p is not None), None)
-    if first is not None:
-        s = first["series"]
-        a1.plot(s["t_s"], np.array(s["rigid_flow_m3s"]) * 1e3, "k:", label="rigid channel")
-    a1.set_xlabel("t (s)")
-    a1.set_ylabel("flow Φ (L/s)")
-    a1.legend(fontsize=7)
-    a2.set_xlabel("Δp (Pa)")
-    a2.set_ylabel("Φ (L/s)")
-    fig.suptitle(plan.name)
-    fig.tight_layout()
-    fig.savefig(stage / "flow.png", dpi=130)
-    plt.close(fig)
-    if len(plan.keys) == 1:
-        x = [c[0] for c in plan.combinations]
-        ok = [i for i in range(len(x)) if results[i][0] is not None]
+    verdict = [r["classification"] if r["status"] == "ok" else "failed" for r in rows]
+    values = {k: np.array([_number(r[k]) for r in rows]) for k in plan.keys}
+    if len(rows) <= MAX_DRAWN_SERIES:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+        colours = plt.cm.plasma(np.linspace(0, 0.9, max(len(rows), 2)))
+        first = None
+        for colour, row in zip(colours, rows):
+            path = out / "runs" / f"run_{int(row['run']):04d}.csv"
+            if row["status"] != "ok" or not path.exists():
+                continue
+            with open(path) as handle:
+                s = {k: np.array([float(v) for v in col]) for k, *col in
+                     zip(*csv.reader(handle))}
+            first = first or s
+            q = s["flow_m3s"] * 1e3
+            label = _label(plan, plan.combinations[int(row["run"])])
+            a1.plot(s["t_s"], q, color=colour, label=f"{label} ({row['classification']})")
+            a2.plot(s["dp_pa"], q, color=colour)
+        if first is not None:
+            a1.plot(first["t_s"], first["rigid_flow_m3s"] * 1e3, "k:", label="rigid channel")
+        a1.set_xlabel("t (s)")
+        a1.set_ylabel("flow Φ (L/s)")
+        a1.legend(fontsize=7)
+        a2.set_xlabel("Δp (Pa)")
+        a2.set_ylabel("Φ (L/s)")
+        fig.suptitle(plan.name)
+        fig.tight_layout()
+        fig.savefig(out / "flow.png", dpi=130)
+        plt.close(fig)
+    if len(plan.keys) == 1 and not plan.sampled:
+        x = values[plan.keys[0]]
+        ok = np.array([r["status"] == "ok" for r in rows])
         fig, ax = plt.subplots(figsize=(5.5, 4))
-        ax.semilogx([x[i] for i in ok],
-                    [results[i][0]["measures"]["flow_ratio"] or 0 for i in ok], "o-",
-                    label="peak flow / rigid peak flow")
-        ax.semilogx([x[i] for i in ok],
-                    [results[i][0]["measures"]["negative_effort_dependence"] or 0 for i in ok],
-                    "s-", label="negative effort dependence")
+        for name, label, marker in (("flow_ratio", "peak flow / rigid peak flow", "o-"),
+                                    ("negative_effort_dependence", "negative effort dependence",
+                                     "s-")):
+            y = np.array([_number(r[name]) for r in rows])
+            ax.semilogx(x[ok], np.nan_to_num(y[ok]), marker, label=label)
         ax.set_xlabel(plan.keys[0])
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(stage / "measures.png", dpi=130)
+        fig.savefig(out / "measures.png", dpi=130)
         plt.close(fig)
+    if len(plan.keys) >= 2:
+        _classification_maps(plan, values, verdict, out, plt)
+    if plan.sampled or len(plan.keys) >= 2:
+        _volume_ratio(plan, values, verdict, rows, out, plt)
+
+
+def _axis(ax, plan, key, which):
+    from matplotlib.ticker import NullFormatter
+
+    log = plan.scales.get(key) == "log"
+    getattr(ax, f"set_{which}scale")("log" if log else "linear")
+    getattr(ax, f"set_{which}label")(key)
+    if log:  # the minor ticks' labels of a range under two decades overlap
+        getattr(ax, f"{which}axis").set_minor_formatter(NullFormatter())
+
+
+def _classification_maps(plan, values, verdict, out, plt) -> None:
+    """The verdict of every run over each pair of parameters."""
+    pairs = list(itertools.combinations(plan.keys, 2))
+    cols = min(3, len(pairs))
+    rows_n = int(np.ceil(len(pairs) / cols))
+    fig, axes = plt.subplots(rows_n, cols, figsize=(4.6 * cols, 4.0 * rows_n), squeeze=False)
+    marker_size = 40 if len(verdict) <= 100 else 9
+    for ax, (kx, ky) in zip(axes.ravel(), pairs):
+        for name, colour in CLASS_COLOURS.items():
+            pick = np.array([v == name for v in verdict])
+            if pick.any():
+                ax.scatter(values[kx][pick], values[ky][pick], s=marker_size, c=colour,
+                           label=f"{name} ({pick.sum()})", edgecolors="none")
+        _axis(ax, plan, kx, "x")
+        _axis(ax, plan, ky, "y")
+    for ax in axes.ravel()[len(pairs):]:
+        ax.axis("off")
+    axes.ravel()[0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"{plan.name}: verdict of each run over pairs of parameters")
+    fig.tight_layout()
+    fig.savefig(out / "classification_maps.png", dpi=120)
+    plt.close(fig)
+
+
+def _volume_ratio(plan, values, verdict, rows, out, plt) -> None:
+    """Airflow left (volume ratio) of every run against each parameter."""
+    ratio = np.array([_number(r["volume_ratio"]) for r in rows])
+    n = len(plan.keys)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), squeeze=False, sharey=True)
+    marker_size = 30 if len(rows) <= 100 else 7
+    for ax, key in zip(axes.ravel(), plan.keys):
+        for name, colour in CLASS_COLOURS.items():
+            pick = np.array([v == name for v in verdict]) & np.isfinite(ratio)
+            if pick.any():
+                ax.scatter(values[key][pick], ratio[pick], s=marker_size, c=colour, label=name,
+                           edgecolors="none")
+        _axis(ax, plan, key, "x")
+        ax.axhline(0.5, color="k", lw=0.6, ls="--")
+        ax.axhline(0.1, color="k", lw=0.6, ls=":")
+    axes[0, 0].set_ylabel("volume ratio (airflow left)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{plan.name}: airflow left against each parameter "
+                 "(dashed: hypopnea 0.5, dotted: apnea 0.1)")
+    fig.tight_layout()
+    fig.savefig(out / "volume_ratio.png", dpi=120)
+    plt.close(fig)

@@ -97,12 +97,15 @@ def default_velum(min_gap_m: float = defaults.MIN_GAP_M, length_m: float = DEFAU
                   tip_thickness_m: float = DEFAULT_TIP_THICKNESS_M,
                   throat_fraction: float = DEFAULT_THROAT_FRACTION,
                   root_extra_gap_m: float = DEFAULT_ROOT_EXTRA_GAP_M,
-                  face_points: int = DEFAULT_FACE_POINTS) -> VelumGeometry:
+                  face_points: int = DEFAULT_FACE_POINTS,
+                  attached_top_fraction: float = 0.0) -> VelumGeometry:
     """The default velum above a flat pharyngeal wall y = 0.
 
     Airway face y(x) = min_gap + root_extra_gap ((x - x_t) / x_t)^2 for 0 <= x <= L (a parabola
     with its minimum min_gap at x_t = throat_fraction L), thickness t(x) linear from root to tip,
-    a semicircular tip of diameter tip_thickness, the attachment a straight edge at x = 0.
+    a semicircular tip of diameter tip_thickness, the attachment a straight edge at x = 0 and,
+    with ``attached_top_fraction`` f > 0, the top (nasal) face over 0 <= x <= f L too (the velum
+    continuing the palate rather than hanging from its edge).
     """
     if not min_gap_m > 0:
         raise InputError(f"airway.min_gap_m must be > 0, got {min_gap_m}")
@@ -124,5 +127,7 @@ def default_velum(min_gap_m: float = defaults.MIN_GAP_M, length_m: float = DEFAU
     n_face_edges = len(face) - 1
     n = len(outline)
     wall = np.array([[0.0, 0.0], [float(face[:, 0].max()) + DEFAULT_WALL_OVERHANG_M, 0.0]])
-    return VelumGeometry(outline=outline, attached_edges=(n - 1,),
+    top_edges = [i for i in range(len(face), n - 1)
+                 if max(outline[i, 0], outline[i + 1, 0]) <= attached_top_fraction * L + 1e-12]
+    return VelumGeometry(outline=outline, attached_edges=(*top_edges, n - 1),
                          airway_edges=tuple(range(n_face_edges)), wall=wall).check("default velum")

@@ -42,13 +42,19 @@ class ChannelFlow:
         """p2: the outlet's pressure in inspiration (dp >= 0), the inlet's in expiration."""
         return self.p_inlet_pa - self.dp_pa if self.dp_pa >= 0 else self.p_inlet_pa
 
+    def past_separation(self, x) -> np.ndarray:
+        """Whether abscissae x lie downstream of the separation (or closure) point."""
+        x = np.asarray(x, dtype=float)
+        if self.x_sep_m is None:
+            return np.zeros(x.shape, dtype=bool)
+        return x > self.x_sep_m if self.dp_pa >= 0 else x < self.x_sep_m
+
     def pressure_at(self, x) -> np.ndarray:
         """p at abscissae x: interpolated between stations upstream of separation, p2 after."""
         x = np.asarray(x, dtype=float)
         p = np.interp(x, self.x_m, self.pressure_pa)
         if self.x_sep_m is not None:
-            past = x > self.x_sep_m if self.dp_pa >= 0 else x < self.x_sep_m
-            p = np.where(past, self.downstream_pressure_pa, p)
+            p = np.where(self.past_separation(x), self.downstream_pressure_pa, p)
         return p
 
     def summary(self) -> dict:

@@ -1,0 +1,174 @@
+"""Sampled studies (reduced_model.sweep): the samplers, resuming, chunks, pictures, and the
+refusal of bad sampling ranges."""
+
+import csv
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from reduced_model.case import CaseError
+from reduced_model.cli import main
+from reduced_model.sweep import chunk_runs, load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = ROOT / "cases" / "paper" / "baseline.yaml"
+#: Short, coarse runs: a study's bookkeeping, not its physics.
+QUICK = {"drive.duration_s": 0.02, "velum.mesh_size_m": 0.002}
+
+
+def study_file(tmp_path, sample, name="s.yaml", **extra):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump({"name": "s", "base": str(BASELINE), "sample": sample,
+                                    "set": QUICK, **extra}, sort_keys=False))
+    return path
+
+
+RANGES = {"velum.youngs_modulus_pa": {"low": 3e4, "high": 1e6, "scale": "log"},
+          "drive.pmax_pa": {"low": 100.0, "high": 1000.0}}
+
+
+@pytest.mark.parametrize("method", ["random", "latin_hypercube", "sobol"])
+def test_samples_stay_in_their_ranges_and_repeat_with_the_seed(tmp_path, method):
+    path = study_file(tmp_path, {"method": method, "n": 16, "seed": 5, "ranges": RANGES})
+    plan, again = load_sweep(path), load_sweep(path)
+    assert plan.keys == list(RANGES)
+    values = np.array(plan.combinations)
+    assert values.shape == (16, 2) and plan.combinations == again.combinations
+    assert np.all((values[:, 0] >= 3e4) & (values[:, 0] <= 1e6))
+    assert np.all((values[:, 1] >= 100) & (values[:, 1] <= 1000))
+    assert plan.cases[3].get("velum.youngs_modulus_pa") == values[3, 0]
+
+
+def test_latin_hypercube_fills_each_stratum_once_in_log_scale(tmp_path):
+    # McKay, Beckman & Conover (1979): each of the n equal strata of every coordinate holds
+    # exactly one sample; a log range is stratified in log E.
+    n = 20
+    plan = load_sweep(study_file(tmp_path, {"method": "latin_hypercube", "n": n, "seed": 1,
+                                            "ranges": RANGES}))
+    assert plan.keys == list(RANGES)
+    values = np.array(plan.combinations)
+    log_unit = (np.log(values[:, 0]) - np.log(3e4)) / (np.log(1e6) - np.log(3e4))
+    linear_unit = (values[:, 1] - 100) / 900
+    for unit in (log_unit, linear_unit):
+        assert sorted(np.floor(unit * n).astype(int)) == list(range(n))
+
+
+BAD = [
+    ({"method": "sobol", "n": 8, "ranges": {"drive.pmax_pa": {"low": 900.0, "high": 100.0}}},
+     "sample.ranges.drive.pmax_pa", "below high"),
+    ({"method": "sobol", "n": 8, "ranges": {"drive.pmax_pa": {"low": 100.0, "high": 100.0}}},
+     "sample.ranges.drive.pmax_pa", "below high"),
+    ({"n": 8, "ranges": {"drive.pmax_pa": {"low": -10.0, "high": 100.0, "scale": "log"}}},
+     "sample.ranges.drive.pmax_pa", "above 0"),
+    ({"n": 0, "ranges": RANGES}, "sample.n", "[1, "),
+    ({"n": -3, "ranges": RANGES}, "sample.n", "[1, "),
+    ({"n": 8, "ranges": {"velum.stiffness": {"low": 1.0, "high": 2.0}}}, "velum.stiffness",
+     "unknown key"),
+    ({"n": 8, "ranges": RANGES, "size": 3}, "'sample'", "unknown key"),
+    ({"method": "grid", "n": 8, "ranges": RANGES}, "sample.method", "latin_hypercube"),
+    ({"n": 8, "ranges": {"velum.poisson_ratio": {"low": 0.3, "high": 0.6}}},
+     "velum.poisson_ratio", "[0, 0.5)"),
+]
+
+
+@pytest.mark.parametrize("sample, key, allowed", BAD)
+def test_a_bad_sampling_block_is_refused_naming_the_key_and_writes_nothing(
+        tmp_path, capsys, sample, key, allowed):
+    path = study_file(tmp_path, sample)
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith(f"error: {path}") and key in error and allowed in error, error
+    assert not out.exists()
+
+
+def test_jobs_below_one_are_refused(tmp_path, capsys):
+    path = study_file(tmp_path, {"n": 2, "ranges": RANGES})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--jobs", "0"]) == 2
+    assert "--jobs" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def rows_of(table):
+    with open(table) as handle:
+        return list(csv.DictReader(handle))
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("study")
+    path = study_file(tmp, {"method": "sobol", "n": 6, "seed": 2, "ranges": RANGES})
+    out = tmp / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--jobs", "2", "--quiet"]) == 0
+    return path, out
+
+
+def test_a_study_writes_its_table_pictures_and_summary(study):
+    _, out = study
+    rows = rows_of(out / "sweep.csv")
+    assert [int(r["run"]) for r in rows] == list(range(6))
+    assert all(r["status"] == "ok" and r["classification"] for r in rows)
+    for picture in ("classification_maps.png", "volume_ratio.png", "flow.png"):
+        assert (out / picture).stat().st_size > 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["completed"] == 6 and sum(summary["classification"].values()) == 6
+
+
+def test_a_rerun_skips_the_runs_already_in_the_table(study, tmp_path):
+    path, out = study
+    # A study killed after three runs, in the middle of writing the fourth row.
+    partial = tmp_path / "partial"
+    partial.mkdir()
+    (partial / "plan.json").write_text((out / "plan.json").read_text())
+    lines = (out / "sweep.csv").read_text().splitlines(keepends=True)
+    (partial / "sweep.csv").write_text("".join(lines[:4]) + lines[4][:17])
+    (partial / "runs").mkdir()
+    marker = {}
+    for i in range(3):
+        series = partial / "runs" / f"run_{i:04d}.csv"
+        series.write_text((out / "runs" / series.name).read_text())
+        os.utime(series, (1, 1))
+        marker[i] = series.stat().st_mtime
+    assert main(["sweep", str(path), "--out", str(partial), "--quiet"]) == 0
+    rows = rows_of(partial / "sweep.csv")
+    assert [int(r["run"]) for r in rows] == list(range(6))
+    kept = rows_of(out / "sweep.csv")
+    for i in range(3):  # untouched: neither rerun nor rewritten
+        assert rows[i] == kept[i]
+        assert (partial / "runs" / f"run_{i:04d}.csv").stat().st_mtime == marker[i]
+    assert (partial / "summary.json").exists()
+
+
+def test_another_plan_in_the_same_folder_is_refused(study, tmp_path, capsys):
+    path, out = study
+    other = study_file(tmp_path, {"method": "sobol", "n": 6, "seed": 3, "ranges": RANGES})
+    assert main(["sweep", str(other), "--out", str(out), "--quiet"]) == 2
+    assert "another plan" in capsys.readouterr().err
+
+
+def test_chunks_merge_into_the_same_study(study, tmp_path):
+    path, out = study
+    chunks = [tmp_path / f"c{k}" for k in range(3)]
+    for k, chunk in enumerate(chunks):
+        assert main(["sweep", str(path), "--out", str(chunk), "--chunk", f"{k}/3",
+                     "--quiet"]) == 0
+        assert not (chunk / "summary.json").exists()
+    merged = tmp_path / "merged"
+    assert main(["sweep", str(path), "--out", str(merged), "--merge", *map(str, chunks)]) == 0
+    drop = {"wall_time_s"}
+    strip = [{k: v for k, v in r.items() if k not in drop} for r in rows_of(merged / "sweep.csv")]
+    assert strip == [{k: v for k, v in r.items() if k not in drop}
+                     for r in rows_of(out / "sweep.csv")]
+    assert chunk_runs(1000, 0, 8) == list(range(0, 125))
+    with pytest.raises(CaseError):
+        chunk_runs(10, 3, 3)
+
+
+def test_the_shipped_study_is_a_thousand_valid_runs():
+    plan = load_sweep(ROOT / "cases" / "paper" / "study_1000.yaml")
+    assert len(plan.cases) == 1000 and plan.sampled
+    assert set(plan.keys) == {"velum.youngs_modulus_pa", "airway.min_gap_m", "drive.pmax_pa",
+                              "velum.poisson_ratio"}
