@@ -1,0 +1,207 @@
+"""The seed paper's Figures 4 and 5 made by this solver, and the table of the baseline's verdict
+over the assumptions the paper leaves open (README, "The paper's figures side by side").
+
+    python -m verification.paper_figures --out results/paper [--jobs 2]
+
+writes ``figure4.png`` (the velum at t = 0, 0.025, ..., 0.125 s, one panel each, left to
+right, as the paper's Figure 4), ``figure4.csv`` (the face's outline at those times),
+``figure5.png`` (flow against time for the stiffness sweep, left, and the constriction-size
+sweep, right), ``assumptions.csv`` and ``assumptions.md`` (the baseline's verdict over the
+switches of cases/paper/assumptions_sweep.yaml), and the sweeps' own folders.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from reduced_model.case import load_case
+from reduced_model.runner import CaseResult, run_case
+from reduced_model.sweep import load_sweep, run_sweep
+
+CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
+#: The instants of the paper's Figure 4.
+FIGURE_4_TIMES_S = (0.0, 0.025, 0.05, 0.075, 0.1, 0.125)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def figure_4(result: CaseResult, png: Path, table: Path) -> None:
+    """The deformed velum (its mesh) and the wall at FIGURE_4_TIMES_S, one panel each."""
+    plt = _pyplot()
+    model, body = result.model, result.model.body
+    records = {round(r.t_s, 9): r for r in result.run.records}
+    shown = [records[round(t, 9)] for t in FIGURE_4_TIMES_S if round(t, 9) in records]
+    outline = body.outline
+    probe = body.probe_matrix(body.displacement_basis, outline)
+    nodal = body.displacement_basis.nodal_dofs
+    fig, axes = plt.subplots(1, len(shown), figsize=(2.3 * len(shown), 2.6), sharey=True)
+    rows = []
+    wall = model.wall.points * 1e3
+    for ax, record in zip(np.atleast_1d(axes), shown):
+        u = record.dofs[: body.n_u]
+        moved = body.mesh.p + u[nodal]
+        ax.triplot(moved[0] * 1e3, moved[1] * 1e3, body.mesh.t.T, lw=0.2, color="0.6")
+        edge = outline + (probe @ u).reshape(2, -1).T
+        closed = np.vstack([edge, edge[:1]]) * 1e3
+        ax.plot(closed[:, 0], closed[:, 1], "b-", lw=1.0)
+        ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.5)
+        ax.set_aspect("equal")
+        ax.set_xlim(-2, 34)
+        ax.set_title(f"t = {record.t_s:g} s" if record.t_s else "t = 0", fontsize=9)
+        ax.set_xlabel("x (mm)", fontsize=8)
+        for (x, y) in edge:
+            rows.append({"t_s": record.t_s, "x_m": x, "y_m": y})
+    np.atleast_1d(axes)[0].set_ylabel("y (mm)", fontsize=8)
+    fig.suptitle(f"{result.case.config['name']}: the velum from its initial (left) to its final "
+                 f"(right) position, as the seed paper's Figure 4 ({result.classification})",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=150)
+    plt.close(fig)
+    with open(table, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["t_s", "x_m", "y_m"])
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _series(folder: Path) -> list[tuple[dict, dict]]:
+    """(row of sweep.csv, its run's series) of a finished sweep folder, in run order."""
+    with open(folder / "sweep.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    out = []
+    for row in rows:
+        path = folder / "runs" / f"run_{int(row['run']):04d}.csv"
+        if row["status"] != "ok" or not path.exists():
+            continue
+        with open(path) as handle:
+            columns = list(zip(*csv.reader(handle)))
+        out.append((row, {c[0]: np.array([float(v) for v in c[1:]]) for c in columns}))
+    return out
+
+
+def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
+    """Flow against time: the stiffness sweep (left), the constriction-size sweep (right)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    panels = ((stiffness, "velum.youngs_modulus_pa", lambda v: f"E = {v / 1e3:g} kPa",
+               "influence of the velum's stiffness"),
+              (constriction, "airway.min_gap_m", lambda v: f"gap = {v * 1e3:g} mm",
+               "influence of the constriction's size"))
+    for ax, (folder, key, label, title) in zip(axes, panels):
+        runs = _series(folder)
+        colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(runs), 2)))
+        for colour, (row, s) in zip(colours, runs):
+            ax.plot(s["t_s"], s["flow_m3s"] * 1e3, color=colour,
+                    label=f"{label(float(row[key]))} ({row['classification']})")
+        if runs:
+            ax.plot(runs[0][1]["t_s"], runs[0][1]["rigid_flow_m3s"] * 1e3, "k:", lw=1,
+                    label="rigid channel (5 mm)" if "gap" not in title else "rigid, first gap")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("t (s)")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("volume flow Φ (L/s)")
+    fig.suptitle("Simulated limitation of the volume flow, as the seed paper's Figure 5")
+    fig.tight_layout()
+    fig.savefig(png, dpi=150)
+    plt.close(fig)
+
+
+#: The paper's defaults among the assumptions: the row that is this solver's baseline.
+OURS = {"velum.other_faces_pressure": "upstream", "velum.load_past_separation": "True",
+        "velum.geometry.throat_fraction": "0.6", "velum.geometry.root_extra_gap_m": "0.006",
+        "velum.geometry.attached_top_fraction": "0.0", "velum.damping_ratio": "0.1"}
+
+
+def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dict]:
+    """The verdict and airflow left of every combination, the hypopnea ones listed first."""
+    with open(folder / "sweep.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    keys = list(OURS)
+    shutil.copyfile(folder / "sweep.csv", table_csv)
+    order = {"hypopnea": 0, "flow-limited": 1, "normal": 2, "apnea": 3}
+    rows.sort(key=lambda r: (order.get(r.get("classification"), 9), int(r["run"])))
+    short = {k: k.split(".")[-1] for k in keys}
+    lines = ["| " + " | ".join(short[k] for k in keys) + " | verdict | airflow left | NED | "
+             "first closure (ms) |", "|" + "---|" * (len(keys) + 4)]
+    for row in rows:
+        ours = all(str(row[k]) == v for k, v in OURS.items())
+        closure = row.get("first_closure_s") or ""
+        closure = f"{float(closure) * 1e3:.1f}" if closure else "never"
+        ratio = row.get("volume_ratio") or ""
+        cells = [str(row[k]) for k in keys] + [
+            f"**{row.get('classification') or row['status']}**" if ours else
+            (row.get("classification") or row["status"]),
+            f"{float(ratio):.2f}" if ratio else "", f"{float(row['negative_effort_dependence'] or 0):.2f}",
+            closure]
+        lines.append("| " + " | ".join(cells) + " |")
+    counts = {c: sum(r.get("classification") == c for r in rows) for c in order}
+    hypopnea = [r for r in rows if r.get("classification") == "hypopnea"]
+    text = [f"# The baseline's verdict over the paper's open assumptions ({len(rows)} runs)", "",
+            "Counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()) + ".", "",
+            f"{len(hypopnea)} combination(s) give the paper's hypopnea at E = 10 kPa; the bold "
+            "verdict is this solver's baseline.", "", *lines, ""]
+    table_md.write_text("\n".join(text))
+    return rows
+
+
+def paper_step(out: Path, jobs: int = 2, base_overrides=()) -> None:
+    """Run the baseline and the three sweeps, draw the figures, write the table."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = run_case(load_case(CASES / "baseline.yaml", overrides=list(base_overrides)))
+    figure_4(result, out / "figure4.png", out / "figure4.csv")
+    folders = {}
+    for name in ("stiffness_sweep", "constriction_sweep", "assumptions_sweep"):
+        folder = folders[name] = out / name
+        shutil.rmtree(folder, ignore_errors=True)
+        plan = load_sweep(CASES / f"{name}.yaml")
+        if base_overrides:
+            plan = _with_overrides(plan, base_overrides)
+        run_sweep(plan, folder, jobs=jobs, progress=False)
+    figure_5(folders["stiffness_sweep"], folders["constriction_sweep"], out / "figure5.png")
+    assumptions_table(folders["assumptions_sweep"], out / "assumptions.csv",
+                      out / "assumptions.md")
+
+
+def _with_overrides(plan, overrides):
+    """The same plan with extra overrides on every case (quick versions, for the tests)."""
+    from reduced_model.case import apply_override, parse_override, validate, _merge, DEFAULTS
+    from reduced_model.case import Case
+
+    cases = []
+    for case in plan.cases:
+        raw = case.config
+        for text in overrides:
+            keys, value = parse_override(text)
+            raw = apply_override(raw, keys, value)
+        validate(raw, case.source)
+        cases.append(Case(config=_merge(DEFAULTS, raw), path=case.path))
+    plan.cases = cases
+    plan.definition = {**plan.definition, "overrides": list(overrides)}
+    return plan
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/paper")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args(argv)
+    paper_step(Path(args.out), jobs=args.jobs)
+    print(f"wrote {args.out}/figure4.png, figure5.png, assumptions.md")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
