@@ -25,7 +25,7 @@ OTHER_FACES_PRESSURE = "upstream"
 #: against the other faces' pressure) or only up to it, "integrating the pressure along the x
 #: axis up to the flow separation point" (seed paper, sec. 4): README, "Why the paper says
 #: hypopnea".
-LOAD_PAST_SEPARATION = True
+LOAD_PAST_SEPARATION = False
 #: Initial minimum gap of the default outline (README, "The paper's baseline").
 MIN_GAP_M = 5e-3
 #: Frontal width over which pressure forces are integrated: "a 30-mm value" (seed paper, sec. 3).

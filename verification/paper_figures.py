@@ -119,7 +119,7 @@ def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
 
 
 #: The paper's defaults among the assumptions: the row that is this solver's baseline.
-OURS = {"velum.other_faces_pressure": "upstream", "velum.load_past_separation": "True",
+OURS = {"velum.other_faces_pressure": "upstream", "velum.load_past_separation": "False",
         "velum.geometry.throat_fraction": "0.6", "velum.geometry.root_extra_gap_m": "0.006",
         "velum.geometry.attached_top_fraction": "0.0", "velum.damping_ratio": "0.1"}
 
