@@ -51,6 +51,7 @@ bench: setup
 	$(PY) benchmarks/fem_static.py
 	$(PY) benchmarks/reduced_baseline.py
 	$(PY) benchmarks/flow_models.py
+	$(PY) benchmarks/reduction_accuracy.py
 
 # The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file
 # the model reads (review the diff of reduced_model/flow/calibration.yaml before committing).

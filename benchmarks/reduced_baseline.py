@@ -1,8 +1,11 @@
-"""Speed of the production solver (issue #3's bars).
+"""Speed of the production solver (issue #12's bars), one core.
 
-Prints: the paper's baseline (cases/paper/baseline.yaml) on one core at the default mesh
-(bar: under 2 s), the stiffness sweep of cases/paper/stiffness_sweep.yaml with 2 jobs (bar:
-under 30 s), and how the baseline's time grows with the number of FE unknowns.
+Prints, for the paper's baseline (cases/paper/baseline.yaml): the solver time (`wall_time_s` of
+summary.json, the reduction included, and `build_time_s`, its part making the matrices) of the
+reduced-order velum and of `solver.reduction=none` in the same process, best of 5 (bars: the
+reduced one <= 0.1 s and >= 10 x faster); the whole `reduced-model run` process with every
+output, best of 3 (bar: <= 1.5 s) and where its time goes; the 6-value stiffness sweep with
+--jobs 2; how the time grows with the FE unknowns.
 Run: .venv/bin/python benchmarks/reduced_baseline.py
 """
 
@@ -11,6 +14,8 @@ import os
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[var] = "1"
 
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -23,35 +28,51 @@ from reduced_model.sweep import load_sweep, run_sweep  # noqa: E402
 CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
 
 
-def timed_baseline(overrides=()):
+def best_run(overrides=(), repeat=5):
     case = load_case(CASES / "baseline.yaml", overrides=list(overrides))
-    start = time.perf_counter()
-    result = run_case(case)
-    return time.perf_counter() - start, result
+    runs = [run_case(case) for _ in range(repeat)]
+    return min(runs, key=lambda r: r.run.wall_time_s)
 
 
 def main():
-    runs = [timed_baseline() for _ in range(3)]
-    best, result = min(runs, key=lambda r: r[0])
-    print(f"baseline, default mesh ({result.model.body.n_dofs} FE unknowns), one core: "
-          f"best of 3 {best:.2f} s (mesh + assembly + {result.run.stats.accepted} steps), "
-          f"classification {result.classification}")
+    reduced = best_run()
+    full = best_run(["solver.reduction=none"])
+    for name, r in (("craig_bampton", reduced), ("none", full)):
+        s = r.run.stats
+        print(f"baseline, reduction {name:13s}: solver {r.run.wall_time_s:.3f} s (matrices and "
+              f"reduction {r.run.build_time_s:.3f} s), {s.accepted} + {s.rejected} steps, "
+              f"{s.fixed_point_iterations} load iterations, {r.classification}")
+    print(f"  speed-up {full.run.wall_time_s / reduced.run.wall_time_s:.1f} x "
+          f"(integration alone {(full.run.wall_time_s - full.run.build_time_s) / (reduced.run.wall_time_s - reduced.run.build_time_s):.1f} x)")
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        write_run(result, Path(tmp) / "out")
-        print(f"  writing its outputs (CSV, JSON, shapes, VTU, two figures): "
+        write_run(reduced, Path(tmp) / "out")
+        print(f"  writing its outputs (CSV, JSON, shapes, VTU, two figures) in process: "
+              f"{time.perf_counter() - start:.2f} s")
+        cli = [sys.executable, "-m", "reduced_model", "run", str(CASES / "baseline.yaml"),
+               "--out", str(Path(tmp) / "cli"), "--quiet"]
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            subprocess.run(cli, check=True, capture_output=True)
+            times.append(time.perf_counter() - start)
+        print(f"whole `reduced-model run` process, every output: best of 3 {min(times):.2f} s")
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import reduced_model.cli, reduced_model.runner, "
+                        "reduced_model.output, matplotlib.pyplot"], check=True)
+        print(f"  of which imports (numpy, scipy, scikit-fem, gmsh, matplotlib): "
               f"{time.perf_counter() - start:.2f} s")
         plan = load_sweep(CASES / "stiffness_sweep.yaml")
         start = time.perf_counter()
         run_sweep(plan, Path(tmp) / "sweep", jobs=2, progress=False)
         print(f"stiffness sweep, {len(plan.cases)} values, --jobs 2: "
               f"{time.perf_counter() - start:.2f} s")
-    print(f"{'mesh_size_mm':>12} {'unknowns':>9} {'steps':>6} {'wall_s':>7} {'ms_per_step':>11}")
-    for h in (2.0e-3, 1.4e-3, 1.0e-3, 0.7e-3, 0.5e-3):
-        seconds, r = timed_baseline([f"velum.mesh_size_m={h}"])
-        steps = r.run.stats.accepted + r.run.stats.rejected
-        print(f"{h * 1e3:12.2f} {r.model.body.n_dofs:9d} {steps:6d} {seconds:7.2f} "
-              f"{1e3 * r.run.wall_time_s / steps:11.2f}")
+    print(f"{'mesh_size_mm':>12} {'unknowns':>9} {'steps':>6} {'reduced_s':>9} {'full_s':>7}")
+    for h in (2.0e-3, 1.4e-3, 1.0e-3, 0.7e-3):
+        r = best_run([f"velum.mesh_size_m={h}"], repeat=1)
+        f = best_run([f"velum.mesh_size_m={h}", "solver.reduction=none"], repeat=1)
+        print(f"{h * 1e3:12.2f} {r.model.body.n_dofs:9d} {r.run.stats.accepted:6d} "
+              f"{r.run.wall_time_s:9.2f} {f.run.wall_time_s:7.2f}")
 
 
 if __name__ == "__main__":

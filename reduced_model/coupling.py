@@ -22,7 +22,7 @@ import scipy.sparse as sp
 
 from reduced_model import defaults
 from reduced_model.flow import ChannelFlow, FlowSettings
-from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad
+from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
 from reduced_model.reduction import ReducedSystem, craig_bampton
 from reduced_model.solid import VelumOperator
 from reduced_model.timeint import ContactPoints, GeneralizedAlpha
@@ -128,6 +128,8 @@ class CoupledModel:
         self.wall = Wall(geometry.wall)
         self.fluid = FaceFlowLoad(self.wall, params.flow_settings, params.flow_model,
                                   params.other_faces_pressure, params.load_past_separation)
+        load = self.solid.face_load
+        self.fluid.cut = SeparationCut(load.n_facets, load.facet_points, load.facet_weights)
 
     @property
     def body(self):

@@ -14,6 +14,13 @@ from reduced_model.wall import Wall
 CLOSED_GAP_M = 1e-6
 
 
+def _distinct(points: np.ndarray) -> np.ndarray:
+    """A polyline without repeated consecutive points."""
+    keep = np.ones(len(points), dtype=bool)
+    keep[1:] = np.any(np.diff(points, axis=0) != 0, axis=1)
+    return points[keep]
+
+
 class FaceFlowLoad:
     """Reduced flow (the flow model ``model`` with ``settings``) between ``wall`` and the
     velum's airway face; the inlet is at p = max(dp, 0) and the outlet at p = max(dp, 0) - dp
@@ -26,18 +33,22 @@ class FaceFlowLoad:
                  load_past_separation: bool = True):
         self.wall = wall
         self.load_past_separation = bool(load_past_separation)
+        #: The cut at the separation point inside a facet (SeparationCut), None: sharp.
+        self.cut = None
         self.settings = settings
         self.model = model
         self.other_faces_choice = other_faces_pressure
 
     def channel(self, face_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) walls of the rigid channel of a face at ``face_position`` (K, 2),
-        inlet to outlet; x made non-decreasing, the face clipped to the wall."""
+        inlet to outlet; x made non-decreasing (a face folding back becomes a vertical step),
+        the face clipped to the wall, repeated consecutive points dropped."""
         upper = face_position.copy()
         upper[:, 0] = np.maximum.accumulate(upper[:, 0])
         x = upper[:, 0]
         lower = np.column_stack([x, self.wall.height(x)])
-        return lower, np.column_stack([x, np.maximum(upper[:, 1], lower[:, 1])])
+        upper = np.column_stack([x, np.maximum(upper[:, 1], lower[:, 1])])
+        return _distinct(lower), _distinct(upper)
 
     def flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow of that channel, wall pressures and forces included."""
@@ -68,9 +79,67 @@ class FaceFlowLoad:
         return float(self.other_faces_choice)
 
     def face_pressure(self, flow: ChannelFlow, x_m) -> np.ndarray:
-        """The net pressure p(x) - p_other pushing on the face at abscissae ``x_m`` (0 past the
-        separation point when the face is loaded only up to it)."""
-        net = flow.pressure_at(x_m) - self.other_faces_pressure(flow.dp_pa)
-        if not self.load_past_separation and flow.x_sep_m is not None:
-            net = np.where(flow.past_separation(x_m), 0.0, net)
-        return net
+        """The net pressure p(x) - p_other pushing on the face at abscissae ``x_m``: the
+        attached flow's p up to the separation (or closure) point, p2 past it, or nothing past
+        it when the face is loaded only up to it; cut inside a facet by ``cut``."""
+        p_other = self.other_faces_pressure(flow.dp_pa)
+        if flow.x_sep_m is None:
+            return flow.pressure_at(x_m) - p_other
+        upstream = self.attached_fraction(flow, x_m)
+        attached = flow.attached_pressure_at(x_m) - p_other
+        if not self.load_past_separation:
+            return upstream * attached
+        return upstream * attached + (1 - upstream) * (flow.downstream_pressure_pa - p_other)
+
+    def attached_fraction(self, flow: ChannelFlow, x_m) -> np.ndarray:
+        """1 upstream of the separation point, 0 past it: the factor of the load at each
+        quadrature point x_m, moment-fitted on the facet the point cuts (``cut``, set by the
+        coupled model; a sharp cut between quadrature points without it)."""
+        x = np.asarray(x_m, dtype=float)
+        if flow.x_sep_m is None:
+            return np.ones(x.shape)
+        forward = flow.dp_pa >= 0
+        if self.cut is None:
+            return ((x <= flow.x_sep_m) if forward else (x >= flow.x_sep_m)).astype(float)
+        return self.cut.upstream_factor(x, flow.x_sep_m, forward)
+
+
+class SeparationCut:
+    """Quadrature of a load cut at the separation point inside a facet of the face.
+
+    The quadrature points are the facets' (n_facets x n_qp, at ``points`` in [0, 1] along
+    each, ``weights`` their rule's). On the facet the cut x_sep crosses, the points' weights
+    are refitted so that the rule integrates the polynomials of degree < n_qp exactly over the
+    facet's upstream part only (moment fitting, Mueller, Kummer & Oberlack 2013, Int. J. Numer.
+    Meth. Eng. 96:512): the load then follows x_sep continuously and to the rule's order, where
+    a cut between fixed points jumps as x_sep passes each point (first order, and it stalls
+    the coupling's fixed point). The facet's x(xi) is the least-squares line through its
+    points' x."""
+
+    def __init__(self, n_facets: int, points: np.ndarray, weights: np.ndarray):
+        self.n_facets, self.n_qp = n_facets, len(points)
+        self.points = np.asarray(points, dtype=float)
+        self.weights = np.asarray(weights, dtype=float)
+        self._moments_to_weights = np.linalg.inv(np.vander(self.points, increasing=True).T)
+        centred = self.points - self.points.mean()
+        self._slope = centred / (centred @ centred)
+        self._mean = np.full(self.n_qp, 1.0 / self.n_qp)
+        self._mean_point = float(self.points.mean())
+        self._k = np.arange(1, self.n_qp + 1)
+
+    def upstream_factor(self, x: np.ndarray, x_sep: float, forward: bool) -> np.ndarray:
+        X = x.reshape(self.n_facets, self.n_qp)
+        beta = X @ self._slope  # dx/dxi of each facet
+        alpha = X @ self._mean - beta * self._mean_point
+        end = alpha + beta
+        lo, hi = np.minimum(alpha, end), np.maximum(alpha, end)
+        whole = (hi <= x_sep) if forward else (lo >= x_sep)
+        out = np.empty((self.n_facets, self.n_qp))
+        out[:] = whole[:, None]
+        for f in np.flatnonzero((lo < x_sep) & (x_sep < hi)):
+            xi_cut = (x_sep - alpha[f]) / beta[f]
+            # the upstream side in xi: [0, xi_cut] if x grows with xi downstream, else [xi_cut, 1]
+            a, b = (0.0, xi_cut) if (beta[f] > 0) == forward else (xi_cut, 1.0)
+            out[f] = self._moments_to_weights @ ((b**self._k - a**self._k) / self._k) \
+                / self.weights
+        return out.reshape(-1)

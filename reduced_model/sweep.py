@@ -160,8 +160,9 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
     return keys, combinations, scales, definition
 
 
-def load_sweep(path: Path) -> SweepPlan:
-    """Read and check a sweep file; every run's case is validated before any run."""
+def load_sweep(path: Path, overrides=()) -> SweepPlan:
+    """Read and check a sweep file; every run's case is validated before any run.
+    ``overrides`` ('key=value') apply to every run after the file's own ``set``."""
     path = Path(path)
     source = str(path)
     raw = read_mapping_file(path, "sweep file", f"with keys {sorted(SWEEP_KEYS)}")
@@ -190,7 +191,7 @@ def load_sweep(path: Path) -> SweepPlan:
     else:
         keys, combinations, scales, definition = _sample(raw["sample"], source)
         definition = {"sample": definition}
-    common = [f"{k}={json.dumps(v)}" for k, v in fixed.items()]
+    common = [f"{k}={json.dumps(v)}" for k, v in fixed.items()] + list(overrides)
     cases = []
     for combo in combinations:
         overrides = common + [f"{k}={json.dumps(v)}" for k, v in zip(keys, combo)]
@@ -203,7 +204,8 @@ def load_sweep(path: Path) -> SweepPlan:
                             f"refused: {exc}") from None
     base_text = base.read_bytes()
     definition.update({"name": str(raw.get("name", path.stem)), "base": str(base.resolve()),
-                       "base_sha256": hashlib.sha256(base_text).hexdigest(), "set": fixed})
+                       "base_sha256": hashlib.sha256(base_text).hexdigest(), "set": fixed,
+                       "overrides": list(overrides)})
     return SweepPlan(name=str(raw.get("name", path.stem)), keys=keys,
                      combinations=combinations, cases=cases, scales=scales,
                      sampled="sample" in raw, definition=definition)
@@ -378,6 +380,27 @@ def merge(plan: SweepPlan, chunk_dirs: list[Path], out: Path) -> None:
                         f"{missing[0]}")
     (out / "plan.json").write_text(json.dumps(_plan_document(plan), indent=1))
     finish(plan, out, [done[i] for i in sorted(done)])
+
+
+def base_case(path: Path) -> Path:
+    """The case file a sweep file builds on (an input of the rules that run it)."""
+    path = Path(path)
+    raw = read_mapping_file(path, "sweep file", f"with keys {sorted(SWEEP_KEYS)}")
+    base = Path(raw.get("base", ""))
+    return base if base.is_absolute() else path.parent / base
+
+
+def run_chunk(sweep_file: Path, chunk: int, chunks: int, out: Path) -> None:
+    """Slice ``chunk`` of ``chunks`` of a sweep into a fresh folder (a Snakemake job)."""
+    import shutil
+
+    plan = load_sweep(sweep_file)
+    shutil.rmtree(out, ignore_errors=True)
+    run_sweep(plan, out, runs=chunk_runs(len(plan.cases), chunk, chunks), progress=False)
+
+
+def merge_chunks(sweep_file: Path, chunk_dirs: list[Path], out: Path) -> None:
+    merge(load_sweep(sweep_file), chunk_dirs, out)
 
 
 def chunk_runs(n_runs: int, chunk: int, chunks: int) -> list[int]:

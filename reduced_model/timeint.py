@@ -104,9 +104,15 @@ class StepSizeController:
         extra = 1 if error is None else int(np.ceil(np.log2(error) / 3))
         self.level = min(self.max_level, self.level + max(1, extra))
 
-    def accept(self, error: float) -> None:
+    def accept(self, error: float, t: float | None = None) -> None:
+        """After an accepted step ending at ``t``: coarsen by one level if the error allows it
+        and (when ``t`` is given) ``t`` lies on the coarser step's grid, so that steps stay
+        aligned with the multiples of dt_max (the output times) and never need refining to
+        land on one."""
         if error < 0.125 and self.level > 0:
-            self.level -= 1
+            coarser = 2 * self.dt
+            if t is None or abs(t / coarser - round(t / coarser)) < 1e-6:
+                self.level -= 1
 
 
 class _Level:
@@ -229,9 +235,10 @@ class GeneralizedAlpha:
     def _scale(self, u):
         return self.atol + self.rtol * np.max(np.abs(u), initial=0.0)
 
-    def _contact(self, level, x, guess, contact, active):
+    def _contact(self, level, x, guess, contact, active, frozen=False):
         """Hold the active contact points of the load-subset iterate x at zero gap: x + Z lam
-        with Z = W[R] G, G^T (x + Z lam) = r. Returns (x, active, lam, Z columns of W used)."""
+        with Z = W[R] G, G^T (x + Z lam) = r. Returns (x, active, lam, Z columns of W used).
+        ``frozen``: the active set as given, none entering or leaving."""
         if contact is None:
             return x, active, np.zeros(0), None
         R = self._R
@@ -252,6 +259,8 @@ class GeneralizedAlpha:
                 target = guess[dy] - s * guess[dx] - gap[idx]
                 lam = np.linalg.solve(Z[dy] - s[:, None] * Z[dx], target - (x[dy] - s * x[dx]))
                 x = base + Z @ lam
+            if frozen:
+                return x, active, lam, WG
             gap_new, _ = contact.gap_fn(x)
             entering = gap_new < -1e-12 * (1 + np.abs(gap_new).max())
             if not idx.size and not entering.any():
@@ -287,6 +296,7 @@ class GeneralizedAlpha:
             y0_sub = y0[R]
         guess = u_hat[R]
         omega, residual = 1.0, None
+        seen, frozen = [active], False
         for _ in range(self.max_fixed_point):
             self.stats.fixed_point_iterations += 1
             f_new = forcing_fn(t + dt, guess)
@@ -297,7 +307,18 @@ class GeneralizedAlpha:
                 rhs[R] += (1 - af) * f_new
                 full = level.solve(rhs)
                 trial = full[R]
-            new, active_new, lam, WG = self._contact(level, trial, guess, contact, active)
+            new, active_new, lam, WG = self._contact(level, trial, guess, contact, active,
+                                                     frozen)
+            settled = active_new is active or np.array_equal(active_new, active)
+            if not settled and any(np.array_equal(active_new, a) for a in seen):
+                # The load and the contact set chase each other (a point whose contact changes
+                # the flow enough to release it, and back): hold every point of the cycle at
+                # the wall for the rest of this step's iteration; the next step revisits.
+                active_new = active | active_new
+                new, active_new, lam, WG = self._contact(level, trial, guess, contact,
+                                                         active_new, frozen=True)
+                frozen = True
+            seen.append(active_new)
             change = np.max(np.abs(new - guess), initial=0.0) / self._scale(new)
             settled = active_new is active or np.array_equal(active_new, active)
             if change < self.fixed_point_tol and settled:

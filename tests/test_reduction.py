@@ -110,18 +110,16 @@ def _sampled(run, model, times):
 @pytest.mark.parametrize("youngs_modulus_pa", [1e4, 3e4, 1e5, 3e5, 1e6, 3e6])
 def test_the_reduced_velum_follows_the_full_one_on_the_stiffness_sweep(youngs_modulus_pa):
     # Issue #12's bar: tip displacement and flow within 1 % of their peaks, same verdict, on
-    # the baseline (1e4) and every run of cases/paper/stiffness_sweep.yaml. Both solvers step
-    # on the same 1 ms samples, and at rtol 1e-4, where the full model is within 0.3 % of its
-    # time-converged answer (README, "The reduced-order velum"): the comparison measures the
-    # reduction, not two step sequences (at the production 1e-3 each model is itself 0.6-2.6 %
-    # of the peak flow off its converged answer). The verdicts are compared at the production
-    # settings.
+    # the baseline (1e4) and every run of cases/paper/stiffness_sweep.yaml, at the production
+    # settings. Both solvers step on the same 1 ms samples so that the comparison measures the
+    # solvers, not the linear interpolation between two step sequences. Measured (benchmarks/
+    # reduction_accuracy.py): flow 0.35, 0.58, 0.90, 0.03, 0.00, 0.00 %, tip at most 0.33 %.
     overrides = [f"velum.youngs_modulus_pa={youngs_modulus_pa}"]
     case = load_case(f"{CASES}/baseline.yaml", overrides=overrides)
     model = CoupledModel(build_geometry(case), build_parameters(case))
     drive = Drive(case.get("drive.pmax_pa"), case.get("drive.frequency_hz"))
     samples = np.round(np.arange(1, 250) * 1e-3, 12)
-    runs = {name: model.run(drive, 0.25, output_times=samples, reduction=name, rtol=1e-4)
+    runs = {name: model.run(drive, 0.25, output_times=samples, reduction=name)
             for name in ("none", "craig_bampton")}
     (q_full, u_full), (q_red, u_red) = (_sampled(runs[k], model, samples)
                                         for k in ("none", "craig_bampton"))

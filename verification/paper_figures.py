@@ -118,17 +118,26 @@ def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
     plt.close(fig)
 
 
-#: The paper's defaults among the assumptions: the row that is this solver's baseline.
-OURS = {"velum.other_faces_pressure": "upstream", "velum.load_past_separation": "False",
-        "velum.geometry.throat_fraction": "0.6", "velum.geometry.root_extra_gap_m": "0.006",
-        "velum.geometry.attached_top_fraction": "0.0", "velum.damping_ratio": "0.1"}
+def _ours() -> dict[str, str]:
+    """The production defaults among the assumptions, as sweep.csv writes them."""
+    from reduced_model import defaults, velum
+
+    return {"velum.other_faces_pressure": str(defaults.OTHER_FACES_PRESSURE),
+            "velum.load_past_separation": str(defaults.LOAD_PAST_SEPARATION),
+            "velum.geometry.throat_fraction": str(velum.DEFAULT_THROAT_FRACTION),
+            "velum.geometry.root_extra_gap_m": str(velum.DEFAULT_ROOT_EXTRA_GAP_M),
+            "velum.geometry.attached_top_fraction": "0.0",
+            "velum.damping_ratio": str(defaults.DAMPING_RATIO)}
+
+
+OURS = _ours()
 
 
 def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dict]:
     """The verdict and airflow left of every combination, the hypopnea ones listed first."""
     with open(folder / "sweep.csv") as handle:
         rows = list(csv.DictReader(handle))
-    keys = list(OURS)
+    keys = [k for k in OURS if rows and k in rows[0]]
     shutil.copyfile(folder / "sweep.csv", table_csv)
     order = {"hypopnea": 0, "flow-limited": 1, "normal": 2, "apnea": 3}
     rows.sort(key=lambda r: (order.get(r.get("classification"), 9), int(r["run"])))
@@ -136,7 +145,7 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
     lines = ["| " + " | ".join(short[k] for k in keys) + " | verdict | airflow left | NED | "
              "first closure (ms) |", "|" + "---|" * (len(keys) + 4)]
     for row in rows:
-        ours = all(str(row[k]) == v for k, v in OURS.items())
+        ours = all(str(row[k]) == OURS[k] for k in keys)
         closure = row.get("first_closure_s") or ""
         closure = f"{float(closure) * 1e3:.1f}" if closure else "never"
         ratio = row.get("volume_ratio") or ""
@@ -156,41 +165,27 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
     return rows
 
 
-def paper_step(out: Path, jobs: int = 2, base_overrides=()) -> None:
-    """Run the baseline and the three sweeps, draw the figures, write the table."""
+SWEEPS = {name: CASES / f"{name}.yaml"
+          for name in ("stiffness_sweep", "constriction_sweep", "assumptions_sweep")}
+
+
+def paper_step(out: Path, jobs: int = 2, base_overrides=(), sweeps=None) -> None:
+    """Run the baseline and the three sweeps (``sweeps``: name -> sweep file, SWEEPS by
+    default), draw the figures, write the table."""
+    sweeps = {**SWEEPS, **(sweeps or {})}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     result = run_case(load_case(CASES / "baseline.yaml", overrides=list(base_overrides)))
     figure_4(result, out / "figure4.png", out / "figure4.csv")
     folders = {}
-    for name in ("stiffness_sweep", "constriction_sweep", "assumptions_sweep"):
+    for name, sweep_file in sweeps.items():
         folder = folders[name] = out / name
         shutil.rmtree(folder, ignore_errors=True)
-        plan = load_sweep(CASES / f"{name}.yaml")
-        if base_overrides:
-            plan = _with_overrides(plan, base_overrides)
+        plan = load_sweep(sweep_file, overrides=base_overrides)
         run_sweep(plan, folder, jobs=jobs, progress=False)
     figure_5(folders["stiffness_sweep"], folders["constriction_sweep"], out / "figure5.png")
     assumptions_table(folders["assumptions_sweep"], out / "assumptions.csv",
                       out / "assumptions.md")
-
-
-def _with_overrides(plan, overrides):
-    """The same plan with extra overrides on every case (quick versions, for the tests)."""
-    from reduced_model.case import apply_override, parse_override, validate, _merge, DEFAULTS
-    from reduced_model.case import Case
-
-    cases = []
-    for case in plan.cases:
-        raw = case.config
-        for text in overrides:
-            keys, value = parse_override(text)
-            raw = apply_override(raw, keys, value)
-        validate(raw, case.source)
-        cases.append(Case(config=_merge(DEFAULTS, raw), path=case.path))
-    plan.cases = cases
-    plan.definition = {**plan.definition, "overrides": list(overrides)}
-    return plan
 
 
 def main(argv=None) -> int:

@@ -54,13 +54,18 @@ class EdgeLoad:
     """Quadrature on a set of outline edges, for loads that vary along them.
 
     ``points`` (2, n) and ``normals`` (2, n) are the reference quadrature points and outward
-    normals; ``assemble(traction)`` gives the load vector int t . v ds of a traction (2, n) at
-    those points, and ``interpolate(u)`` the displacement there.
+    normals, facet by facet (``n_facets`` of ``n_qp`` points, at ``facet_points`` in [0, 1]
+    along each with the rule's ``facet_weights``); ``assemble(traction)`` gives the load vector
+    int t . v ds of a traction (2, n) at those points, and ``interpolate(u)`` the displacement
+    there.
     """
 
     def __init__(self, basis: FacetBasis, n_total: int):
         n_comp, n_facets, n_qp = np.asarray(basis.basis[0][0]).shape
         self.n = n_facets * n_qp
+        self.n_facets, self.n_qp = n_facets, n_qp
+        self.facet_points = np.asarray(basis.X, dtype=float).reshape(-1)
+        self.facet_weights = np.asarray(basis.W, dtype=float).reshape(-1)
         self.points = np.asarray(basis.global_coordinates()).reshape(2, -1)
         self.normals = np.asarray(basis.normals).reshape(2, -1)
         self.weights = np.asarray(basis.dx).reshape(-1)

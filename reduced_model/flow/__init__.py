@@ -58,17 +58,18 @@ def flow_on_stations(x: np.ndarray, gap: np.ndarray, dp_pa: float, p_inlet_pa: f
     i_min = int(np.argmin(area))
     a_min = float(area[i_min])
     closed = a_min <= settings.depth_m * closed_gap_m
-    ratio = None
+    ratio, attached = None, None
     if closed or dp_pa == 0:
         flow = 0.0
         x_sep = float(xs[i_min]) if closed else None
         pressure = np.full(len(xs), p1)
+        attached = pressure.copy()
         if closed:
             pressure[i_min + 1:] = p2
     else:
         answer = MODELS[model](xs, area, abs(dp_pa), settings)
         flow, x_sep = answer.flow_m3s, answer.x_sep_m
-        pressure = p1 - answer.pressure_drop_pa
+        pressure = attached = p1 - answer.pressure_drop_pa
         if x_sep is not None:
             pressure = np.where(xs > x_sep, p2, pressure)
             ratio = float(np.interp(x_sep, xs, area)) / a_min
@@ -82,6 +83,7 @@ def flow_on_stations(x: np.ndarray, gap: np.ndarray, dp_pa: float, p_inlet_pa: f
         lower_pressure_pa=np.empty(0), upper_pressure_pa=np.empty(0),
         lower_force_n=np.zeros(2), upper_force_n=np.zeros(2), model=model,
         separation_area_ratio=ratio,
+        attached_pressure_pa=None if attached is None else attached[order],
         reynolds=abs(float(flow)) / (settings.depth_m * settings.kinematic_viscosity_m2_s))
 
 

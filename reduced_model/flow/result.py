@@ -36,6 +36,9 @@ class ChannelFlow:
     model: str = "paper"
     separation_area_ratio: float | None = None
     reynolds: float = 0.0
+    #: The model's attached-flow p at the stations, before p2 replaces it past separation:
+    #: what p(x) interpolates up to the separation point (None: ``pressure_pa``).
+    attached_pressure_pa: np.ndarray | None = None
 
     @property
     def downstream_pressure_pa(self) -> float:
@@ -49,10 +52,18 @@ class ChannelFlow:
             return np.zeros(x.shape, dtype=bool)
         return x > self.x_sep_m if self.dp_pa >= 0 else x < self.x_sep_m
 
+    def attached_pressure_at(self, x) -> np.ndarray:
+        """The attached flow's p at abscissae x, interpolated between stations (past the
+        separation point too: what the jet replaces there)."""
+        stations = self.pressure_pa if self.attached_pressure_pa is None else \
+            self.attached_pressure_pa
+        return np.interp(np.asarray(x, dtype=float), self.x_m, stations)
+
     def pressure_at(self, x) -> np.ndarray:
-        """p at abscissae x: interpolated between stations upstream of separation, p2 after."""
-        x = np.asarray(x, dtype=float)
-        p = np.interp(x, self.x_m, self.pressure_pa)
+        """p at abscissae x: interpolated between stations upstream of separation (the
+        attached flow's p, also between the last station before the separation point and
+        it), p2 after."""
+        p = self.attached_pressure_at(x)
         if self.x_sep_m is not None:
             p = np.where(self.past_separation(x), self.downstream_pressure_pa, p)
         return p

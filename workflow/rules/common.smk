@@ -10,6 +10,8 @@ from pathlib import Path
 from pipeline import calibrate, constrictions, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
+from reduced_model import sweep as study
+from verification import paper_figures
 
 BASE = config["baseline"]
 BASELINE_NAMES = [f"baseline_t{t:.4f}" for t in BASE["shape_times_s"]]
@@ -22,6 +24,7 @@ LEVEL = config["verify_level"]
 MODEL_FORM_LEVEL = config["model_form_level"]
 LEVELS = ["small", "medium", "fine"]
 THREADS = int(config["threads_per_case"])
+STUDY = config["study"]
 
 
 def code(*patterns):
@@ -70,6 +73,11 @@ def coarser_case(reference_dir=""):
         coarser = LEVELS[LEVELS.index(wildcards.level) - 1]
         return [f"results/cfd/{wildcards.name}/{coarser}/{reference_dir}case"]
     return inputs
+
+
+def study_base(sweep_file):
+    """The case file a sweep file builds on."""
+    return str(study.base_case(Path(sweep_file)))
 
 
 def first(files):

@@ -51,6 +51,16 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: [0.0025, 0.0075, 0.0125, 0.0175, 0.02]
+  study:
+    description: >-
+      the sampled study `snakemake study` runs as chunks of runs (one Snakemake job each,
+      through a cluster profile when one machine is not enough) and merges into one table
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      file: {type: string, default: cases/paper/study_1000.yaml}
+      chunks: {type: integer, minimum: 1, maximum: 100000, default: 8}
   calibration:
     description: >-
       the envelope-style cosine bumps (same height as the envelope's) whose CFD the calibrated

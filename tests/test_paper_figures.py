@@ -1,0 +1,35 @@
+"""The paper's figures and the assumptions table (verification/paper_figures.py), on short,
+coarse runs and a small assumptions grid: the bookkeeping and the drawing, not the physics
+(README has the full runs)."""
+
+import csv
+
+import yaml
+
+from verification.paper_figures import OURS, SWEEPS, paper_step
+
+#: 30 ms on a 2 mm mesh: two of Figure 4's panels, every sweep run well under a second.
+QUICK = ["drive.duration_s=0.03", "velum.mesh_size_m=0.002"]
+
+
+def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_path):
+    grid = yaml.safe_load(SWEEPS["assumptions_sweep"].read_text())
+    grid["base"] = str(SWEEPS["assumptions_sweep"].parent / grid["base"])
+    grid["vary"] = {"velum.load_past_separation": [True, False],
+                    "velum.geometry.throat_fraction": [0.3, 0.6]}
+    small = tmp_path / "assumptions.yaml"
+    small.write_text(yaml.safe_dump(grid))
+    out = tmp_path / "paper"
+    paper_step(out, jobs=2, base_overrides=QUICK, sweeps={"assumptions_sweep": small})
+    for name in ("figure4.png", "figure5.png"):
+        assert (out / name).stat().st_size > 10_000
+    with open(out / "figure4.csv") as handle:
+        assert {float(r["t_s"]) for r in csv.DictReader(handle)} == {0.0, 0.025}
+    with open(out / "assumptions.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 4
+    text = (out / "assumptions.md").read_text()
+    assert text.count("\n| ") == len(rows) + 1  # the header and one line per run
+    # the production defaults' verdict, and only it, in bold
+    assert text.count("**") == 2
+    assert sum(all(r.get(k, v) == v for k, v in OURS.items()) for r in rows) == 1

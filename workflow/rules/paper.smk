@@ -1,0 +1,68 @@
+# The seed paper's figures made by the production solver, and the baseline's verdict over the
+# assumptions the paper leaves open (verification/paper_figures.py); part of `snakemake verify`.
+
+PAPER_CASES = [f"cases/paper/{n}.yaml" for n in
+               ("baseline", "stiffness_sweep", "constriction_sweep", "assumptions_sweep")]
+
+rule paper_figures:
+    input:
+        cases=PAPER_CASES,
+        code=REDUCED_CODE + code("verification/paper_figures.py"),
+    output:
+        figure4=report("results/paper/figure4.png", caption="../report/paper.rst",
+                       category="The paper's figures", labels={"figure": "Figure 4"}),
+        figure4_csv="results/paper/figure4.csv",
+        figure5=report("results/paper/figure5.png", caption="../report/paper.rst",
+                       category="The paper's figures", labels={"figure": "Figure 5"}),
+        table="results/paper/assumptions.md",
+        table_csv="results/paper/assumptions.csv",
+        sweeps=[directory(f"results/paper/{n}") for n in
+                ("stiffness_sweep", "constriction_sweep", "assumptions_sweep")],
+    threads: 2
+    log:
+        "results/logs/paper_figures.log",
+    run:
+        with steps.logged(log[0]):
+            paper_figures.paper_step(Path("results/paper"), jobs=threads)
+
+
+# A sampled study as Snakemake jobs, a slice of its runs each, merged into one table with its
+# pictures: for studies one machine cannot hold, through the cluster profile.
+#   snakemake study -n                                   # the plan
+#   snakemake study --profile profiles/slurm --configfile my_study.yaml
+rule study_chunk:
+    input:
+        sweep=STUDY["file"],
+        base=study_base(STUDY["file"]),
+        code=REDUCED_CODE,
+    output:
+        directory("results/study/chunks/{chunk}"),
+    params:
+        chunks=STUDY["chunks"],
+    log:
+        "results/logs/study/chunk_{chunk}.log",
+    run:
+        with steps.logged(log[0]):
+            study.run_chunk(Path(input.sweep), int(wildcards.chunk), params.chunks,
+                            Path(output[0]))
+
+
+rule study:
+    input:
+        chunks=expand("results/study/chunks/{chunk}", chunk=range(STUDY["chunks"])),
+        sweep=STUDY["file"],
+        base=study_base(STUDY["file"]),
+        code=REDUCED_CODE,
+    output:
+        table="results/study/sweep.csv",
+        summary="results/study/summary.json",
+        maps=report("results/study/classification_maps.png", caption="../report/study.rst",
+                    category="Sampled study", labels={"figure": "classification maps"}),
+        ratio=report("results/study/volume_ratio.png", caption="../report/study.rst",
+                     category="Sampled study", labels={"figure": "volume ratio"}),
+    log:
+        "results/logs/study/merge.log",
+    run:
+        with steps.logged(log[0]):
+            study.merge_chunks(Path(input.sweep), [Path(c) for c in input.chunks],
+                               Path("results/study"))
