@@ -22,10 +22,12 @@ MESH_SIZE_M = 1.0e-3
 #: Pressure on the velum's non-airway faces (README, "The model").
 OTHER_FACES_PRESSURE = "upstream"
 #: Whether the airway face carries the flow's pressure past the separation point (p2 there,
-#: against the other faces' pressure) or only up to it, "integrating the pressure along the x
-#: axis up to the flow separation point" (seed paper, sec. 4): README, "Why the paper says
-#: hypopnea".
-LOAD_PAST_SEPARATION = False
+#: against the other faces' pressure) or only up to it. The seed paper integrates its eq. 4
+#: "up to the flow separation point" (sec. 4), where eq. 4 holds; past it its flow has p = p2
+#: ("the pressure recovery past the flow separation point is so small that it can in general
+#: be neglected"), which the face there still feels, as the CFD's wall pressure shows (README,
+#: "Why the paper says hypopnea").
+LOAD_PAST_SEPARATION = True
 #: Initial minimum gap of the default outline (README, "The paper's baseline").
 MIN_GAP_M = 5e-3
 #: Frontal width over which pressure forces are integrated: "a 30-mm value" (seed paper, sec. 3).

@@ -35,12 +35,12 @@ def test_run_writes_every_output(run_dir):
     for key in ("peak_flow_m3s", "rigid_peak_flow_m3s", "negative_effort_dependence",
                 "volume_ratio", "min_gap_m", "classification", "wall_time_s"):
         assert key in summary
-    # The velum reaches the wall at t ~ 27 ms (README) and the airway stays shut for most of
-    # the rest of these 50 ms: measured volume ratio 0.25, closed 73 % of the driven time, NED
-    # 0.96, so a hypopnea (0.1 < volume ratio <= 0.5) with flow limitation.
+    # The velum reaches the wall at t ~ 21 ms (README) and the airway stays shut for most of
+    # these 50 ms: measured volume ratio 0.20, closed 85 % of the driven time, so a hypopnea
+    # (0.1 < volume ratio <= 0.5) with full flow limitation.
     assert summary["classification"] == "hypopnea"
     assert 0.1 < summary["volume_ratio"] <= 0.5 and summary["min_gap_m"] == 0.0
-    assert summary["negative_effort_dependence"] > 0.9
+    assert summary["negative_effort_dependence"] == pytest.approx(1.0)
     assert summary["parameters"]["drive"]["duration_s"] == 0.05
     shapes = sorted((run_dir / "shapes").glob("*.yaml"))
     assert len(shapes) == 3  # t = 0, 0.025, 0.05 at the default 0.025 s interval

@@ -74,11 +74,10 @@ def test_time_step_convergence():
 
 def test_mesh_convergence():
     """The tip deflection at t = 0.0625 s under mesh refinement (2, 1, 0.5 mm) settles within
-    0.2 % of its value. With the face loaded only up to the separation point the load ends in
-    a jump of about dp that moves with the throat, and at this level the answer does not yet
-    converge at a rate (measured changes 0.10 % then 0.15 %; with velum.load_past_separation:
-    true and the outline's points refined with the mesh, the change halves per halving of h:
-    0.30 % then 0.14 %). The FE body's own convergence is tested against closed forms."""
+    0.2 % of its value (measured changes 0.09 % then 0.12 %). It does not yet converge at a
+    rate at that level: the load jumps at the separation point (to p2, or to nothing with
+    velum.load_past_separation: false) and the flow's stations are the outline's points, 0.5 mm
+    apart whatever the mesh. The FE body's own convergence is tested against closed forms."""
     values = []
     for h in (2e-3, 1e-3, 0.5e-3):
         c = case(**STIFF, **{"drive.duration_s": 0.0625, "velum.mesh_size_m": h,
@@ -122,15 +121,14 @@ def test_a_much_stiffer_velum_removes_the_limitation():
 
 def test_larger_gap_less_limitation_smaller_gap_worse():
     """The paper's Fig. 5 right, at E = 1 MPa: the limitation falls as the gap grows (measured
-    airflow left 0.64, 0.75, 0.85 and peak flow ratio 0.55, 0.66, 0.77 at 2, 5, 10 mm; the
-    face loaded only up to separation leaves NED below 0.1 at all three)."""
-    left, peak = [], []
+    NED 0.71, 0.12, 0.001 and airflow left 0.31, 0.65, 0.85 at 2, 5, 10 mm)."""
+    ned, left = [], []
     for gap in (0.002, 0.005, 0.01):
         result = run_case(case(**{"velum.youngs_modulus_pa": 1e6, "airway.min_gap_m": gap}))
+        ned.append(result.measures["negative_effort_dependence"])
         left.append(result.measures["volume_ratio"])
-        peak.append(result.measures["flow_ratio"])
-    assert left[0] < left[1] < left[2] and peak[0] < peak[1] < peak[2]
-    assert left[0] < 0.7 and left[2] > 0.8
+    assert ned[0] > ned[1] > ned[2] and left[0] < left[1] < left[2]
+    assert ned[0] >= 0.1 and ned[2] < 0.1
 
 
 def test_smaller_gap_worse_at_the_paper_stiffness():
