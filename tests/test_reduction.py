@@ -113,7 +113,7 @@ def test_the_reduced_velum_follows_the_full_one_on_the_stiffness_sweep(youngs_mo
     # the baseline (1e4) and every run of cases/paper/stiffness_sweep.yaml, at the production
     # settings. Both solvers step on the same 1 ms samples so that the comparison measures the
     # solvers, not the linear interpolation between two step sequences. Measured (benchmarks/
-    # reduction_accuracy.py): flow 0.35, 0.58, 0.90, 0.03, 0.00, 0.00 %, tip at most 0.33 %.
+    # reduction_accuracy.py): flow 0.94, 0.58, 0.22, 0.04, 0.00, 0.00 %, tip at most 0.44 %.
     overrides = [f"velum.youngs_modulus_pa={youngs_modulus_pa}"]
     case = load_case(f"{CASES}/baseline.yaml", overrides=overrides)
     model = CoupledModel(build_geometry(case), build_parameters(case))

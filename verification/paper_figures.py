@@ -106,8 +106,9 @@ def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
             ax.plot(s["t_s"], s["flow_m3s"] * 1e3, color=colour,
                     label=f"{label(float(row[key]))} ({row['classification']})")
         if runs:
+            first = runs[0][0]
             ax.plot(runs[0][1]["t_s"], runs[0][1]["rigid_flow_m3s"] * 1e3, "k:", lw=1,
-                    label="rigid channel (5 mm)" if "gap" not in title else "rigid, first gap")
+                    label=f"rigid channel of {label(float(first[key]))}")
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("t (s)")
         ax.legend(fontsize=7)
