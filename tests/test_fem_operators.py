@@ -97,3 +97,16 @@ def test_edge_nodes_follow_the_outline(rectangle):
     on_right = xy[: corner[0]]
     assert np.all(np.diff(on_right[:, 1]) > 0) and np.allclose(on_right[:, 0], 0.03)
     assert np.all(np.diff(xy[corner[0]:, 0]) < 0)
+
+
+def test_meshing_leaves_the_stack_limit_as_it_found_it():
+    """gmsh.initialize lifts RLIMIT_STACK to unlimited; programs started afterwards inherit it
+    and their threads get small default stacks (OpenBLAS crashed in a Snakemake job started
+    after a test had meshed). mesh_polygon puts the limit back."""
+    import resource
+
+    from reduced_model.fem.mesh import mesh_polygon
+
+    before = resource.getrlimit(resource.RLIMIT_STACK)
+    mesh_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), 0.5)
+    assert resource.getrlimit(resource.RLIMIT_STACK) == before

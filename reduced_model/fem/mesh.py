@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import resource
 import threading
 
 import gmsh
@@ -25,6 +26,11 @@ def mesh_polygon(outline: np.ndarray, mesh_size: float) -> MeshTri:
     """
     n = len(outline)
     with _GMSH_LOCK:
+        # gmsh.initialize lifts the process's stack limit to unlimited, which every program
+        # started from this process then inherits: there glibc gives new threads 2 MB stacks,
+        # on which OpenBLAS's threaded LAPACK (numpy.linalg.inv of the reduced velum) crashed
+        # in a Snakemake job started from a test that had meshed. The limit is put back.
+        stack_limit = resource.getrlimit(resource.RLIMIT_STACK)
         gmsh.initialize(interruptible=False)
         try:
             gmsh.option.setNumber("General.Terminal", 0)
@@ -56,6 +62,7 @@ def mesh_polygon(outline: np.ndarray, mesh_size: float) -> MeshTri:
                     index_of_tag[np.concatenate(seg_nodes).astype(np.int64)].reshape(-1, 2))
         finally:
             gmsh.finalize()
+            resource.setrlimit(resource.RLIMIT_STACK, stack_limit)
 
     used = np.unique(triangles)
     renumber = np.full(len(xy), -1, dtype=np.int64)
