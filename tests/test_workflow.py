@@ -13,8 +13,8 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-COPIED = ("channel_format", "pipeline", "reduced_model", "workflow", "config", "cases",
-          "profiles")
+COPIED = ("channel_format", "pipeline", "reduced_model", "verification", "workflow", "config",
+          "cases", "profiles")
 SMALL_SET = {"verify_level": "small", "verify_channels": ["poiseuille"],
              "convergence_channels": ["baseline_t0.0025"],
              "baseline": {"case": "cases/paper/baseline.yaml", "shape_times_s": [0.0025]}}

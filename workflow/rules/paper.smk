@@ -1,5 +1,6 @@
 # The seed paper's figures made by the production solver, and the baseline's verdict over the
-# assumptions the paper leaves open (verification/paper_figures.py); part of `snakemake verify`.
+# assumptions the paper leaves open (verification/paper_figures.py): `snakemake paper`, which
+# `make verify` runs after `snakemake verify`.
 
 PAPER_CASES = [f"cases/paper/{n}.yaml" for n in
                ("baseline", "stiffness_sweep", "constriction_sweep", "assumptions_sweep")]
