@@ -17,6 +17,7 @@ from channel_format import Channel
 from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, refine, vertical_pieces,
                              wall_y)
 from pipeline.settings import MeshSettings
+from reduced_model.fem.mesh import gmsh_session
 
 LEVELS = {"small": 0, "medium": 1, "fine": 2}
 PATCHES = ("inlet", "outlet", "lowerWall", "upperWall", "frontAndBack")
@@ -107,9 +108,7 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
     columns = refine(block_channel(lower, upper, cuts, sizes, settings.first_cell_fraction,
                                    settings.max_growth), LEVELS[level])
     smooth_lower, smooth_upper = SmoothWall(lower), SmoothWall(upper)
-    gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
+    with gmsh_session():
         gmsh.model.add(channel.name)
         geo = gmsh.model.geo
         point_tags: dict[tuple, int] = {}
@@ -199,8 +198,6 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
         inlet_y = np.unique(np.round(np.concatenate(ys), 13))
         out_msh.parent.mkdir(parents=True, exist_ok=True)
         gmsh.write(str(out_msh))
-    finally:
-        gmsh.finalize()
     outline, _ = domain_outline(channel, settings)
     area = _polygon_area(outline)
     first = settings.first_cell_fraction / 2 ** LEVELS[level]
@@ -219,9 +216,7 @@ def unstructured_mesh(channel: Channel, level: str, out_msh: Path,
     outline, patches = domain_outline(channel, settings)
     sizes = cell_sizes(channel, settings, level)
     n = len(outline)
-    gmsh.initialize(interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
+    with gmsh_session():
         gmsh.model.add(channel.name)
         geo = gmsh.model.geo
         pts = [geo.addPoint(float(x), float(y), 0.0) for x, y in outline]
@@ -282,8 +277,6 @@ def unstructured_mesh(channel: Channel, level: str, out_msh: Path,
         inlet_y = np.sort(np.asarray(inlet_coords).reshape(-1, 3)[:, 1])
         out_msh.parent.mkdir(parents=True, exist_ok=True)
         gmsh.write(str(out_msh))
-    finally:
-        gmsh.finalize()
     area = _polygon_area(outline)
     return {"level": level, "cells": cells, "sizes_m": sizes,
             "representative_size_m": float(np.sqrt(area / cells)),

@@ -4,12 +4,30 @@ from __future__ import annotations
 
 import resource
 import threading
+from contextlib import contextmanager
 
 import gmsh
 import numpy as np
 from skfem import MeshTri
 
 _GMSH_LOCK = threading.Lock()
+
+
+@contextmanager
+def gmsh_session():
+    """gmsh initialized (quiet, not catching Ctrl-C) for the block, finalized after it, and the
+    process's stack limit put back: gmsh.initialize lifts it to unlimited, which every program
+    started from this process then inherits, and there glibc gives new threads small stacks,
+    on which OpenBLAS's threaded LAPACK (numpy.linalg.inv of the reduced velum) crashed in the
+    Snakemake jobs a test started after meshing in-process."""
+    stack_limit = resource.getrlimit(resource.RLIMIT_STACK)
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        yield
+    finally:
+        gmsh.finalize()
+        resource.setrlimit(resource.RLIMIT_STACK, stack_limit)
 
 
 def edge_boundary_name(edge: int) -> str:
@@ -25,44 +43,33 @@ def mesh_polygon(outline: np.ndarray, mesh_size: float) -> MeshTri:
     Uses gmsh's Frontal-Delaunay algorithm followed by its default smoothing.
     """
     n = len(outline)
-    with _GMSH_LOCK:
-        # gmsh.initialize lifts the process's stack limit to unlimited, which every program
-        # started from this process then inherits: there glibc gives new threads 2 MB stacks,
-        # on which OpenBLAS's threaded LAPACK (numpy.linalg.inv of the reduced velum) crashed
-        # in a Snakemake job started from a test that had meshed. The limit is put back.
-        stack_limit = resource.getrlimit(resource.RLIMIT_STACK)
-        gmsh.initialize(interruptible=False)
-        try:
-            gmsh.option.setNumber("General.Terminal", 0)
-            gmsh.option.setNumber("Mesh.Algorithm", 6)
-            gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-            gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-            gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-            gmsh.option.setNumber("Mesh.MeshSizeMin", mesh_size)
-            gmsh.option.setNumber("Mesh.MeshSizeMax", mesh_size)
-            gmsh.model.add("outline")
-            geo = gmsh.model.geo
-            points = [geo.addPoint(float(x), float(y), 0.0) for x, y in outline]
-            lines = [geo.addLine(points[i], points[(i + 1) % n]) for i in range(n)]
-            loop = geo.addCurveLoop(lines)
-            geo.addPlaneSurface([loop])
-            geo.synchronize()
-            gmsh.model.mesh.generate(2)
+    with _GMSH_LOCK, gmsh_session():
+        gmsh.option.setNumber("Mesh.Algorithm", 6)
+        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", mesh_size)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", mesh_size)
+        gmsh.model.add("outline")
+        geo = gmsh.model.geo
+        points = [geo.addPoint(float(x), float(y), 0.0) for x, y in outline]
+        lines = [geo.addLine(points[i], points[(i + 1) % n]) for i in range(n)]
+        loop = geo.addCurveLoop(lines)
+        geo.addPlaneSurface([loop])
+        geo.synchronize()
+        gmsh.model.mesh.generate(2)
 
-            tags, coords, _ = gmsh.model.mesh.getNodes()
-            xy = coords.reshape(-1, 3)[:, :2]
-            index_of_tag = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
-            index_of_tag[tags.astype(np.int64)] = np.arange(len(tags))
-            _, _, tri_nodes = gmsh.model.mesh.getElements(2)
-            triangles = index_of_tag[np.concatenate(tri_nodes).astype(np.int64)].reshape(-1, 3)
-            edge_segments = []
-            for line in lines:
-                _, _, seg_nodes = gmsh.model.mesh.getElements(1, line)
-                edge_segments.append(
-                    index_of_tag[np.concatenate(seg_nodes).astype(np.int64)].reshape(-1, 2))
-        finally:
-            gmsh.finalize()
-            resource.setrlimit(resource.RLIMIT_STACK, stack_limit)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        xy = coords.reshape(-1, 3)[:, :2]
+        index_of_tag = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+        index_of_tag[tags.astype(np.int64)] = np.arange(len(tags))
+        _, _, tri_nodes = gmsh.model.mesh.getElements(2)
+        triangles = index_of_tag[np.concatenate(tri_nodes).astype(np.int64)].reshape(-1, 3)
+        edge_segments = []
+        for line in lines:
+            _, _, seg_nodes = gmsh.model.mesh.getElements(1, line)
+            edge_segments.append(
+                index_of_tag[np.concatenate(seg_nodes).astype(np.int64)].reshape(-1, 2))
 
     used = np.unique(triangles)
     renumber = np.full(len(xy), -1, dtype=np.int64)
