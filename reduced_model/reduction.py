@@ -68,10 +68,6 @@ class ReducedSystem:
     def size(self) -> int:
         return self.M.shape[0]
 
-    def expand(self, z: np.ndarray) -> np.ndarray:
-        """Full unknowns of reduced coordinates z (m,) or (m, k)."""
-        return self.basis @ z
-
 
 def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
                            solve) -> tuple[np.ndarray, np.ndarray, float | None]:

@@ -283,6 +283,13 @@ def _write_series(folder: Path, index: int, series: dict) -> None:
     os.replace(tmp, path)
 
 
+def read_series(path: Path) -> dict[str, np.ndarray]:
+    """A run's series as written by the sweep (runs/run_NNNN.csv): column -> values."""
+    with open(path) as handle:
+        return {name: np.array([float(v) for v in values])
+                for name, *values in zip(*csv.reader(handle))}
+
+
 def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
               runs: list[int] | None = None) -> list[dict]:
     """Run the plan's runs (all, or those numbered ``runs``) with ``jobs`` processes into
@@ -444,9 +451,7 @@ def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
             path = out / "runs" / f"run_{int(row['run']):04d}.csv"
             if row["status"] != "ok" or not path.exists():
                 continue
-            with open(path) as handle:
-                s = {k: np.array([float(v) for v in col]) for k, *col in
-                     zip(*csv.reader(handle))}
+            s = read_series(path)
             first = first or s
             q = s["flow_m3s"] * 1e3
             label = _label(plan, plan.combinations[int(row["run"])])

@@ -21,7 +21,7 @@ import numpy as np
 
 from reduced_model.case import load_case
 from reduced_model.runner import CaseResult, run_case
-from reduced_model.sweep import load_sweep, run_sweep
+from reduced_model.sweep import load_sweep, read_series, run_sweep
 
 CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
 #: The instants of the paper's Figure 4.
@@ -85,9 +85,7 @@ def _series(folder: Path) -> list[tuple[dict, dict]]:
         path = folder / "runs" / f"run_{int(row['run']):04d}.csv"
         if row["status"] != "ok" or not path.exists():
             continue
-        with open(path) as handle:
-            columns = list(zip(*csv.reader(handle)))
-        out.append((row, {c[0]: np.array([float(v) for v in c[1:]]) for c in columns}))
+        out.append((row, read_series(path)))
     return out
 
 
