@@ -39,7 +39,8 @@ REDUCED_SOURCE = code("reduced_model/**/*.py")
 # The calibrated flow model reads its fit at run time: a new fit reruns every comparison (but
 # not the calibration, whose output the fit is).
 REDUCED_CODE = REDUCED_SOURCE + code("reduced_model/flow/calibration.yaml")
-MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py")
+MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py",
+                                                "reduced_model/fem/mesh.py")
 SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
                                                  "pipeline/foam/templates/*/*")
 POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/plots.py",
