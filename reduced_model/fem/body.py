@@ -1,26 +1,33 @@
-"""A linear elastic, plane-strain body on a polygonal outline: Taylor-Hood P2-P1 u-p elements.
+"""An elastic, plane-strain body on a polygonal outline: Taylor-Hood P2-P1 u-p elements.
 
-Stiffness, mass, damping and load operators are exposed for the time integration of the
-coupled model; :meth:`ElasticBody.solve_static` solves K [u; p] = f under boundary conditions.
+The material is linear (small strain) or neo-Hookean (finite strain, total-Lagrangian,
+:mod:`reduced_model.fem.hyperelastic`). Stiffness, mass, damping, internal-force and load
+operators are exposed for the time integration of the coupled model;
+:meth:`ElasticBody.solve_static` solves the static equilibrium under boundary conditions
+(K [u; p] = f, or Newton's method over load steps).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
-from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, asm
+from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis,
+                   LinearForm, asm)
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import forms
-from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_constraints,
+from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, Pressure,
+                                        build_constraints, evaluate_field,
                                         normalize_conditions)
+from reduced_model.fem.hyperelastic import (MATERIALS, InvertedElementError, NeoHookeanOperators,
+                                            NewtonError)
 from reduced_model.fem.mesh import edge_boundary_name, mesh_polygon
 from reduced_model.geometry import outward_normals, validate_outline
 
@@ -29,6 +36,14 @@ INTORDER = 4
 
 #: |lambda| / mu below which the mixed form takes its nu -> 0 limit (see stiffness_matrix).
 LAMBDA_FLOOR = 1e-12
+
+#: Newton's method of a neo-Hookean static solve: converged when the residual is below
+#: NEWTON_RTOL times the larger of the load and the internal force (1e-9: a few digits above
+#: round-off of the assembled forces), at most NEWTON_MAX_ITERATIONS per load step, and an
+#: update that would invert an element is halved up to NEWTON_BACKTRACKS times.
+NEWTON_RTOL = 1e-9
+NEWTON_MAX_ITERATIONS = 30
+NEWTON_BACKTRACKS = 12
 
 #: Default Rayleigh damping (reduced_model.defaults, where its source is given).
 DEFAULT_DAMPING_RATIO = defaults.DAMPING_RATIO
@@ -108,14 +123,19 @@ class EdgeLoad:
 
 
 class ElasticBody:
-    """Plane-strain linear elastic body on a polygon, locking-free as nu -> 1/2.
+    """Plane-strain elastic body on a polygon, locking-free as nu -> 1/2.
 
     ``outline`` (N, 2) counter-clockwise; edge i runs from vertex i to vertex i+1 (the last back
     to vertex 0). Units are the caller's, used consistently. Unknowns are ordered [u; p]: the P2
-    displacement dofs (``n_u``) then the P1 pressure dofs (``n_p``), p = -lambda div u.
+    displacement dofs (``n_u``) then the P1 pressure dofs (``n_p``), p = -lambda div u
+    (``material="linear"``) or p = -lambda ln J (``material="neo_hookean"``, finite strain).
     """
 
-    def __init__(self, outline, youngs_modulus: float, poisson_ratio: float, mesh_size: float):
+    def __init__(self, outline, youngs_modulus: float, poisson_ratio: float, mesh_size: float,
+                 material: str = "linear"):
+        if material not in MATERIALS:
+            raise InputError(f"material must be one of {', '.join(MATERIALS)}, got {material!r}")
+        self.material = material
         self.outline = validate_outline(outline)
         try:
             youngs_modulus, poisson_ratio, mesh_size = (
@@ -168,6 +188,39 @@ class ElasticBody:
         if abs(lam) < LAMBDA_FLOOR * self.lame_mu:
             lam = LAMBDA_FLOOR * self.lame_mu
         return sp.bmat([[self.shear_stiffness, -B.T], [-B, -C / lam]]).tocsr()
+
+    @cached_property
+    def neo_hookean(self) -> NeoHookeanOperators:
+        """Residual and tangent operators of the neo-Hookean material (same Lame constants)."""
+        lam = self.lame_lambda
+        if abs(lam) < LAMBDA_FLOOR * self.lame_mu:
+            lam = LAMBDA_FLOOR * self.lame_mu
+        return NeoHookeanOperators(self.displacement_basis, self.pressure_basis, self.lame_mu,
+                                   lam)
+
+    @property
+    def linear(self) -> bool:
+        return self.material == "linear"
+
+    def internal_force(self, dofs: np.ndarray) -> np.ndarray:
+        """The internal force of the state [u; p] (n_dofs,): K [u; p] (linear), or the
+        neo-Hookean residual [int P : grad v; int (-ln J - p/lambda) q]; InvertedElementError
+        where J <= 0."""
+        if self.linear:
+            return self.stiffness_matrix @ dofs
+        return self.neo_hookean.internal_force(dofs)
+
+    def tangent_matrix(self, dofs: np.ndarray) -> sp.csr_matrix:
+        """d(internal_force)/d[u; p] at the state ``dofs`` (the stiffness matrix if linear)."""
+        if self.linear:
+            return self.stiffness_matrix
+        return self.neo_hookean.tangent(dofs)
+
+    def volume(self, dofs: np.ndarray | None = None) -> float:
+        """Area of the body (per unit depth), deformed by ``dofs`` (int J dX; the reference
+        area if None)."""
+        ops = self.neo_hookean
+        return ops.volume(np.zeros(self.n_dofs) if dofs is None else dofs)
 
     def mass_matrix(self, density: float) -> sp.csr_matrix:
         """Consistent mass int rho u.v in the displacement block, zero pressure block."""
@@ -276,25 +329,122 @@ class ElasticBody:
         return f
 
     # -- solving ---------------------------------------------------------------------------
-    def solve_static(self, conditions: Mapping, load: np.ndarray | None = None) -> "Solution":
+    def solve_static(self, conditions: Mapping, load: np.ndarray | None = None,
+                     load_steps: int = 1) -> "Solution":
         """Static equilibrium under ``conditions`` {edge: condition} plus an optional extra
-        load vector (n_dofs,). Raises InputError if the body is free to move rigidly."""
+        dead load vector (n_dofs,). Raises InputError if the body is free to move rigidly.
+
+        Linear: K [u; p] = f in one solve (``load_steps`` is checked and has nothing to do).
+        Neo-Hookean: the load (and any prescribed displacement) is applied in ``load_steps``
+        equal increments, each solved by Newton's method with the consistent tangent; a
+        Traction is a dead load per unit reference length, a Pressure follows the deformed
+        face (Nanson's formula; the pressure field is evaluated at the reference position).
+        Raises NewtonError if a load step does not converge, InvertedElementError if the
+        equilibrium found turns an element inside out."""
+        if isinstance(load_steps, bool) or not isinstance(load_steps, (int, np.integer)) \
+                or load_steps < 1:
+            raise InputError(f"load_steps must be an integer >= 1, got {load_steps!r}")
         constraints = self.constraints(conditions)
         unheld = constraints.unheld_rigid_motions(float(np.ptp(self.outline, axis=0).max()))
         if unheld:
             raise InputError(
                 "the body is not held: its boundary conditions leave "
                 f"{', '.join(unheld)} free; clamp, roll or prescribe enough edges")
-        f = self.load_vector(conditions)
-        if load is not None:
-            f = f + load
         T = sp.block_diag([constraints.T, sp.identity(self.n_p)]).tocsr()
         prescribed = np.concatenate([constraints.prescribed, np.zeros(self.n_p)])
-        K = self.stiffness_matrix
-        reduced = (T.T @ K @ T).tocsc()
-        rhs = T.T @ (f - K @ prescribed)
-        x = spla.spsolve(reduced, rhs)
-        return Solution(self, T @ x + prescribed)
+        if self.linear:
+            f = self.load_vector(conditions)
+            if load is not None:
+                f = f + load
+            K = self.stiffness_matrix
+            reduced = (T.T @ K @ T).tocsc()
+            rhs = T.T @ (f - K @ prescribed)
+            x = spla.spsolve(reduced, rhs)
+            return Solution(self, T @ x + prescribed)
+        per_edge = normalize_conditions(conditions, self.n_edges)
+        followers = {e: c for e, c in per_edge.items() if isinstance(c, Pressure)}
+        dead = self.load_vector({e: c for e, c in per_edge.items() if e not in followers})
+        if load is not None:
+            dead = dead + load
+        follower = self._follower_pressure(followers)
+        z = np.zeros(T.shape[1])
+        iterations = []
+        for step in range(1, load_steps + 1):
+            s = step / load_steps
+            z, count = self._newton(T, s * prescribed, (step - 1) / load_steps * prescribed, z,
+                                    s * dead, follower, s, step, load_steps)
+            iterations.append(count)
+        return Solution(self, T @ z + prescribed, newton_iterations=iterations)
+
+    def _follower_pressure(self, followers: dict):
+        """(load(u, scale), tangent(u, scale)) of Pressure conditions on the deformed face."""
+        if not followers:
+            return None
+        parts = []
+        for edge, condition in followers.items():
+            fb = FacetBasis(self.mesh, self.displacement_basis.elem,
+                            facets=self.edge_facets(edge), intorder=INTORDER)
+            x, y = fb.global_coordinates()
+            parts.append((fb, evaluate_field(condition.p, np.asarray(x), np.asarray(y))))
+
+        def load(dofs, scale):
+            f = np.zeros(self.n_dofs)
+            for fb, pressure in parts:
+                f[: self.n_u] += asm(LinearForm(forms.follower_pressure_load), fb,
+                                     u=fb.interpolate(dofs[: self.n_u]), pressure=scale * pressure)
+            return f
+
+        def tangent(dofs, scale):
+            K = sp.csr_matrix((self.n_dofs, self.n_dofs))
+            for fb, pressure in parts:
+                block = asm(BilinearForm(forms.follower_pressure_tangent), fb,
+                            pressure=scale * pressure)
+                K = K + sp.block_diag([block, sp.csr_matrix((self.n_p, self.n_p))])
+            return K
+
+        return load, tangent
+
+    def _newton(self, T, prescribed, previous, z, dead, follower, scale, step, n_steps):
+        """Newton's method for internal_force(T z + prescribed) = dead + follower load, from
+        the equilibrium z of the previous load step at the prescribed displacement
+        ``previous``: the first update carries the prescribed increment through the tangent
+        (so that it spreads into the body instead of shearing the boundary's elements)."""
+        ops = self.neo_hookean
+
+        def residual(x):
+            f_int = ops.internal_force(x)
+            f_ext = dead + (follower[0](x, scale) if follower else 0.0)
+            reference = max(np.linalg.norm(f_ext), np.linalg.norm(f_int), 1e-300)
+            return T.T @ (f_int - f_ext), reference
+
+        x = T @ z + previous
+        r, reference = residual(x)
+        increment = prescribed - previous
+        for iteration in range(NEWTON_MAX_ITERATIONS + 1):
+            if iteration and np.linalg.norm(r) <= NEWTON_RTOL * reference:
+                return z, iteration
+            K = ops.tangent(x)
+            if follower:
+                K = K - follower[1](x, scale)
+            rhs = -r if iteration else -(r + T.T @ (K @ increment))
+            dz = spla.spsolve((T.T @ K @ T).tocsc(), rhs)
+            base = T @ z + prescribed
+            for _ in range(NEWTON_BACKTRACKS):
+                try:
+                    x_new = base + T @ dz
+                    r_new, reference = residual(x_new)
+                    break
+                except InvertedElementError:
+                    dz = 0.5 * dz
+            else:
+                raise InvertedElementError(
+                    f"load step {step} of {n_steps}: every Newton update inverts an element "
+                    "(J <= 0): the load is too large for the body, or use more load_steps")
+            z, x, r = z + dz, x_new, r_new
+        raise NewtonError(
+            f"Newton's method did not converge at load step {step} of {n_steps}: residual "
+            f"{np.linalg.norm(r) / reference:.2g} of the load after {NEWTON_MAX_ITERATIONS} "
+            f"iterations (tolerance {NEWTON_RTOL:g}); use more load_steps or a smaller load")
 
     def natural_modes(self, conditions: Mapping, density: float,
                       count: int = 6) -> tuple[np.ndarray, np.ndarray]:
@@ -395,10 +545,12 @@ class ElasticBody:
 
 @dataclass
 class Solution:
-    """A displacement-pressure field [u; p] on an ElasticBody."""
+    """A displacement-pressure field [u; p] on an ElasticBody; ``newton_iterations`` per load
+    step of a neo-Hookean solve."""
 
     body: ElasticBody
     dofs: np.ndarray
+    newton_iterations: list[int] = field(default_factory=list)
 
     @property
     def u(self) -> np.ndarray:
@@ -414,7 +566,7 @@ class Solution:
         return (P @ self.u).reshape(2, -1).T
 
     def pressure(self, points) -> np.ndarray:
-        """Pressure p = -lambda div u (M,) at points (M, 2)."""
+        """Pressure p (M,) at points (M, 2): -lambda div u, or -lambda ln J (neo-Hookean)."""
         return self.body.probe_matrix(self.body.pressure_basis, points) @ self.p
 
     def nodal_displacement(self) -> np.ndarray:

@@ -22,7 +22,7 @@ ScalarField = float | Callable[[np.ndarray, np.ndarray], np.ndarray]
 SMOOTH_ROLLER_ANGLE_DEG = 30.0
 
 
-def _evaluate(field: ScalarField, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def evaluate_field(field: ScalarField, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """A constant or a function of (x, y) evaluated on arrays x, y."""
     if callable(field):
         return np.broadcast_to(np.asarray(field(x, y), dtype=float), x.shape)
@@ -77,7 +77,7 @@ class Traction:
 
     def traction(self, x, y, normal):
         """Traction vector (2, ...) at points (x, y); ``normal`` is unused."""
-        return np.stack([_evaluate(self.tx, x, y), _evaluate(self.ty, x, y)])
+        return np.stack([evaluate_field(self.tx, x, y), evaluate_field(self.ty, x, y)])
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,7 @@ class Pressure:
 
     def traction(self, x, y, normal):
         """Traction vector -p n (2, ...) at points (x, y) with outward normals ``normal``."""
-        return -_evaluate(self.p, x, y) * normal
+        return -evaluate_field(self.p, x, y) * normal
 
 
 ESSENTIAL = (Clamped, Roller, Displacement)
@@ -191,8 +191,8 @@ def build_constraints(site_dofs: np.ndarray, site_points: np.ndarray,
                 values += [0.0, 0.0]
             elif isinstance(condition, Displacement):
                 rows += [(1.0, 0.0), (0.0, 1.0)]
-                values += [float(_evaluate(condition.ux, np.array(x), np.array(y))),
-                           float(_evaluate(condition.uy, np.array(x), np.array(y)))]
+                values += [float(evaluate_field(condition.ux, np.array(x), np.array(y))),
+                           float(evaluate_field(condition.uy, np.array(x), np.array(y)))]
             elif isinstance(condition, Roller):
                 roller_normals.append(np.asarray(normal, dtype=float))
         if roller_normals:
