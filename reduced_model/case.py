@@ -20,6 +20,7 @@ from channel_format.yaml_io import read_mapping_file as _read_mapping_file
 
 from reduced_model import defaults as D
 from reduced_model.errors import InputError
+from reduced_model.fem.hyperelastic import MATERIALS
 from reduced_model.flow import MODELS as FLOW_MODELS
 from reduced_model.reduction import REDUCTIONS
 
@@ -28,6 +29,7 @@ DEFAULTS = {
     "velum": {
         "youngs_modulus_pa": D.YOUNGS_MODULUS_PA,
         "poisson_ratio": D.POISSON_RATIO,
+        "material": D.MATERIAL,
         "density_kg_m3": D.TISSUE_DENSITY_KG_M3,
         "damping_ratio": D.DAMPING_RATIO,
         "mesh_size_m": D.MESH_SIZE_M,
@@ -71,6 +73,7 @@ SCHEMA = {
         "velum": {"type": "object", "additionalProperties": False, "properties": {
             "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9),
             "poisson_ratio": _number(minimum=0, exclusive_max=0.5),
+            "material": {"enum": list(MATERIALS)},
             "density_kg_m3": _number(exclusive_min=0, maximum=1e5),
             "damping_ratio": _number(minimum=0, maximum=2),
             "mesh_size_m": _number(exclusive_min=0, maximum=0.01),

@@ -25,7 +25,8 @@ from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
 from reduced_model.reduction import ReducedSystem, craig_bampton
 from reduced_model.solid import VelumOperator
-from reduced_model.timeint import ContactPoints, GeneralizedAlpha
+from reduced_model.fem.hyperelastic import InvertedElementError
+from reduced_model.timeint import ContactPoints, GeneralizedAlpha, NewtonGeneralizedAlpha
 from reduced_model.velum import VelumGeometry
 from reduced_model.wall import Wall
 
@@ -56,6 +57,7 @@ class ModelParameters:
     other_faces_pressure: str | float = defaults.OTHER_FACES_PRESSURE
     load_past_separation: bool = defaults.LOAD_PAST_SEPARATION
     flow_model: str = defaults.FLOW_MODEL
+    material: str = defaults.MATERIAL
     air_kinematic_viscosity_m2_s: float = defaults.AIR_KINEMATIC_VISCOSITY_M2_S
     thwaites_separation: float = defaults.THWAITES_SEPARATION
 
@@ -124,7 +126,7 @@ class CoupledModel:
     def __init__(self, geometry: VelumGeometry, params: ModelParameters):
         self.geometry, self.params = geometry, params
         self.solid = VelumOperator(geometry, params.youngs_modulus_pa, params.poisson_ratio,
-                                   params.mesh_size_m)
+                                   params.mesh_size_m, material=params.material)
         self.wall = Wall(geometry.wall)
         self.fluid = FaceFlowLoad(self.wall, params.flow_settings, params.flow_model,
                                   params.other_faces_pressure, params.load_past_separation)
@@ -193,7 +195,10 @@ class CoupledModel:
         """Integrate from rest over [0, duration_s]; one Record per accepted step.
 
         ``reduction``: ``craig_bampton`` integrates the reduced-order velum (its fixed-interface
-        modes up to ``cutoff_hz``), ``none`` the full FE model. ``Run.build_time_s`` is the
+        modes up to ``cutoff_hz``), ``none`` the full FE model. A neo-Hookean velum is always
+        the full model (a linear basis cannot follow its large rotations), integrated by
+        Newton's method within each step, its face loaded on the deformed face (the pressure
+        along cof(F) N). ``Run.build_time_s`` is the
         time spent making the solver's matrices (and the reduction), ``wall_time_s`` that of
         the whole solve, both included."""
         start = time.perf_counter()
@@ -203,6 +208,9 @@ class CoupledModel:
         n_q = len(face.points_x)
         pressure_load = (face.load[:, :n_q] @ sp.diags(-face.normals[0])
                          + face.load[:, n_q:] @ sp.diags(-face.normals[1])).tocsr()
+        finite_strain = self.params.material == "neo_hookean"
+        if finite_strain:
+            reduction = "none"
         if reduction == "craig_bampton":
             system = self.reduced_system(cutoff_hz)
             M, D, K = system.M, system.D, system.K
@@ -224,9 +232,25 @@ class CoupledModel:
         else:
             raise ValueError(f"unknown reduction {reduction!r}; allowed: craig_bampton, none")
         built = time.perf_counter()
-        integrator = GeneralizedAlpha(M, D, K, error_mask=mask, load_dofs=load_dofs, rtol=rtol,
-                                      atol=atol_m, dt_max=self.largest_step(drive, output_times),
-                                      rho_inf=rho_inf, max_steps=max_steps)
+        settings = dict(error_mask=mask, load_dofs=load_dofs, rtol=rtol, atol=atol_m,
+                        dt_max=self.largest_step(drive, output_times), rho_inf=rho_inf,
+                        max_steps=max_steps)
+        if finite_strain:
+            integrator = NewtonGeneralizedAlpha(
+                M, D, self.solid.internal_force, self.solid.tangent,
+                failure_types=(InvertedElementError,), **settings)
+            # n da / dA on the deformed face: its direction T + du/dS turned by -90 deg
+            tangential, tangents = face.tangential, face.tangents
+
+            def pressure_load_at(sub, pressure):
+                direction = tangents + (tangential @ sub).reshape(2, -1)
+                return face.load @ np.concatenate([-direction[1] * pressure,
+                                                   direction[0] * pressure])
+        else:
+            integrator = GeneralizedAlpha(M, D, K, **settings)
+
+            def pressure_load_at(sub, pressure):
+                return load_map @ pressure
         run = Run(reduced=system)
         last = {}
         free_rows = np.flatnonzero(face.free)
@@ -244,7 +268,7 @@ class CoupledModel:
             flow = self.fluid.station_flow(face_positions(sub), dp)
             last.update(dp=dp, sub=sub, flow=flow)
             pressure = self.fluid.face_pressure(flow, face.points_x + x_map @ sub)
-            return load_map @ pressure
+            return pressure_load_at(sub, pressure)
 
         def gaps(sub):
             return self.wall.gap_and_slope(free_points + sub[vertex_dofs])
@@ -260,7 +284,7 @@ class CoupledModel:
                 t_s=t, dp_pa=dp, flow=flow, contact=bool(np.any(active)),
                 rigid_flow_m3s=self.rigid_flow_m3s(dp), state=state, expansion=expansion))
 
-        integrator.run(np.zeros(K.shape[0]), 0.0, duration_s, 1e-3 / drive.frequency_hz,
+        integrator.run(np.zeros(M.shape[0]), 0.0, duration_s, 1e-3 / drive.frequency_hz,
                        face_load, on_step, output_times=output_times,
                        contact=ContactPoints(dofs=vertex_dofs, gap_fn=gaps),
                        progress=progress)

@@ -10,6 +10,9 @@ it judges is what ``reduced-model run`` uses.
 YOUNGS_MODULUS_PA = 10e3
 #: "a value close to 0.5 was chosen for the Poisson ratio" (seed paper, sec. 3).
 POISSON_RATIO = 0.49
+#: The velum's material: ``linear`` (small strain, the seed paper's assumption) or
+#: ``neo_hookean`` (finite strain, nearly incompressible; reduced_model.fem.hyperelastic).
+MATERIAL = "linear"
 #: Soft tissue, mostly water.
 TISSUE_DENSITY_KG_M3 = 1000.0
 #: Rayleigh damping ratio at DAMPING_FREQUENCIES_HZ, spanning the velum's lowest modes (3-31 Hz

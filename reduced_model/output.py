@@ -164,10 +164,21 @@ def summary_document(result) -> dict:
         warnings.append(f"the initial minimum gap ({gaps[0] * 1e3:.3g} mm) is below the velum's "
                         f"element size ({mesh_size * 1e3:.3g} mm): the face between its "
                         "vertices, and so the contact, is resolved more coarsely than the gap")
-    if max_disp > SMALL_STRAIN_LIMIT * length:
+    finite_strain = model.params.material == "neo_hookean"
+    if max_disp > SMALL_STRAIN_LIMIT * length and not finite_strain:
         warnings.append(f"the velum moves {max_disp * 1e3:.1f} mm, {max_disp / length:.0%} of its "
                         "length: beyond the small-strain model's validity (10 %); read the "
-                        "deformation as qualitative")
+                        "deformation as qualitative (velum.material: neo_hookean is the "
+                        "finite-strain model)")
+    newton = {}
+    if finite_strain:
+        steps = max(1, stats.accepted + stats.rejected)
+        newton = {"newton_iterations": int(stats.newton_iterations),
+                  "newton_iterations_per_step": round(stats.newton_iterations / steps, 3),
+                  "jacobian_factorizations": int(stats.jacobians),
+                  "max_volume_change": float(max(
+                      abs(model.body.volume(r.dofs) / model.body.volume() - 1)
+                      for r in records))}
     return {
         "case": result.case.config["name"], "version": __version__,
         "status": "stopped" if stats.stopped else "completed",
@@ -179,7 +190,9 @@ def summary_document(result) -> dict:
         "wall_time_s": float(result.run.wall_time_s),
         "build_time_s": float(result.run.build_time_s),
         "fe_unknowns": int(model.body.n_dofs),
+        "material": model.params.material,
         **_reduction_summary(result.run.reduced),
+        **newton,
         "steps_accepted": stats.accepted, "steps_rejected": stats.rejected,
         "smallest_step_s": float(stats.smallest_step_s),
         "max_face_displacement_m": max_disp,

@@ -85,7 +85,7 @@ def build_parameters(case: Case) -> ModelParameters:
         separation_ratio=c["flow"]["separation_ratio"],
         other_faces_pressure=c["velum"]["other_faces_pressure"],
         load_past_separation=c["velum"]["load_past_separation"],
-        flow_model=c["flow"]["model"],
+        flow_model=c["flow"]["model"], material=c["velum"]["material"],
         air_kinematic_viscosity_m2_s=c["fluid"]["kinematic_viscosity_m2_s"],
         thwaites_separation=c["flow"]["thwaites_separation"])
 

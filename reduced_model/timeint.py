@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
@@ -119,8 +120,13 @@ class _Level:
     """Factorization of one step size; columns of W = A^-1 E_R on demand, all of them (and
     S = W[R]) once :meth:`condense` has been called."""
 
-    def __init__(self, matrix, load_dofs, stats):
-        self.lu = spla.splu(matrix.tocsc())
+    def __init__(self, matrix, load_dofs, stats, symmetric=False):
+        # a symmetric quasi-definite matrix (SPD displacement block, negative definite
+        # pressure Schur complement) factorizes stably with diagonal pivots in any symmetric
+        # order (Vanderbei 1995, SIAM J. Optim. 5:100)
+        self.lu = spla.splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                            options=dict(SymmetricMode=True)) if symmetric else \
+            spla.splu(matrix.tocsc())
         self.n = matrix.shape[0]
         self.R = load_dofs
         self.stats = stats
@@ -400,6 +406,12 @@ class GeneralizedAlpha:
                 if result is None:
                     result = self.step(t, h, u, v, a, f_n, forcing_fn, contact, active,
                                        force=True)
+                    if result is None:
+                        self.stats.stopped = True
+                        self.stats.warnings.append(
+                            f"stopped at t = {t:.6g} s: no step down to {h:.3g} s converges"
+                            + (f" ({self.failure})" if getattr(self, "failure", None) else ""))
+                        break
                 else:
                     self.stats.warnings.append(
                         f"error {result.error:.2g} x tolerance at t = {t:.6g} s with the "
@@ -414,3 +426,129 @@ class GeneralizedAlpha:
             if progress is not None:
                 progress(t)
             control.accept(result.error)
+
+
+class NewtonGeneralizedAlpha(GeneralizedAlpha):
+    """Generalized-alpha for M a + D v + f_int(u) = f(t, u) with a nonlinear internal force
+    (the finite-strain velum): at every step, Newton's method on
+
+        r(u1) = M a_(1-am) + D v_(1-af) + (1 - af) f_int(u1) + af f_int(u0)
+                - (1 - af) f(t1, u1) - af f(t0, u0) = 0,
+
+    the internal force interpolated like the load (so that for f_int = K u it is the linear
+    scheme, same error estimate and step control). The Jacobian is
+    (1 - am) / (beta dt^2) M + (1 - af) gamma / (beta dt) D + (1 - af) K_t(u): the tangent of
+    the internal force, the load's dependence on u left to the iteration (a modified Newton
+    method for the coupled residual, as the fixed point of the linear scheme). The factorized
+    Jacobian is kept from step to step while its iterations converge in at most
+    ``reuse_iterations``, and refreshed when the step size changes, when an iteration stops
+    contracting, or after a step that needed more; contact is held exactly on each update
+    (the Woodbury correction of the linear scheme, on this factorization). A step whose
+    Newton iteration does not settle, or whose state turns an element inside out
+    (``internal_force`` raising ``failure_types``), is rejected and retried smaller.
+    ``stats.newton_iterations`` counts the iterations, ``stats.jacobians`` the
+    factorizations."""
+
+    def __init__(self, M, D, internal_force, tangent, error_mask, load_dofs=None,
+                 failure_types: tuple = (), reuse_iterations: int = 4, **kwargs):
+        zero = sp.csr_matrix(M.shape)
+        super().__init__(M, D, zero, error_mask, load_dofs=load_dofs, **kwargs)
+        self.internal_force, self.tangent = internal_force, tangent
+        self.failure_types = tuple(failure_types)
+        self.reuse_iterations = reuse_iterations
+        self._jacobians: dict[float, _Level] = {}
+        self._refresh = True
+        self._f_int_cache = (None, None)
+        self.failure = None
+        self.stats.newton_iterations = 0
+        self.stats.jacobians = 0
+
+    def _f_int(self, u):
+        if self._f_int_cache[0] is u:
+            return self._f_int_cache[1]
+        f = self.internal_force(u)
+        self._f_int_cache = (u, f)
+        return f
+
+    def _newton_level(self, dt, x):
+        am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
+        A = (1 - am) / (b * dt**2) * self.M + (1 - af) * g / (b * dt) * self.D \
+            + (1 - af) * self.tangent(x)
+        level = self._jacobians[dt] = _Level(A, self.load_dofs, self.stats, symmetric=True)
+        self._refresh = False
+        self.stats.jacobians += 1
+        return level
+
+    def step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active,
+             force=False) -> StepResult | None:
+        try:
+            return self._step(t, dt, u, v, a, f_n, forcing_fn, contact, active, force)
+        except self.failure_types as exc:
+            self.failure = str(exc)
+            self._refresh = True
+            return None
+
+    def _step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active, force):
+        am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
+        R = self._R
+        u_hat = u + dt * v + dt**2 * (0.5 - b) * a
+        v_hat = v + dt * (1 - g) * a
+        # the residual's part fixed during the step
+        history = self.M @ (am * a - (1 - am) / (b * dt**2) * u_hat) \
+            + self.D @ (af * v + (1 - af) * (v_hat - g / (b * dt) * u_hat)) \
+            + af * self._f_int(u)
+        history[R] -= af * f_n
+        c_m, c_d = (1 - am) / (b * dt**2), (1 - af) * g / (b * dt)
+        level = self._jacobians.get(dt)
+        if self._refresh or level is None:
+            if self._refresh:
+                self._jacobians.clear()
+            level = self._newton_level(dt, u_hat)
+        x = u_hat.copy()
+        seen, frozen, previous_change, change = [active], False, np.inf, np.inf
+        for iteration in range(1, self.max_fixed_point + 1):
+            self.stats.newton_iterations += 1
+            self.stats.fixed_point_iterations += 1
+            f_new = forcing_fn(t + dt, x[R])
+            r = history + c_m * (self.M @ x) + c_d * (self.D @ x) + (1 - af) * self._f_int(x)
+            r[R] -= (1 - af) * f_new
+            full = x - level.solve(r)
+            new_sub, active_new, lam, WG = self._contact(level, full[R], x[R], contact, active,
+                                                         frozen)
+            settled = active_new is active or np.array_equal(active_new, active)
+            if not settled and any(np.array_equal(active_new, s) for s in seen):
+                active_new = active | active_new
+                new_sub, active_new, lam, WG = self._contact(level, full[R], x[R], contact,
+                                                             active_new, frozen=True)
+                frozen = True
+            seen.append(active_new)
+            if WG is not None:
+                full = full + WG @ lam
+            change = np.max(np.abs(full - x)[self.mask], initial=0.0) / \
+                self._scale(full[self.mask])
+            settled = active_new is active or np.array_equal(active_new, active)
+            x, active = full, active_new
+            if change < self.fixed_point_tol and settled:
+                break
+            if change > 0.5 * previous_change and iteration > 1:
+                level = self._newton_level(dt, x)  # not contracting: a fresh Jacobian
+            previous_change = change
+        else:
+            self._refresh = True
+            if change >= 1.0 or not force:
+                self.failure = (f"Newton's method did not settle in {self.max_fixed_point} "
+                                f"iterations (last change {change:.2g} x the error scale)")
+                return None
+            self.stats.warnings.append(
+                f"Newton iteration unconverged at t = {t + dt:.6g} s with the smallest step "
+                f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
+        if iteration > self.reuse_iterations:
+            self._refresh = True
+        a_new = (x - u_hat) / (b * dt**2)
+        v_new = v_hat + g * dt * a_new
+        error = (b - 1 / 6) * dt**2 * (a_new - a)
+        scale = self.atol + self.rtol * np.max(np.abs(x[self.mask]), initial=0.0)
+        err = float(np.max(np.abs(error[self.mask]), initial=0.0) / scale)
+        self._f_int(x)
+        return StepResult(u=x, v=v_new, a=a_new, load=forcing_fn(t + dt, x[R]),
+                          active=active, contact_multipliers=lam, error=err)

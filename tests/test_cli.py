@@ -67,6 +67,8 @@ def test_run_writes_every_output(run_dir):
      r"flow.model.*'ideal'.*one of 'paper', 'consistent', 'viscous', 'boundary_layer', "
      r"'calibrated'"),
     (["--set", "flow.thwaites_separation=0.1"], r"flow.thwaites_separation.*\(-1, 0\)"),
+    (["--set", "velum.material=mooney_rivlin"],
+     r"velum.material.*'mooney_rivlin'.*one of 'linear', 'neo_hookean'"),
     # A 40 mm gap at pmax 10 kPa: Re = 1.2 h0 sqrt(2 pmax / rho) / nu = 4e5, 40 x the top of
     # the calibration's data (Re 1e4), beyond its refusal factor of 10.
     (["--set", "flow.model=calibrated", "--set", "drive.pmax_pa=1e4", "--set",

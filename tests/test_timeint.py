@@ -130,3 +130,90 @@ def test_condensed_solve_equals_the_full_solve():
     assert histories[0].shape == histories[1].shape
     scale = np.abs(histories[1][:, 1:]).max()
     assert np.max(np.abs(histories[0] - histories[1])) <= 1e-10 * scale
+
+
+# -- Newton's method within the step (the finite-strain velum's integrator) ----------------
+
+K3 = 8e6  # cubic spring: k3 u^2 = k at u = 0.01, the forced amplitude's order
+
+
+def duffing_reference(t_end):
+    """m u'' + k u + k3 u^3 = F sin(W t) from rest, by an implicit Runge-Kutta at 1e-12."""
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda t, y: [y[1], (FORCE * np.sin(DRIVE_RAD_S * t) - STIFFNESS * y[0]
+                                          - K3 * y[0] ** 3) / MASS], (0, t_end), [0.0, 0.0],
+                    method="Radau", rtol=1e-12, atol=1e-14, dense_output=True)
+    return sol.sol
+
+
+def integrate_newton(rtol, dt_max, t_end=0.5, cubic=K3, **kwargs):
+    from reduced_model.timeint import NewtonGeneralizedAlpha
+
+    M, D = sp.csr_matrix([[MASS]]), sp.csr_matrix([[0.0]])
+    integrator = NewtonGeneralizedAlpha(
+        M, D, lambda u: STIFFNESS * u + cubic * u**3,
+        lambda u: sp.csr_matrix([[STIFFNESS + 3 * cubic * u[0] ** 2]]),
+        error_mask=np.array([True]), rtol=rtol, atol=1e-9, dt_max=dt_max, dt_min=1e-9,
+        rho_inf=0.5, **kwargs)
+    times, values = [], []
+    integrator.run(np.zeros(1), 0.0, t_end, dt_max,
+                   lambda t, u: np.array([FORCE * np.sin(DRIVE_RAD_S * t)]),
+                   lambda t, u, active, result: (times.append(t), values.append(u[0])))
+    return np.array(times), np.array(values), integrator.stats
+
+
+def test_newton_step_with_a_linear_force_is_the_linear_scheme():
+    t_lin, u_lin, _ = integrate(rtol=1e-4, dt_max=0.05)
+    t_nl, u_nl, stats = integrate_newton(rtol=1e-4, dt_max=0.05, cubic=0.0)
+    assert np.array_equal(t_lin, t_nl)
+    assert np.allclose(u_nl, u_lin, rtol=0, atol=1e-9 * np.abs(u_lin).max())
+    assert stats.newton_iterations >= stats.accepted
+
+
+def test_newton_step_is_second_order_on_a_duffing_oscillator():
+    """Fixed steps (a tolerance too loose to act): the global error of the nonlinear
+    oscillator falls as dt^2 (generalized-alpha's order; Newton converged within a tenth of
+    the local error scale)."""
+    reference = duffing_reference(0.5)
+    errors = []
+    for dt in [4e-3, 2e-3, 1e-3]:
+        t, u, stats = integrate_newton(rtol=1e6, dt_max=dt)
+        errors.append(np.max(np.abs(u - reference(t)[0])))
+    grid = np.linspace(0, 0.5, 200)
+    nonlinear = reference(grid)[0]
+    # the nonlinear regime: the cubic spring changes the motion by more than a tenth
+    assert np.abs(nonlinear - exact(grid)).max() > 0.1 * np.abs(nonlinear).max()
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.25), (errors, orders)
+
+
+def test_newton_adaptive_error_follows_the_tolerance():
+    reference = duffing_reference(0.5)
+    errors = [np.max(np.abs(u - reference(t)[0]))
+              for t, u, _ in (integrate_newton(rtol=r, dt_max=0.05) for r in (1e-3, 1e-4, 1e-5))]
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 1e-3 * 0.01  # a thousandth of the amplitude (~0.01) at rtol 1e-5
+
+
+def test_a_step_that_breaks_the_body_stops_the_run_flagged():
+    """An internal force that fails past |u| = 0.01 (as an inverted element does): every
+    step down to dt_min is rejected, the run stops with its reason, no state past it."""
+    from reduced_model.fem.hyperelastic import InvertedElementError
+    from reduced_model.timeint import NewtonGeneralizedAlpha
+
+    def internal(u):
+        if abs(u[0]) > 0.01:
+            raise InvertedElementError("the deformation inverts element 0 (J = -0.1 <= 0)")
+        return STIFFNESS * u
+
+    integrator = NewtonGeneralizedAlpha(
+        sp.csr_matrix([[MASS]]), sp.csr_matrix([[0.0]]), internal,
+        lambda u: sp.csr_matrix([[STIFFNESS]]), error_mask=np.array([True]), rtol=1e-3,
+        atol=1e-9, dt_max=0.01, dt_min=1e-6, failure_types=(InvertedElementError,))
+    values = []
+    integrator.run(np.zeros(1), 0.0, 0.5, 0.01, lambda t, u: np.array([10.0]),  # u_st 0.0125
+                   lambda t, u, active, result: values.append(u[0]))
+    assert integrator.stats.stopped
+    assert "inverts element 0" in integrator.stats.warnings[-1]
+    assert np.all(np.abs(values) <= 0.01) and np.all(np.isfinite(values))

@@ -87,13 +87,40 @@ class NeoHookeanOperators:
         self.pressure.sum_duplicates()
         self.pressure_T = self.pressure.T.tocsr()
         self.element_of_point = np.repeat(np.arange(n_elem), n_qp)
-        block = np.arange(self.n_q)
-        self._block_rows = (4 * block[:, None, None] + np.arange(4)[None, :, None]
-                            + np.zeros((1, 1, 4), dtype=int)).ravel()
-        self._block_cols = (4 * block[:, None, None] + np.zeros((1, 4, 1), dtype=int)
-                            + np.arange(4)[None, None, :]).ravel()
-        self._coupling_rows = (4 * block[:, None] + np.arange(4)[None, :]).ravel()
-        self._coupling_cols = np.repeat(block, 4)
+        # Element-local arrays for the tangent: B[e, q, 2c + d, i] = d phi_i,c / d X_d and
+        # N[e, q, k] = psi_k of the element's 12 displacement and 3 pressure functions.
+        self._B = np.zeros((n_elem, n_qp, 4, ub.Nbfun))
+        for i in range(ub.Nbfun):
+            grad = np.asarray(ub.basis[i][0].grad)
+            self._B[:, :, :, i] = grad.reshape(4, n_elem, n_qp).transpose(1, 2, 0)
+        self._N = np.stack([np.asarray(pb.basis[k][0].value) for k in range(pb.Nbfun)],
+                           axis=-1)
+        self._w = weights
+        self._element_dofs = np.vstack([ub.element_dofs, self.n_u + pb.element_dofs]).T
+        self._patterns: dict = {}
+
+    def _pattern(self, kept: np.ndarray | None):
+        """Sparsity pattern of the tangent on the dofs ``kept`` (all if None), numbered in
+        their order, and the map from element-matrix entries to its data (-1: dropped)."""
+        key = None if kept is None else kept.tobytes()
+        if key in self._patterns:
+            return self._patterns[key]
+        n_dofs = self.n_u + self.n_p
+        number = np.arange(n_dofs) if kept is None else np.full(n_dofs, -1)
+        if kept is not None:
+            number[kept] = np.arange(len(kept))
+        n = n_dofs if kept is None else len(kept)
+        local = number[self._element_dofs]  # (e, 15)
+        n_local = local.shape[1]
+        rows = np.repeat(local, n_local, axis=1).ravel().astype(np.int64)
+        cols = np.tile(local, (1, n_local)).ravel().astype(np.int64)
+        inside = (rows >= 0) & (cols >= 0)
+        keys, scatter = np.unique(rows[inside] * n + cols[inside], return_inverse=True)
+        pattern = dict(n=n, inside=inside, scatter=scatter, nnz=len(keys),
+                       indices=(keys % n).astype(np.int32),
+                       indptr=np.searchsorted(keys // n, np.arange(n + 1)).astype(np.int32))
+        self._patterns[key] = pattern
+        return pattern
 
     # -- kinematics -----------------------------------------------------------------------
     def deformation_gradient(self, dofs: np.ndarray) -> np.ndarray:
@@ -137,22 +164,26 @@ class NeoHookeanOperators:
         r_p = self.pressure_T @ (self.weights * (-np.log(J) - p / self.lam))
         return np.concatenate([r_u, r_p])
 
-    def tangent(self, dofs: np.ndarray) -> sp.csr_matrix:
-        """The consistent tangent d(internal_force)/d[u; p], symmetric."""
+    def tangent(self, dofs: np.ndarray, kept: np.ndarray | None = None) -> sp.csr_matrix:
+        """The consistent tangent d(internal_force)/d[u; p], symmetric, on the dofs ``kept``
+        (rows and columns, in that order; all if None): element matrices
+        sum_q w B^T A B (u-u), -sum_q w B^T F^-T N (u-p), -sum_q w N N^T / lambda (p-p),
+        summed into the global pattern."""
         F, J, Finv_T, p = self._state(dofs)
-        w = self.weights
+        n_elem, n_qp = self._w.shape
         # A[q, 2i+j, 2l+k] = mu d_il d_jk + (mu + p) Finv_T[i, k] Finv_T[l, j]: dP_ij per dF_lk
-        geometric = np.einsum("qik,qlj->qijlk", Finv_T, Finv_T) * (self.mu + p)[:, None, None,
-                                                                                  None, None]
-        A = geometric.reshape(-1, 4, 4)
+        A = np.einsum("qik,qlj->qijlk", Finv_T, Finv_T).reshape(-1, 4, 4) \
+            * (self.mu + p)[:, None, None]
         A[:, [0, 1, 2, 3], [0, 1, 2, 3]] += self.mu
-        A *= w[:, None, None]
-        D = sp.csr_matrix((A.ravel(), (self._block_rows, self._block_cols)),
-                          shape=(4 * self.n_q, 4 * self.n_q))
-        K_uu = self.gradient_T @ D @ self.gradient
-        C = sp.csr_matrix(((-Finv_T.reshape(-1, 4) * w[:, None]).ravel(),
-                           (self._coupling_rows, self._coupling_cols)),
-                          shape=(4 * self.n_q, self.n_q))
-        K_up = self.gradient_T @ C @ self.pressure
-        K_pp = self.pressure_T @ sp.diags(-w / self.lam) @ self.pressure
-        return sp.bmat([[K_uu, K_up], [K_up.T, K_pp]]).tocsr()
+        A = A.reshape(n_elem, n_qp, 4, 4) * self._w[:, :, None, None]
+        B, N = self._B, self._N
+        K_uu = np.einsum("eqai,eqab,eqbj->eij", B, A, B, optimize=True)
+        coupling = -Finv_T.reshape(n_elem, n_qp, 4) * self._w[:, :, None]
+        K_up = np.einsum("eqai,eqa,eqk->eik", B, coupling, N, optimize=True)
+        K_pp = np.einsum("eqk,eq,eql->ekl", N, -self._w / self.lam, N, optimize=True)
+        local = np.block([[K_uu, K_up], [K_up.transpose(0, 2, 1), K_pp]])
+        pattern = self._pattern(kept)
+        data = np.bincount(pattern["scatter"], weights=local.ravel()[pattern["inside"]],
+                           minlength=pattern["nnz"])
+        n = pattern["n"]
+        return sp.csr_matrix((data, pattern["indices"], pattern["indptr"]), shape=(n, n))
