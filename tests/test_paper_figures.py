@@ -33,3 +33,26 @@ def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_pa
     # the production defaults' verdict, and only it, in bold
     assert text.count("**") == 2
     assert sum(all(r.get(k, v) == v for k, v in OURS.items()) for r in rows) == 1
+
+
+def test_the_materials_step_tabulates_both_materials_and_draws_them(tmp_path):
+    """verification/materials.py on the baseline and a two-value gap sweep, short and coarse:
+    one table line per run pair, both materials in each, the snapshots drawn."""
+    from verification.materials import CASES, materials_step
+
+    sweep = tmp_path / "gaps.yaml"
+    sweep.write_text(yaml.safe_dump({"name": "gaps", "base": str(CASES / "baseline.yaml"),
+                                     "vary": {"airway.min_gap_m": [0.005, 0.01]}}))
+    out = tmp_path / "materials"
+    rows = materials_step(out, jobs=2, base_overrides=QUICK,
+                          studies=(("baseline", None, None),
+                                   ("gaps", sweep, "airway.min_gap_m")))
+    assert len(rows) == 6 and {r["material"] for r in rows} == {"linear", "neo_hookean"}
+    assert all(r["status"] == "completed" for r in rows)
+    nonlinear = [r for r in rows if r["material"] == "neo_hookean"]
+    assert all(float(r["newton_iterations_per_step"]) >= 1 for r in nonlinear)
+    text = (out / "comparison.md").read_text()
+    assert text.count("\n| ") == 3 + 1  # the header and one line per (study, value)
+    assert (out / "snapshots.png").stat().st_size > 10_000
+    with open(out / "comparison.csv") as handle:
+        assert len(list(csv.DictReader(handle))) == 6

@@ -37,16 +37,15 @@ def _pyplot():
     return plt
 
 
-def figure_4(result: CaseResult, png: Path, table: Path) -> None:
-    """The deformed velum (its mesh) and the wall at FIGURE_4_TIMES_S, one panel each."""
-    plt = _pyplot()
+def draw_velum_row(axes, result: CaseResult, times=FIGURE_4_TIMES_S) -> list[dict]:
+    """The deformed velum (its mesh, its outline) and the wall at ``times``, one axis each;
+    returns the outline's points as rows {t_s, x_m, y_m}."""
     model, body = result.model, result.model.body
     records = {round(r.t_s, 9): r for r in result.run.records}
-    shown = [records[round(t, 9)] for t in FIGURE_4_TIMES_S if round(t, 9) in records]
+    shown = [records[round(t, 9)] for t in times if round(t, 9) in records]
     outline = body.outline
     probe = body.probe_matrix(body.displacement_basis, outline)
     nodal = body.displacement_basis.nodal_dofs
-    fig, axes = plt.subplots(1, len(shown), figsize=(2.3 * len(shown), 2.6), sharey=True)
     rows = []
     wall = model.wall.points * 1e3
     for ax, record in zip(np.atleast_1d(axes), shown):
@@ -58,12 +57,21 @@ def figure_4(result: CaseResult, png: Path, table: Path) -> None:
         ax.plot(closed[:, 0], closed[:, 1], "b-", lw=1.0)
         ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.5)
         ax.set_aspect("equal")
-        ax.set_xlim(-2, 34)
+        ax.set_xlim(-2, 36)
         ax.set_title(f"t = {record.t_s:g} s" if record.t_s else "t = 0", fontsize=9)
         ax.set_xlabel("x (mm)", fontsize=8)
         for (x, y) in edge:
             rows.append({"t_s": record.t_s, "x_m": x, "y_m": y})
     np.atleast_1d(axes)[0].set_ylabel("y (mm)", fontsize=8)
+    return rows
+
+
+def figure_4(result: CaseResult, png: Path, table: Path) -> None:
+    """The deformed velum (its mesh) and the wall at FIGURE_4_TIMES_S, one panel each."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(FIGURE_4_TIMES_S), figsize=(2.3 * len(FIGURE_4_TIMES_S), 2.6),
+                             sharey=True)
+    rows = draw_velum_row(axes, result)
     fig.suptitle(f"{result.case.config['name']}: the velum from its initial (left) to its final "
                  f"(right) position, as the seed paper's Figure 4 ({result.classification})",
                  fontsize=9)

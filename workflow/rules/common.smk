@@ -11,7 +11,7 @@ from pipeline import calibrate, constrictions, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
 from reduced_model import sweep as study
-from verification import paper_figures
+from verification import materials, paper_figures
 
 BASE = config["baseline"]
 BASELINE_NAMES = [f"baseline_t{t:.4f}" for t in BASE["shape_times_s"]]

@@ -27,6 +27,26 @@ rule paper_figures:
             paper_figures.paper_step(Path("results/paper"), jobs=threads)
 
 
+# What the finite-strain velum changes (verification/materials.py): the baseline, the
+# stiffness and the gap sweeps under both materials; `snakemake materials`, run by make verify.
+rule materials_comparison:
+    input:
+        cases=[f"cases/paper/{n}.yaml" for n in
+               ("baseline", "stiffness_sweep", "constriction_sweep")],
+        code=REDUCED_CODE + code("verification/materials.py", "verification/paper_figures.py"),
+    output:
+        table="results/materials/comparison.md",
+        table_csv="results/materials/comparison.csv",
+        snapshots=report("results/materials/snapshots.png", caption="../report/materials.rst",
+                         category="The velum's material", labels={"figure": "snapshots"}),
+    threads: 2
+    log:
+        "results/logs/materials.log",
+    run:
+        with steps.logged(log[0]):
+            materials.materials_step(Path("results/materials"), jobs=threads)
+
+
 # A sampled study as Snakemake jobs, a slice of its runs each, merged into one table with its
 # pictures: for studies one machine cannot hold, through the cluster profile.
 #   snakemake study -n                                   # the plan
