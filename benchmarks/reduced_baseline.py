@@ -42,8 +42,10 @@ def main():
         print(f"baseline, reduction {name:13s}: solver {r.run.wall_time_s:.3f} s (matrices and "
               f"reduction {r.run.build_time_s:.3f} s), {s.accepted} + {s.rejected} steps, "
               f"{s.fixed_point_iterations} load iterations, {r.classification}")
+    integration = ((full.run.wall_time_s - full.run.build_time_s)
+                   / (reduced.run.wall_time_s - reduced.run.build_time_s))
     print(f"  speed-up {full.run.wall_time_s / reduced.run.wall_time_s:.1f} x "
-          f"(integration alone {(full.run.wall_time_s - full.run.build_time_s) / (reduced.run.wall_time_s - reduced.run.build_time_s):.1f} x)")
+          f"(integration alone {integration:.1f} x)")
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         write_run(reduced, Path(tmp) / "out")

@@ -2,7 +2,8 @@
 
 A case names the velum, the airway, the fluid, the flow model and its parameters, the drive and
 the solver settings; every key has a default (``DEFAULTS``, whose values are those of
-:mod:`reduced_model.defaults`), so a case file holds only what it changes. Bad input raises :class:`CaseError` naming the file, the key and the allowed range.
+:mod:`reduced_model.defaults`), so a case file holds only what it changes. Bad input raises
+:class:`CaseError` naming the file, the key and the allowed range.
 """
 
 from __future__ import annotations

@@ -159,7 +159,8 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
         cells = [str(row[k]) for k in keys] + [
             f"**{row.get('classification') or row['status']}**" if ours else
             (row.get("classification") or row["status"]),
-            f"{float(ratio):.2f}" if ratio else "", f"{float(row['negative_effort_dependence'] or 0):.2f}",
+            f"{float(ratio):.2f}" if ratio else "",
+            f"{float(row['negative_effort_dependence'] or 0):.2f}",
             closure]
         lines.append("| " + " | ".join(cells) + " |")
     counts = {c: sum(r.get("classification") == c for r in rows) for c in order}

@@ -17,7 +17,8 @@ linearize at F = I, p = 0 to the mixed linear elasticity of :mod:`reduced_model.
 (sigma = 2 mu eps - p I, p = -lambda div u) with the same Lame constants, so small loads give
 the linear answer. The consistent tangent is
 
-    dP = mu dF + (mu + p) F^-T dF^T F^-T - dp F^-T,   d(-ln J - p / lambda) = -F^-T : dF - dp / lambda.
+    dP = mu dF + (mu + p) F^-T dF^T F^-T - dp F^-T,
+    d(-ln J - p / lambda) = -F^-T : dF - dp / lambda.
 
 The weak forms are assembled through quadrature-point operators built once from scikit-fem's
 bases (the gradient of u and the value of p at every quadrature point as sparse matrices), so

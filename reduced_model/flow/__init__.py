@@ -28,7 +28,7 @@ from reduced_model.flow.base import FlowSettings, Jet
 from reduced_model.flow.channel import channel_gap, check_wall, wall_force, wall_height
 from reduced_model.flow.result import ChannelFlow
 
-__all__ = ["MODELS", "ChannelFlow", "FlowSettings", "bernoulli_flow", "channel_gap",
+__all__ = ["MODELS", "ChannelFlow", "FlowSettings", "Jet", "bernoulli_flow", "channel_gap",
            "check_model", "flow_on_stations", "wall_height"]
 
 #: Name -> jet(x, area, dp_pa, settings) of each model, on an open channel in the forward
