@@ -15,12 +15,22 @@
 #   0.2 %, so the margin covers that and floating-point differences between machines, and no
 #   more: it is smaller than the change any of the broken models of tests/test_tolerances.py
 #   makes.
-# Where both bound a metric, the tighter one holds.
+# Where both bound a metric, the tighter one holds. The velum's one-way response metrics
+# (velum_response_error, face_displacement_rms_error) exist only on the reduced solver's own
+# shapes (baseline_t...), which carry its velum state; elsewhere they do not apply.
 level: medium
 margin: 0.02
 channels: [baseline_t0.0025, baseline_t0.0075, baseline_t0.0175, cosine_bump_re100]
 models:
   paper:
+    # Claim: on the reduced solver's own shapes of the set (the baseline at 2.5, 7.5, 17.5 ms:
+    # gaps 5.0-2.7 mm, RANS Re 2.6k-4.7k), the FE velum's static response to the paper's load
+    # is within 15 % of its response to the CFD's wall load at the tip (velum_response_error,
+    # pipeline/response.py; it applies only to shapes with a velum state). Measured
+    # 2026-12-15: -6.3, -9.6, +1.5 %; -11.5 % on the 12.5 ms shape; the 1.1 mm gap at 20 ms,
+    # outside the set, +22 %.
+    claims:
+      velum_response_error: 0.15
     locks:
       baseline_t0.0025:
         flow_rate_error: 0.105  # measured +0.0846, + 0.02
@@ -28,18 +38,24 @@ models:
         pressure_rms_error: 0.104  # measured +0.0833, + 0.02
         pressure_max_error: 0.172  # measured +0.1512, + 0.02
         velum_force_error: 0.044  # measured +0.0232, + 0.02
+        velum_response_error: 0.083  # measured -0.0625, + 0.02
+        face_displacement_rms_error: 0.084  # measured +0.0632, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.058  # measured +0.0374, + 0.02
         separation_error_gaps: 0.759  # measured +0.7387, + 0.02
         pressure_rms_error: 0.112  # measured +0.0915, + 0.02
         pressure_max_error: 0.187  # measured +0.1662, + 0.02
         velum_force_error: 0.084  # measured +0.0633, + 0.02
+        velum_response_error: 0.116  # measured -0.0958, + 0.02
+        face_displacement_rms_error: 0.118  # measured +0.0976, + 0.02
       baseline_t0.0175:
         flow_rate_error: 0.154  # measured +0.1339, + 0.02
         separation_error_gaps: 0.598  # measured +0.5776, + 0.02
         pressure_rms_error: 0.113  # measured +0.0928, + 0.02
         pressure_max_error: 0.211  # measured +0.1909, + 0.02
         velum_force_error: 0.060  # measured -0.0399, + 0.02
+        velum_response_error: 0.035  # measured +0.0147, + 0.02
+        face_displacement_rms_error: 0.040  # measured +0.0197, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.558  # measured +0.5374, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
@@ -54,18 +70,24 @@ models:
         pressure_rms_error: 0.396  # measured +0.3758, + 0.02
         pressure_max_error: 0.615  # measured +0.5941, + 0.02
         velum_force_error: 0.235  # measured -0.2149, + 0.02
+        velum_response_error: 0.168  # measured +0.1477, + 0.02
+        face_displacement_rms_error: 0.180  # measured +0.1595, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.242  # measured +0.2215, + 0.02
         separation_error_gaps: 0.759  # measured +0.7387, + 0.02
         pressure_rms_error: 0.326  # measured +0.3058, + 0.02
         pressure_max_error: 0.524  # measured +0.5032, + 0.02
         velum_force_error: 0.180  # measured -0.1596, + 0.02
+        velum_response_error: 0.115  # measured +0.0944, + 0.02
+        face_displacement_rms_error: 0.124  # measured +0.1033, + 0.02
       baseline_t0.0175:
         flow_rate_error: 0.208  # measured +0.1877, + 0.02
         separation_error_gaps: 0.598  # measured +0.5776, + 0.02
         pressure_rms_error: 0.193  # measured +0.1725, + 0.02
         pressure_max_error: 0.336  # measured +0.3159, + 0.02
         velum_force_error: 0.121  # measured -0.1009, + 0.02
+        velum_response_error: 0.117  # measured +0.0967, + 0.02
+        face_displacement_rms_error: 0.124  # measured +0.1032, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.604  # measured +0.5836, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
@@ -80,18 +102,24 @@ models:
         pressure_rms_error: 0.362  # measured +0.3412, + 0.02
         pressure_max_error: 0.566  # measured +0.5454, + 0.02
         velum_force_error: 0.213  # measured -0.1926, + 0.02
+        velum_response_error: 0.152  # measured +0.1314, + 0.02
+        face_displacement_rms_error: 0.162  # measured +0.1419, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.225  # measured +0.2048, + 0.02
         separation_error_gaps: 0.759  # measured +0.7387, + 0.02
         pressure_rms_error: 0.306  # measured +0.2851, + 0.02
         pressure_max_error: 0.495  # measured +0.4741, + 0.02
         velum_force_error: 0.167  # measured -0.1464, + 0.02
+        velum_response_error: 0.105  # measured +0.0849, + 0.02
+        face_displacement_rms_error: 0.114  # measured +0.0930, + 0.02
       baseline_t0.0175:
         flow_rate_error: 0.184  # measured +0.1634, + 0.02
         separation_error_gaps: 0.598  # measured +0.5776, + 0.02
         pressure_rms_error: 0.168  # measured +0.1475, + 0.02
         pressure_max_error: 0.297  # measured +0.2761, + 0.02
         velum_force_error: 0.104  # measured -0.0839, + 0.02
+        velum_response_error: 0.098  # measured +0.0773, + 0.02
+        face_displacement_rms_error: 0.103  # measured +0.0829, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.228  # measured +0.2078, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
@@ -112,18 +140,24 @@ models:
         pressure_rms_error: 0.113  # measured +0.0921, + 0.02
         pressure_max_error: 0.199  # measured +0.1787, + 0.02
         velum_force_error: 0.064  # measured +0.0439, + 0.02
+        velum_response_error: 0.081  # measured -0.0601, + 0.02
+        face_displacement_rms_error: 0.083  # measured +0.0629, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.036  # measured -0.0157, + 0.02
         separation_error_gaps: 0.267  # measured -0.2463, + 0.02
         pressure_rms_error: 0.155  # measured +0.1344, + 0.02
         pressure_max_error: 0.288  # measured +0.2680, + 0.02
         velum_force_error: 0.109  # measured +0.0883, + 0.02
+        velum_response_error: 0.121  # measured -0.1009, + 0.02
+        face_displacement_rms_error: 0.126  # measured +0.1051, + 0.02
       baseline_t0.0175:
         flow_rate_error: 0.029  # measured -0.0089, + 0.02
         separation_error_gaps: 1.002  # measured -0.9818, + 0.02
         pressure_rms_error: 0.130  # measured +0.1097, + 0.02
         pressure_max_error: 0.267  # measured +0.2463, + 0.02
         velum_force_error: 0.101  # measured +0.0802, + 0.02
+        velum_response_error: 0.149  # measured -0.1287, + 0.02
+        face_displacement_rms_error: 0.151  # measured +0.1306, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.144  # measured +0.1233, + 0.02
         separation_error_gaps: 1.122  # measured -1.1017, + 0.02
@@ -136,8 +170,12 @@ models:
     # velum outlines the fit never saw (it was made on cosine bumps at level small); the
     # cosine bump at Re 100 is of the fit's family. The wall pressure claims nothing: 5-13 %
     # of dp RMS, the locks below.
+    # Claim, on the velum too: its load moves the FE velum within 10 % of the CFD's load at the
+    # tip on the set's baseline shapes (measured 2026-12-15: -3.0, -4.2, -3.9 %; -7.8 % at
+    # 12.5 ms, -0.3 % at 20 ms).
     claims:
       flow_rate_error: 0.10
+      velum_response_error: 0.10
     locks:
       baseline_t0.0025:
         flow_rate_error: 0.102  # measured +0.0815, + 0.02
@@ -145,18 +183,24 @@ models:
         pressure_rms_error: 0.102  # measured +0.0816, + 0.02
         pressure_max_error: 0.172  # measured +0.1513, + 0.02
         velum_force_error: 0.023  # measured +0.0027, + 0.02
+        velum_response_error: 0.051  # measured -0.0304, + 0.02
+        face_displacement_rms_error: 0.051  # measured +0.0308, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.093  # measured +0.0722, + 0.02
         separation_error_gaps: 0.297  # measured +0.2761, + 0.02
         pressure_rms_error: 0.107  # measured +0.0862, + 0.02
         pressure_max_error: 0.180  # measured +0.1598, + 0.02
         velum_force_error: 0.028  # measured +0.0075, + 0.02
+        velum_response_error: 0.062  # measured -0.0419, + 0.02
+        face_displacement_rms_error: 0.062  # measured +0.0417, + 0.02
       baseline_t0.0175:
         flow_rate_error: 0.099  # measured +0.0788, + 0.02
         separation_error_gaps: 0.051  # measured -0.0307, + 0.02
         pressure_rms_error: 0.071  # measured +0.0506, + 0.02
         pressure_max_error: 0.151  # measured +0.1308, + 0.02
         velum_force_error: 0.026  # measured +0.0050, + 0.02
+        velum_response_error: 0.059  # measured -0.0387, + 0.02
+        face_displacement_rms_error: 0.057  # measured +0.0368, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.026  # measured -0.0055, + 0.02
         separation_error_gaps: 1.483  # measured -1.4630, + 0.02

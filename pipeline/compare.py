@@ -16,7 +16,10 @@ of the flow theory at equal Delta p; one row per model, ``flow_model`` naming it
 - ``velum_force_error`` = (F_reduced - F_cfd) / (Delta p L w) for the y force on the upper wall
   (the velum in the reduced solver's shapes) over the channel's own length L and depth w: the
   net force is a difference of suction and overpressure that can nearly cancel, so it is
-  measured against the force scale Delta p L w rather than against itself.
+  measured against the force scale Delta p L w rather than against itself;
+- on a shape from the reduced solver (its velum state given), ``velum_response_error`` and
+  ``face_displacement_rms_error``: the FE velum's static response to the reduced load against
+  its response to the CFD's wall load (pipeline.response).
 """
 
 from __future__ import annotations
@@ -48,11 +51,11 @@ def reduced_answer(channel: Channel, dp_pa: float, **variant):
 
 
 def compare_models(channel: Channel, summary: dict, profiles: dict | None = None,
-                   models=FLOW_MODELS) -> list[dict]:
+                   models=FLOW_MODELS, velum=None) -> list[dict]:
     """One row per flow model (:func:`compare`), the production model first."""
     production = production_flow_options()["model"]
     ordered = [production] + [m for m in models if m != production]
-    return [compare(channel, summary, profiles, model=m) for m in ordered]
+    return [compare(channel, summary, profiles, velum=velum, model=m) for m in ordered]
 
 
 def first_separation_after(summary: dict, x_throat: float) -> float | None:
@@ -61,11 +64,14 @@ def first_separation_after(summary: dict, x_throat: float) -> float | None:
     return min(points) if points else None
 
 
-def compare(channel: Channel, summary: dict, profiles: dict | None = None, **variant) -> dict:
+def compare(channel: Channel, summary: dict, profiles: dict | None = None, velum=None,
+            **variant) -> dict:
     """One row of the error table (see the module docstring) of the production reduced model,
     or of the variant ``variant`` (options of :func:`reduced_answer`). A model that has no
     answer for the channel (InputError) leaves its errors empty and says why in
-    ``flow_model_note``; one used outside its data says so there too."""
+    ``flow_model_note``; one used outside its data says so there too. ``velum``: the
+    reduced solver's velum state of this shape (pipeline.response.VelumState), for the
+    one-way response check."""
     dp = summary.get("pressure_drop_pa")
     options = {**production_flow_options(), **variant}
     row = {"channel": channel.name, "flow_model": options["model"],
@@ -123,4 +129,8 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, **var
     f_red = float(reduced.upper_force_n[1])
     row.update({"velum_force_cfd_n": f_cfd, "velum_force_reduced_n": f_red,
                 "velum_force_error": (f_red - f_cfd) / (dp * channel.length_m * channel.depth_m)})
+    if velum is not None and profiles is not None:
+        from pipeline.response import response_errors
+
+        row.update(response_errors(velum, profiles, summary, reduced))
     return row

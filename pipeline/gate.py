@@ -33,12 +33,18 @@ from channel_format import load_channel, read_mapping_file
 from pipeline.channels import channel_path, result_dir
 from pipeline.compare import FLOW_MODELS, compare
 from pipeline.post import read_wall_csv
+from pipeline.response import STATES_FILE, read_state
 from reduced_model import production_flow_options
 
 ROOT = Path(__file__).resolve().parents[1]
 TOLERANCES = ROOT / "cases" / "tolerances.yaml"
+#: The reduced solver's velum states of the shapes it made (pipeline.response), whose names
+#: start with REDUCED_SHAPES.
+STATES = Path("results") / "reduced" / "baseline" / STATES_FILE
+REDUCED_SHAPES = "baseline_t"
+RESPONSE_METRICS = ("velum_response_error", "face_displacement_rms_error")
 METRICS = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error",
-           "pressure_max_error", "velum_force_error")
+           "pressure_max_error", "velum_force_error", *RESPONSE_METRICS)
 
 
 def load_tolerances(path: Path = TOLERANCES) -> dict:
@@ -68,7 +74,8 @@ def errors(name: str, level: str, root: Path = ROOT, **variant) -> dict:
     summary = json.loads((folder / "summary.json").read_text())
     channel = load_channel(channel_path(name, root))
     profiles = read_wall_csv(folder / "walls.csv") or None
-    return compare(channel, summary, profiles, **variant)
+    velum = read_state(Path(root) / STATES, name)
+    return compare(channel, summary, profiles, velum=velum, **variant)
 
 
 def bounds(tolerances: dict, model: str, name: str) -> dict:
@@ -96,6 +103,8 @@ def check(tolerances: dict, root: Path = ROOT, model: str | None = None, **varia
             failures.append(f"{name}/{level}: the CFD run did not converge ({row.get('status')})")
             continue
         for metric, (limit, kind) in bounds(tolerances, model, name).items():
+            if metric in RESPONSE_METRICS and not name.startswith(REDUCED_SHAPES):
+                continue  # no velum behind this channel
             value = row.get(metric)
             if value is None:
                 failures.append(f"{model} {name}/{level}: {metric} could not be measured "

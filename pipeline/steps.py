@@ -16,7 +16,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from channel_format import Channel, ChannelError, load_channel, write_channel
-from pipeline import plots, tables
+from pipeline import plots, response, tables
 from pipeline.compare import compare_models, first_separation_after, reduced_answer
 from pipeline.foam import RunReport, import_mesh, map_fields, solve, time_dirs, write_case
 from pipeline.mesh import mesh_channel
@@ -52,9 +52,16 @@ def reduced_baseline_step(case_file: Path, duration_s: float, shape_interval_s: 
     the comparison)."""
     from reduced_model import load_case, run_case, write_run
 
-    case = load_case(case_file, overrides=[f"drive.duration_s={duration_s}",
-                                           f"output.shape_interval_s={shape_interval_s}"])
-    write_run(run_case(case), run_dir)
+    overrides = [f"drive.duration_s={duration_s}", f"output.shape_interval_s={shape_interval_s}"]
+    case = load_case(case_file, overrides=overrides)
+    result = run_case(case)
+    write_run(result, run_dir)
+    records = {round(r.t_s, 9): r for r in result.run.records}
+    missing = [t for t in shape_times_s if round(t, 9) not in records]
+    if missing:
+        raise ChannelError(f"{case_file}: the run has no state at t = {missing} s")
+    response.write_states(run_dir / response.STATES_FILE, case_file, overrides, names,
+                          shape_times_s, [records[round(t, 9)].dofs for t in shape_times_s])
     for time_s, name, out in zip(shape_times_s, names, channel_files):
         tag = f"_t{time_s:.4f}.yaml"
         matches = sorted((run_dir / "shapes").glob(f"shape_*{tag}"))
@@ -223,13 +230,18 @@ def validity_warnings(channel: Channel, flow_rate_m3s: float | None) -> list[str
 
 
 def compare_step(channel_file: Path, summary_json: Path, walls_csv: Path, comparison_json: Path,
-                 errors_csv: Path, pressure_png: Path) -> None:
+                 errors_csv: Path, pressure_png: Path, states_npz: Path | None = None) -> None:
     """Every flow model against one CFD result: comparison.json (a list of rows, the
-    production model first), errors.csv (the same rows as a table) and wall_pressure.png."""
+    production model first), errors.csv (the same rows as a table) and wall_pressure.png.
+    ``states_npz``: the reduced run's velum states, for a channel made by it (the one-way
+    response check, pipeline.response)."""
     channel = load_channel(channel_file)
     summary = json.loads(summary_json.read_text())
     profiles = read_wall_csv(walls_csv)
-    rows = compare_models(channel, summary, profiles or None)
+    velum = response.read_state(states_npz, channel.name) if states_npz else None
+    if states_npz and velum is None:
+        raise ChannelError(f"{states_npz}: no velum state for channel {channel.name}")
+    rows = compare_models(channel, summary, profiles or None, velum=velum)
     dp = summary.get("pressure_drop_pa")
     if profiles and dp:
         answers = {}

@@ -14,11 +14,13 @@ ERROR_COLUMNS = [
     "flow_rate_fluctuation", "flow_rate_cfd_m3s", "flow_rate_reduced_m3s", "flow_rate_error",
     "pressure_drop_cfd_pa", "x_sep_cfd_m", "x_sep_reduced_m", "separation_error_gaps",
     "cfd_area_ratio", "separation_ratio_reduced", "pressure_rms_error", "pressure_max_error",
-    "velum_force_cfd_n", "velum_force_reduced_n", "velum_force_error", "validity_warnings",
-    "flow_model_note"]
+    "velum_force_cfd_n", "velum_force_reduced_n", "velum_force_error", "tip_uy_cfd_m",
+    "tip_uy_reduced_m", "velum_response_error", "face_displacement_rms_error",
+    "validity_warnings", "flow_model_note"]
 #: The metrics shown side by side per flow model.
 SIDE_BY_SIDE = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error",
-                "pressure_max_error", "velum_force_error")
+                "pressure_max_error", "velum_force_error", "velum_response_error",
+                "face_displacement_rms_error")
 UNCERTAINTY_COLUMNS = ["flow_rate_cfd_uncertainty", "flow_rate_verdict",
                        "separation_cfd_uncertainty_gaps", "separation_verdict",
                        "status_laminar", "flow_rate_error_laminar", "model_form_flow_uncertainty",

@@ -7,7 +7,7 @@
 from glob import glob
 from pathlib import Path
 
-from pipeline import calibrate, constrictions, steps
+from pipeline import calibrate, constrictions, response, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
 from reduced_model import sweep as study
@@ -46,7 +46,8 @@ SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
 POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/plots.py",
                                                 "pipeline/mesh.py", "pipeline/blocks.py")
 COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
-    "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py")
+    "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py",
+    "pipeline/response.py")
 CALIBRATION_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_SOURCE + code(
     "pipeline/calibrate.py", "pipeline/constrictions.py")
 TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",
@@ -62,6 +63,15 @@ def channel_file(wildcards):
     if wildcards.name.startswith("baseline_t"):
         checkpoints.reduced_baseline.get()
     return str(channel_path(wildcards.name))
+
+
+def velum_states(wildcards):
+    """The reduced run's velum states (in its output folder) for a shape it made: the one-way
+    response check of the comparison (pipeline/response.py); nothing for other channels."""
+    if wildcards.name in BASELINE_NAMES:
+        checkpoints.reduced_baseline.get()
+        return ["results/reduced/baseline"]
+    return []
 
 
 def coarser_case(reference_dir=""):

@@ -7,6 +7,7 @@ rule compare:
         channel=channel_file,
         summary="results/cfd/{name}/{level}/summary.json",
         walls="results/cfd/{name}/{level}/walls.csv",
+        states=velum_states,
         code=COMPARE_CODE,
     output:
         comparison="results/cfd/{name}/{level}/comparison.json",
@@ -22,7 +23,9 @@ rule compare:
         with steps.logged(log[0]):
             steps.compare_step(Path(input.channel), Path(input.summary), Path(input.walls),
                                Path(output.comparison), Path(output.errors),
-                               Path(output.pressure))
+                               Path(output.pressure),
+                               states_npz=Path(input.states[0]) / response.STATES_FILE
+                               if input.states else None)
 
 
 use rule compare as compare_laminar with:
@@ -30,6 +33,7 @@ use rule compare as compare_laminar with:
         channel=channel_file,
         summary="results/cfd/{name}/{level}/laminar/summary.json",
         walls="results/cfd/{name}/{level}/laminar/walls.csv",
+        states=velum_states,
         code=COMPARE_CODE,
     output:
         comparison="results/cfd/{name}/{level}/laminar/comparison.json",
