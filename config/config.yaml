@@ -36,3 +36,14 @@ envelope:
   reynolds: [100, 500, 2000]
   gap_ratio: [0.2, 0.4]
   length_ratio: [1.5, 3.0]
+
+# The coupled answer checked against a CFD-coupled one (snakemake coupled, pipeline/coupled.py):
+# the velum at 30x the paper's E (not saturated: its coupled run is a hypopnea) in static
+# equilibrium under its CFD load at each imposed pressure drop, and under each reduced model's.
+coupled:
+  case: cases/paper/baseline.yaml
+  overrides: ["velum.youngs_modulus_pa=3e5"]
+  dp_pa: [50, 100, 200, 300, 400, 500, 600]
+  level: small
+  max_iterations: 15
+  tolerance_fraction: 0.01

@@ -96,12 +96,24 @@ def _built(config_json: str):
 
 def static_response(model, net_pressure_pa: np.ndarray) -> np.ndarray:
     """[u; p] of the velum (clamped at its attachment) under the net face pressure given at
-    its face's quadrature points."""
+    its face's quadrature points (a dead load on the reference face, as the coupled model's);
+    the linear velum's factorization is kept on the model for the next load."""
+    import scipy.sparse.linalg as spla
+
     from reduced_model.fem import Clamped
 
     load = model.solid.face_load.assemble_pressure(net_pressure_pa)
-    conditions = {tuple(model.geometry.attached_edges): Clamped()}
-    return model.body.solve_static(conditions, load=load).dofs
+    body = model.body
+    if not body.linear:
+        conditions = {tuple(model.geometry.attached_edges): Clamped()}
+        return body.solve_static(conditions, load=load).dofs
+    factor = getattr(model, "_static_factor", None)
+    if factor is None:
+        T = model.solid.T
+        factor = model._static_factor = (T, spla.splu((T.T @ body.stiffness_matrix @ T)
+                                                      .tocsc()))
+    T, lu = factor
+    return T @ lu.solve(T.T @ load)
 
 
 def cfd_face_pressure(model, state: VelumState, profiles: dict, summary: dict) -> np.ndarray:

@@ -124,3 +124,19 @@ def test_a_finer_level_starts_from_the_coarser_solution_it_declares(repo):
     inputs = job_inputs(snakemake(repo, "results/cfd/poiseuille/medium/solve.json", "-n",
                                   "--configfile", str(off)), "solve", "level=medium")
     assert not any(f.endswith("/case") for f in inputs)
+
+
+@needs_openfoam
+@pytest.mark.slow
+def test_the_coupled_target_plans_one_job_per_pressure_drop(repo):
+    """`snakemake coupled`: a job per imposed pressure drop of the config (the schema's
+    defaults here), then the collapse curves; the cluster profile plans the same."""
+    from snakemake.utils import validate
+
+    config = {"coupled": {}}
+    validate(config, str(ROOT / "workflow" / "schemas" / "config.schema.yaml"))
+    expected = sorted(f"dp={float(dp):g}" for dp in config["coupled"]["dp_pa"])
+    for extra in ((), ("--profile", "profiles/slurm")):
+        plan = planned(snakemake(repo, "coupled", "-n", *extra))
+        assert sorted(plan["coupled_point"]) == expected, plan
+        assert "coupled_collapse" in plan

@@ -15,5 +15,9 @@ default-resources:
   runtime: 30
 set-threads:
   solve: 4
+set-resources:
+  # a point of `snakemake coupled`: up to coupled.max_iterations CFD runs in a row
+  coupled_point:
+    runtime: 240
 config:
   threads_per_case: 4

@@ -7,7 +7,7 @@
 from glob import glob
 from pathlib import Path
 
-from pipeline import calibrate, constrictions, response, steps
+from pipeline import calibrate, constrictions, coupled, response, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
 from reduced_model import sweep as study

@@ -51,6 +51,40 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: [0.0025, 0.0075, 0.0125, 0.0175, 0.02]
+  coupled:
+    description: >-
+      the static collapse of `snakemake coupled`: the case's velum in equilibrium under its
+      CFD-computed load (a partitioned fixed point, pipeline/coupled.py) and under each
+      reduced flow model's, at each imposed pressure drop
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      case: {type: string, default: cases/paper/baseline.yaml}
+      overrides:
+        description: case overrides (KEY=VALUE); by default 30x the paper's E, not saturated
+        type: array
+        items: {type: string}
+        default: ["velum.youngs_modulus_pa=3e5"]
+      dp_pa:
+        description: imposed pressure drops (total pressure at the inlet over the outlet), Pa
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 10000}
+        default: [50, 100, 200, 300, 400, 500, 600]
+      level: {type: string, enum: [small, medium, fine], default: small}
+      max_iterations:
+        description: fixed-point iterations (CFD runs) per point before it stops unconverged
+        type: integer
+        minimum: 1
+        maximum: 100
+        default: 15
+      tolerance_fraction:
+        description: converged when the face moves less than this fraction of the minimum gap
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.01
   study:
     description: >-
       the sampled study `snakemake study` runs as chunks of runs (one Snakemake job each,

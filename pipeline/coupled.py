@@ -1,0 +1,463 @@
+"""The coupled answer itself: the velum's static equilibrium under its own flow's load, with the
+CFD as the flow (a partitioned fixed point) and with each reduced flow model (milliseconds).
+
+At a pressure drop dp the velum (the case's FE body, linear or neo-Hookean, clamped at its
+attachment) is in equilibrium when its displacement u is its static response to the load of the
+flow through the channel u makes with the wall:
+
+    u = S(L(u)),   S: the FE static solve,   L: the flow's net pressure on the face,
+
+L the CFD's wall pressure (mesh -> steady OpenFOAM -> wall data, the pipeline's own steps,
+each iteration's run judged as every CFD run is) or a reduced flow model's face pressure
+(reduced_model.fluid_load, as the coupled solver applies it). The fixed point is relaxed by
+Aitken's Delta^2 method on the face's displacement (Irons & Tuck 1969; Kuttler & Wall 2008,
+Comput. Mech. 43:61, as preCICE's "aitken"), and converged when the face's displacement changes
+by less than ``tolerance_fraction`` of the channel's minimum gap in an iteration. It stops
+unconverged after ``max_iterations``, and is flagged (never a converged row) when an iterate's
+CFD fails or does not converge, or the velum reaches the wall (the channel closes: no static
+flow to load it).
+
+Pressures: the CFD's are gauge pressures with the channel's outlet section at zero (the
+comparison's convention); its inlet section's pressure is the velum's other faces' (upstream),
+and the pressure drop across the channel, ``dp_pa``, is the CFD's own, measured, which exceeds
+the imposed one (``dp_nominal_pa``, the inlet's total pressure over the outlet's) by the
+recovery in the outlet extension. The reduced equilibria of a point are solved at the CFD's
+converged dp_pa, so every row of a point compares the flows at the same pressure drop across
+the channel.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import response
+
+#: Relaxation bounds of Aitken's factor (the first iteration takes OMEGA_0). Over-relaxation
+#: up to 2 speeds up the velum's fixed point, whose suction grows as the gap closes (a map
+#: with eigenvalues near +1); a step toward the wall is limited by MAX_GAP_CLOSURE anyway.
+OMEGA_0, OMEGA_MIN, OMEGA_MAX = 0.5, 0.05, 2.0
+#: A minimum gap at or below this is the velum on the wall: the channel closes.
+TOUCH_GAP_M = 1e-4
+#: An update may close at most this fraction of the current minimum gap: a relaxed step that
+#: would cross the wall is shortened (an iterate on the far side of the wall has no channel),
+#: so a velum whose equilibrium lies on the wall approaches it geometrically and is flagged.
+MAX_GAP_CLOSURE = 0.5
+
+
+@dataclass
+class Equilibrium:
+    """One point of a collapse curve."""
+
+    dp_pa: float
+    flow_model: str
+    min_gap_m: float | None
+    tip_uy_m: float | None
+    iterations: int
+    converged: bool
+    status: str = "converged"
+    note: str = ""
+    dp_nominal_pa: float | None = None
+    wall_time_s: float = 0.0
+    dofs: np.ndarray | None = field(default=None, repr=False)
+
+    def row(self) -> dict:
+        out = asdict(self)
+        out.pop("dofs")
+        return out
+
+
+COLUMNS = ("dp_pa", "flow_model", "min_gap_m", "tip_uy_m", "iterations", "converged", "status",
+           "note", "dp_nominal_pa", "wall_time_s")
+
+
+def face_load_of_flow(model, flow_model: str):
+    """A FaceFlowLoad of ``flow_model`` with the model's settings and its cut at separation."""
+    from reduced_model.fluid_load import FaceFlowLoad
+
+    base = model.fluid
+    fluid = FaceFlowLoad(base.wall, base.settings, flow_model, base.other_faces_choice,
+                         base.load_past_separation)
+    fluid.cut = base.cut
+    return fluid
+
+
+def min_gap(model, dofs) -> float:
+    """The channel's minimum gap (negative where the face would cross the wall)."""
+    gaps, _ = model.face_gaps(dofs)
+    return float(np.min(gaps))
+
+
+def tip_uy(model, dofs) -> float:
+    tip = int(np.argmax(model.face_points[:, 0]))
+    return float(dofs[model.face_dofs[tip, 1]])
+
+
+class Aitken:
+    """Aitken-relaxed fixed point on the face's displacement d: d_{k+1} = d_k + w_k r_k,
+    r_k = S(L(d_k)) - d_k, w_k = -w_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2."""
+
+    def __init__(self):
+        self.omega, self.residual = OMEGA_0, None
+
+    def update(self, current: np.ndarray, target: np.ndarray, limit=None) -> np.ndarray:
+        """The relaxed iterate; ``limit(step) -> fraction`` may shorten the step (and so the
+        factor the next update starts from)."""
+        r = target - current
+        if self.residual is not None:
+            dr = r - self.residual
+            denom = float(dr @ dr)
+            if denom > 0:
+                self.omega = float(np.clip(-self.omega * (self.residual @ dr) / denom,
+                                           OMEGA_MIN, OMEGA_MAX))
+        self.residual = r
+        if limit is not None:
+            self.omega *= limit(self.omega * r)
+        return current + self.omega * r
+
+
+def fixed_point(model, load_of, dp_pa: float, dofs0=None, tolerance_fraction: float = 0.01,
+                max_iterations: int = 50, flow_model: str = "", on_iteration=None
+                ) -> Equilibrium:
+    """u = S(L(u)) from ``dofs0`` (rest if None); ``load_of(dofs, iteration)`` returns the
+    net face pressure at the face's quadrature points, or raises FlowFailure to stop."""
+    start = time.perf_counter()
+    dofs = np.zeros(model.body.n_dofs) if dofs0 is None else np.asarray(dofs0, float).copy()
+    relax = Aitken()
+    for iteration in range(1, max_iterations + 1):
+        gap = min_gap(model, dofs)
+        if gap <= TOUCH_GAP_M:
+            return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs), iteration - 1,
+                               False, "touches_wall",
+                               f"the velum reaches the wall (gap {gap:.2e} m): the channel "
+                               "closes and carries no static flow", wall_time_s=_since(start),
+                               dofs=dofs)
+        try:
+            net = load_of(dofs, iteration)
+        except FlowFailure as exc:
+            return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs), iteration - 1,
+                               False, exc.status, str(exc), wall_time_s=_since(start),
+                               dofs=dofs)
+        target = response.static_response(model, net)
+
+        def keep_off_the_wall(step, dofs=dofs, gap=gap):
+            fraction = 1.0
+            for _ in range(30):
+                if min_gap(model, dofs + fraction * step) >= (1 - MAX_GAP_CLOSURE) * gap:
+                    return fraction
+                fraction *= 0.7
+            return fraction
+
+        new = relax.update(dofs, target, keep_off_the_wall)
+        change = float(np.max(np.abs(new[model.face_dofs] - dofs[model.face_dofs])))
+        if on_iteration is not None:
+            on_iteration(iteration, dofs, new, change, gap)
+        dofs = new
+        if change < tolerance_fraction * min_gap(model, dofs):
+            gap = min_gap(model, dofs)
+            status, converged, note = "converged", True, ""
+            if gap <= TOUCH_GAP_M:
+                status, converged = "touches_wall", False
+                note = f"the equilibrium lies on the wall (gap {gap:.2e} m)"
+            return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs), iteration,
+                               converged, status, note, wall_time_s=_since(start), dofs=dofs)
+    return Equilibrium(dp_pa, flow_model, min_gap(model, dofs), tip_uy(model, dofs),
+                       max_iterations, False, "not_converged",
+                       f"no fixed point within {max_iterations} iterations (last change "
+                       f"{change:.2e} m, tolerance {tolerance_fraction:g} of the gap)",
+                       wall_time_s=_since(start), dofs=dofs)
+
+
+class FlowFailure(Exception):
+    """An iterate's flow has no usable answer (a CFD run that failed or did not converge)."""
+
+    def __init__(self, status: str, message: str):
+        super().__init__(message)
+        self.status = status
+
+
+def _since(start: float) -> float:
+    return time.perf_counter() - start
+
+
+def reduced_equilibrium(model, dp_pa: float, flow_model: str, dofs0=None, **settings
+                        ) -> Equilibrium:
+    """The equilibrium with a reduced flow model at the pressure drop ``dp_pa``."""
+    fluid = face_load_of_flow(model, flow_model)
+    face = model.solid.face_load
+
+    def load_of(dofs, _iteration):
+        import warnings
+
+        from reduced_model.errors import InputError
+
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a model outside its data says so per run
+                flow = fluid.flow(model.face_position(dofs), dp_pa)
+        except InputError as exc:
+            raise FlowFailure("no_answer", f"{flow_model}: {exc}") from None
+        if flow.closed:
+            raise FlowFailure("touches_wall", "the reduced channel is closed")
+        x_q = face.points[0] + face.interpolate(dofs)[0]
+        return fluid.face_pressure(flow, x_q)
+
+    return fixed_point(model, load_of, dp_pa, dofs0, flow_model=flow_model, **settings)
+
+
+def channel_of_state(model, dofs, dp_pa: float, name: str, template):
+    """The rigid channel of the state ``dofs`` at the pressure drop ``dp_pa``, as a channel
+    file's content (the fluid and depth of ``template``, a Channel)."""
+    lower, upper = model.channel(dofs)
+    return replace(template, name=name, lower=lower, upper=upper, pressure_drop_pa=dp_pa,
+                   flow_rate_m3s=None, reduced={})
+
+
+def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, config: dict,
+                    template, dofs0=None, threads: int = 1, keep_cases: int = 1,
+                    log=print, **settings) -> tuple[Equilibrium, list[dict]]:
+    """The CFD-coupled equilibrium at the imposed pressure drop ``dp_nominal_pa``: every
+    iteration meshes the deformed channel, solves it steady and reads its wall pressure
+    (pipeline.steps), in ``folder``/iter_K (the last ``keep_cases`` iterations' OpenFOAM
+    cases are kept, with case.foam). Returns the equilibrium (dp_pa the CFD's own pressure
+    drop across the channel at the last iterate) and one row per iteration."""
+    from channel_format import write_channel
+    from pipeline import steps
+    from pipeline.post import read_wall_csv
+
+    folder.mkdir(parents=True, exist_ok=True)
+    history, last = [], {}
+
+    def load_of(dofs, iteration):
+        work = folder / f"iter_{iteration:02d}"
+        shutil.rmtree(work, ignore_errors=True)
+        work.mkdir(parents=True)
+        name = f"{folder.name}_iter{iteration:02d}"
+        channel_file = work / "channel.yaml"
+        write_channel(channel_of_state(model, dofs, dp_nominal_pa, name, template),
+                      channel_file)
+        t0 = time.perf_counter()
+        steps.mesh_step(channel_file, level, work / "mesh.msh", work / "mesh.json", config)
+        steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "case",
+                        threads, config)
+        steps.solve_step(channel_file, work / "case", threads, work / "solve.json", config)
+        steps.post_step(channel_file, work / "case", work / "solve.json", work / "mesh.json",
+                        level, work / "summary.json", work / "walls.csv",
+                        work / "velocity.png", config)
+        summary = json.loads((work / "summary.json").read_text())
+        entry = {"iteration": iteration, "status": summary["status"],
+                 "converged": summary["converged"], "dp_channel_pa": summary["pressure_drop_pa"],
+                 "flow_rate_m3s": summary.get("flow_rate_m3s"),
+                 "min_gap_m": min_gap(model, dofs), "tip_uy_m": tip_uy(model, dofs),
+                 "cfd_wall_time_s": time.perf_counter() - t0, "case": str(work / "case")}
+        history.append(entry)
+        log(f"  dp {dp_nominal_pa:g} Pa, iteration {iteration}: CFD {summary['status']}, "
+            f"gap {entry['min_gap_m'] * 1e3:.3f} mm, {entry['cfd_wall_time_s']:.0f} s")
+        for old in sorted(folder.glob("iter_*"))[:-keep_cases]:
+            shutil.rmtree(old / "case", ignore_errors=True)
+            (old / "mesh.msh").unlink(missing_ok=True)
+        if not summary["converged"]:
+            raise FlowFailure(f"cfd_{summary['status']}",
+                              f"iteration {iteration}: the CFD run {summary['status']}: "
+                              f"{summary.get('status_message', '')}")
+        profiles = read_wall_csv(work / "walls.csv")
+        state = response.VelumState(case_file="", overrides=(), time_s=0.0, dofs=dofs)
+        last["dp"] = summary["pressure_drop_pa"]
+        return response.cfd_face_pressure(model, state, profiles, summary)
+
+    point = fixed_point(model, load_of, dp_nominal_pa, dofs0, flow_model="cfd", **settings)
+    point.dp_nominal_pa = dp_nominal_pa
+    if "dp" in last:
+        point.dp_pa = float(last["dp"])
+    return point, history
+
+
+def write_collapse(points: list[Equilibrium], csv_path: Path) -> None:
+    with open(csv_path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
+        writer.writeheader()
+        for p in points:
+            writer.writerow({k: v for k, v in p.row().items() if k in COLUMNS})
+
+
+def read_collapse(csv_path: Path) -> list[dict]:
+    with open(csv_path) as handle:
+        return list(csv.DictReader(handle))
+
+
+def collapse_plot(rows: list[dict], png: Path, title: str = "") -> None:
+    """Minimum gap against dp per flow model; unconverged points hollow, the last CFD point's
+    status written beside it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    models = list(dict.fromkeys(r["flow_model"] for r in rows))
+    for model_name in models:
+        mine = sorted((r for r in rows if r["flow_model"] == model_name and r["min_gap_m"]),
+                      key=lambda r: float(r["dp_pa"]))
+        if not mine:
+            continue
+        dp = np.array([float(r["dp_pa"]) for r in mine])
+        gap = np.array([float(r["min_gap_m"]) for r in mine]) * 1e3
+        ok = np.array([str(r["converged"]) == "True" for r in mine])
+        style = dict(color="k", lw=2.2, zorder=3) if model_name == "cfd" else dict(lw=1.2)
+        line, = ax.plot(dp[ok], gap[ok], "o-", label=model_name, ms=4, **style)
+        if (~ok).any():
+            ax.plot(dp[~ok], gap[~ok], "o", mfc="none", color=line.get_color(), ms=7)
+    ax.set_xlabel("pressure drop across the channel Δp (Pa)")
+    ax.set_ylabel("minimum gap (mm)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, title="flow (hollow: not converged)")
+    ax.set_title(title or "Static collapse of the velum: CFD-coupled and reduced-coupled",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=140)
+    plt.close(fig)
+
+
+# -- the workflow's steps ---------------------------------------------------------------------
+
+def case_and_model(case_file: Path, overrides=()):
+    """(case, coupled model) of ``case_file`` with ``overrides``."""
+    from reduced_model.case import load_case
+    from reduced_model.coupling import CoupledModel
+    from reduced_model.runner import build_geometry, build_parameters
+
+    case = load_case(case_file, overrides=list(overrides))
+    return case, CoupledModel(build_geometry(case), build_parameters(case))
+
+
+def initial_gap(case_file: Path, overrides=()) -> float:
+    """The case's minimum gap at rest."""
+    _, model = case_and_model(case_file, overrides)
+    return min_gap(model, np.zeros(model.body.n_dofs))
+
+
+def template_channel(case, model):
+    """The fluid and depth of the case's channels (walls filled in per state)."""
+    from channel_format import Channel
+
+    rest = np.zeros(model.body.n_dofs)
+    lower, upper = model.channel(rest)
+    config = case.config
+    return Channel(name="template", lower=lower, upper=upper, depth_m=float(model.params.depth_m),
+                   density_kg_m3=float(config["fluid"]["density_kg_m3"]),
+                   kinematic_viscosity_m2_s=float(config["fluid"]["kinematic_viscosity_m2_s"]),
+                   inlet_profile="uniform", pressure_drop_pa=1.0, model="auto")
+
+
+def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, folder: Path,
+               config: dict, threads: int = 1, max_iterations: int = 15,
+               tolerance_fraction: float = 0.01, log=print) -> list[dict]:
+    """One point of the collapse curves: the CFD-coupled equilibrium at the imposed pressure
+    drop (started from the production reduced model's, the nearest cheap guess), then every
+    reduced flow model's at the CFD's own pressure drop across the channel, from rest.
+    Writes ``point.json`` (its rows) last and ``iterations.csv`` (the CFD iterations)."""
+    from reduced_model import production_flow_options
+    from reduced_model.flow import MODELS
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    case, model = case_and_model(case_file, overrides)
+    settings = dict(tolerance_fraction=tolerance_fraction)
+    production = production_flow_options()["model"]
+    guess = reduced_equilibrium(model, dp_nominal_pa, production, max_iterations=100,
+                                **settings)
+    log(f"dp {dp_nominal_pa:g} Pa: start from the {production} equilibrium "
+        f"({guess.status}, gap {max(guess.min_gap_m, 0) * 1e3:.3f} mm)")
+    cfd, history = cfd_equilibrium(model, dp_nominal_pa, folder / "cfd", level, config,
+                                   template_channel(case, model),
+                                   dofs0=guess.dofs if guess.converged else None,
+                                   threads=threads, max_iterations=max_iterations, log=log,
+                                   **settings)
+    points = [cfd]
+    for flow_model in MODELS:
+        point = reduced_equilibrium(model, cfd.dp_pa, flow_model, max_iterations=100,
+                                    **settings)
+        point.dp_nominal_pa = dp_nominal_pa
+        points.append(point)
+    rows = [p.row() for p in points]
+    for row in rows:
+        if row["min_gap_m"] is not None:
+            row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0)
+    with open(folder / "iterations.csv", "w", newline="") as handle:
+        fields = ["iteration", "status", "converged", "dp_channel_pa", "flow_rate_m3s",
+                  "min_gap_m", "tip_uy_m", "cfd_wall_time_s", "case"]
+        writer = csv.DictWriter(handle, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(history)
+    (folder / "point.json").write_text(json.dumps(rows, indent=2, default=float))
+    log(f"dp {dp_nominal_pa:g} Pa: CFD-coupled {cfd.status} after {cfd.iterations} iterations, "
+        f"gap {max(cfd.min_gap_m or 0, 0) * 1e3:.3f} mm at dp {cfd.dp_pa:.1f} Pa across the "
+        "channel")
+    return rows
+
+
+def effort_at_gap(rows: list[dict], gap_m: float) -> float | None:
+    """The pressure drop at which a collapse curve's converged points reach ``gap_m``
+    (linear interpolation; None if they never do)."""
+    good = sorted(((float(r["dp_pa"]), float(r["min_gap_m"])) for r in rows
+                   if str(r["converged"]) == "True"), key=lambda p: p[0])
+    for (dp0, g0), (dp1, g1) in zip(good[:-1], good[1:]):
+        if g0 >= gap_m >= g1 and g0 != g1:
+            return dp0 + (g0 - gap_m) / (g0 - g1) * (dp1 - dp0)
+    return None
+
+
+def collapse_step(point_files: list[Path], csv_path: Path, png: Path, md: Path,
+                  initial_gap_m: float) -> list[dict]:
+    """collapse.csv (every point of every model), collapse.png (the curves) and collapse.md
+    (per model: the efforts that close the gap to 1/2 and 1/4 of its initial value, against
+    the CFD-coupled ones, and the gap difference on the CFD's converged points)."""
+    rows = [row for f in point_files for row in json.loads(Path(f).read_text())]
+    rows.sort(key=lambda r: (r["flow_model"] != "cfd", r["flow_model"], float(r["dp_pa"])))
+    with open(csv_path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    collapse_plot(rows, png)
+    models = list(dict.fromkeys(r["flow_model"] for r in rows))
+    cfd_rows = [r for r in rows if r["flow_model"] == "cfd"]
+    by_nominal = {(r["flow_model"], float(r["dp_nominal_pa"])): r for r in rows}
+    lines = ["# Static collapse: CFD-coupled against reduced-coupled", "",
+             f"Initial minimum gap {initial_gap_m * 1e3:g} mm. Efforts: the pressure drop "
+             "across the channel at which the equilibrium gap falls to 1/2 and 1/4 of it "
+             "(interpolated on converged points). Gap difference: each model's equilibrium "
+             "gap minus the CFD-coupled one at the same pressure drop, over the CFD's "
+             "converged points, as a fraction of the initial gap.", "",
+             "| flow | effort to 1/2 gap (Pa) | effort to 1/4 gap (Pa) | gap difference: mean "
+             "| max | converged points |", "|---|---|---|---|---|---|"]
+    cfd_ok = [r for r in cfd_rows if str(r["converged"]) == "True"]
+    for model_name in models:
+        mine = [r for r in rows if r["flow_model"] == model_name]
+        efforts = [effort_at_gap(mine, f * initial_gap_m) for f in (0.5, 0.25)]
+        diffs = []
+        if model_name != "cfd":
+            for c in cfd_ok:
+                r = by_nominal.get((model_name, float(c["dp_nominal_pa"])))
+                if r is not None and str(r["converged"]) == "True":
+                    diffs.append((float(r["min_gap_m"]) - float(c["min_gap_m"]))
+                                 / initial_gap_m)
+        cells = [model_name] + [f"{e:.0f}" if e is not None else "not reached"
+                                for e in efforts]
+        cells += ([f"{np.mean(diffs):+.3f}", f"{np.max(np.abs(diffs)):.3f}"] if diffs
+                  else ["–", "–"])
+        cells.append(f"{sum(str(r['converged']) == 'True' for r in mine)} of {len(mine)}")
+        lines.append("| " + " | ".join(cells) + " |")
+    flagged = [r for r in rows if str(r["converged"]) != "True"]
+    if flagged:
+        lines += ["", "Points not converged (never read as equilibria):", ""]
+        lines += [f"- {r['flow_model']} at {float(r['dp_pa']):.0f} Pa: {r['status']}: "
+                  f"{r['note']}" for r in flagged]
+    md.write_text("\n".join(lines) + "\n")
+    return rows
