@@ -18,12 +18,13 @@ CFD fails or does not converge, or the velum reaches the wall (the channel close
 flow to load it).
 
 Pressures: the CFD's are gauge pressures with the channel's outlet section at zero (the
-comparison's convention); its inlet section's pressure is the velum's other faces' (upstream),
-and the pressure drop across the channel, ``dp_pa``, is the CFD's own, measured, which exceeds
-the imposed one (``dp_nominal_pa``, the inlet's total pressure over the outlet's) by the
-recovery in the outlet extension. The reduced equilibria of a point are solved at the CFD's
-converged dp_pa, so every row of a point compares the flows at the same pressure drop across
-the channel.
+comparison's convention); its inlet section's pressure is the velum's other faces' (upstream).
+A point's pressure drop is read two ways (``dp_reference``): ``imposed``, the effort (the
+CFD's inlet total pressure over its outlet: what a breath's dp(t) is to the reduced solver),
+and ``channel``, the CFD's own drop across the channel (the comparison tables' convention),
+larger than the imposed one by the pressure the jet recovers past the channel. Every reduced
+model's equilibrium is solved at both, so each row of a point compares the flows at the same
+pressure drop read the same way.
 """
 
 from __future__ import annotations
@@ -65,6 +66,8 @@ class Equilibrium:
     note: str = ""
     dp_nominal_pa: float | None = None
     wall_time_s: float = 0.0
+    dp_reference: str = "imposed"
+    dp_channel_pa: float | None = None
     dofs: np.ndarray | None = field(default=None, repr=False)
 
     def row(self) -> dict:
@@ -74,7 +77,12 @@ class Equilibrium:
 
 
 COLUMNS = ("dp_pa", "flow_model", "min_gap_m", "tip_uy_m", "iterations", "converged", "status",
-           "note", "dp_nominal_pa", "wall_time_s")
+           "note", "dp_reference", "dp_nominal_pa", "dp_channel_pa", "wall_time_s")
+#: The two ways a point's pressure drop is read: ``imposed``, the effort (the inlet's total
+#: pressure over the outlet's, the CFD's boundary condition, the breath's dp(t) of a run), and
+#: ``channel``, the CFD's own drop across the channel (inlet section to outlet section, the
+#: comparison tables' convention), larger by the pressure the jet recovers downstream.
+DP_REFERENCES = ("imposed", "channel")
 
 
 def face_load_of_flow(model, flow_model: str):
@@ -225,8 +233,8 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
     """The CFD-coupled equilibrium at the imposed pressure drop ``dp_nominal_pa``: every
     iteration meshes the deformed channel, solves it steady and reads its wall pressure
     (pipeline.steps), in ``folder``/iter_K (the last ``keep_cases`` iterations' OpenFOAM
-    cases are kept, with case.foam). Returns the equilibrium (dp_pa the CFD's own pressure
-    drop across the channel at the last iterate) and one row per iteration."""
+    cases are kept, with case.foam). Returns the equilibrium (``dp_channel_pa`` the CFD's own
+    drop across the channel at the last converged iterate) and one row per iteration."""
     from channel_format import write_channel
     from pipeline import steps
     from pipeline.post import read_wall_csv
@@ -273,59 +281,9 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
 
     point = fixed_point(model, load_of, dp_nominal_pa, dofs0, flow_model="cfd", **settings)
     point.dp_nominal_pa = dp_nominal_pa
-    if "dp" in last:
-        point.dp_pa = float(last["dp"])
+    point.dp_channel_pa = float(last["dp"]) if "dp" in last else None
     return point, history
 
-
-def write_collapse(points: list[Equilibrium], csv_path: Path) -> None:
-    with open(csv_path, "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
-        writer.writeheader()
-        for p in points:
-            writer.writerow({k: v for k, v in p.row().items() if k in COLUMNS})
-
-
-def read_collapse(csv_path: Path) -> list[dict]:
-    with open(csv_path) as handle:
-        return list(csv.DictReader(handle))
-
-
-def collapse_plot(rows: list[dict], png: Path, title: str = "") -> None:
-    """Minimum gap against dp per flow model; unconverged points hollow, the last CFD point's
-    status written beside it."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    models = list(dict.fromkeys(r["flow_model"] for r in rows))
-    for model_name in models:
-        mine = sorted((r for r in rows if r["flow_model"] == model_name and r["min_gap_m"]),
-                      key=lambda r: float(r["dp_pa"]))
-        if not mine:
-            continue
-        dp = np.array([float(r["dp_pa"]) for r in mine])
-        gap = np.array([float(r["min_gap_m"]) for r in mine]) * 1e3
-        ok = np.array([str(r["converged"]) == "True" for r in mine])
-        style = dict(color="k", lw=2.2, zorder=3) if model_name == "cfd" else dict(lw=1.2)
-        line, = ax.plot(dp[ok], gap[ok], "o-", label=model_name, ms=4, **style)
-        if (~ok).any():
-            ax.plot(dp[~ok], gap[~ok], "o", mfc="none", color=line.get_color(), ms=7)
-    ax.set_xlabel("pressure drop across the channel Δp (Pa)")
-    ax.set_ylabel("minimum gap (mm)")
-    ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, title="flow (hollow: not converged)")
-    ax.set_title(title or "Static collapse of the velum: CFD-coupled and reduced-coupled",
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(png, dpi=140)
-    plt.close(fig)
-
-
-# -- the workflow's steps ---------------------------------------------------------------------
 
 def case_and_model(case_file: Path, overrides=()):
     """(case, coupled model) of ``case_file`` with ``overrides``."""
@@ -358,13 +316,12 @@ def template_channel(case, model):
 
 def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, folder: Path,
                config: dict, threads: int = 1, max_iterations: int = 15,
-               tolerance_fraction: float = 0.01, log=print) -> list[dict]:
-    """One point of the collapse curves: the CFD-coupled equilibrium at the imposed pressure
-    drop (started from the production reduced model's, the nearest cheap guess), then every
-    reduced flow model's at the CFD's own pressure drop across the channel, from rest.
-    Writes ``point.json`` (its rows) last and ``iterations.csv`` (the CFD iterations)."""
+               tolerance_fraction: float = 0.01, log=print) -> dict:
+    """One CFD-coupled point: the equilibrium at the imposed pressure drop, started from the
+    production reduced model's (the nearest cheap guess). Writes ``iterations.csv`` (the CFD
+    iterations) and, last, ``point.json`` (the CFD row, with its state for the reduced
+    models' rows that collapse_step adds)."""
     from reduced_model import production_flow_options
-    from reduced_model.flow import MODELS
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -380,26 +337,40 @@ def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, fol
                                    dofs0=guess.dofs if guess.converged else None,
                                    threads=threads, max_iterations=max_iterations, log=log,
                                    **settings)
-    points = [cfd]
-    for flow_model in MODELS:
-        point = reduced_equilibrium(model, cfd.dp_pa, flow_model, max_iterations=100,
-                                    **settings)
-        point.dp_nominal_pa = dp_nominal_pa
-        points.append(point)
-    rows = [p.row() for p in points]
-    for row in rows:
-        if row["min_gap_m"] is not None:
-            row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0)
     with open(folder / "iterations.csv", "w", newline="") as handle:
         fields = ["iteration", "status", "converged", "dp_channel_pa", "flow_rate_m3s",
                   "min_gap_m", "tip_uy_m", "cfd_wall_time_s", "case"]
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         writer.writerows(history)
-    (folder / "point.json").write_text(json.dumps(rows, indent=2, default=float))
+    row = cfd.row()
+    row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0) if row["min_gap_m"] is not None \
+        else None
+    (folder / "point.json").write_text(json.dumps(row, indent=2, default=float))
     log(f"dp {dp_nominal_pa:g} Pa: CFD-coupled {cfd.status} after {cfd.iterations} iterations, "
-        f"gap {max(cfd.min_gap_m or 0, 0) * 1e3:.3f} mm at dp {cfd.dp_pa:.1f} Pa across the "
-        "channel")
+        f"gap {max(cfd.min_gap_m or 0, 0) * 1e3:.3f} mm (dp across the channel "
+        f"{cfd.dp_channel_pa or float('nan'):.1f} Pa)")
+    return row
+
+
+def reduced_rows(model, cfd_rows: list[dict], flow_models, tolerance_fraction: float = 0.01
+                 ) -> list[dict]:
+    """Every reduced model's equilibrium at each CFD point's imposed pressure drop and, where
+    the CFD measured one, at its drop across the channel (milliseconds each)."""
+    rows = []
+    for c in cfd_rows:
+        drops = [("imposed", float(c["dp_nominal_pa"]))]
+        if c.get("dp_channel_pa"):
+            drops.append(("channel", float(c["dp_channel_pa"])))
+        for reference, dp in drops:
+            for flow_model in flow_models:
+                point = reduced_equilibrium(model, dp, flow_model, max_iterations=100,
+                                            tolerance_fraction=tolerance_fraction)
+                point.dp_reference, point.dp_nominal_pa = reference, float(c["dp_nominal_pa"])
+                point.dp_channel_pa = c.get("dp_channel_pa")
+                row = point.row()
+                row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0)
+                rows.append(row)
     return rows
 
 
@@ -415,49 +386,107 @@ def effort_at_gap(rows: list[dict], gap_m: float) -> float | None:
 
 
 def collapse_step(point_files: list[Path], csv_path: Path, png: Path, md: Path,
-                  initial_gap_m: float) -> list[dict]:
-    """collapse.csv (every point of every model), collapse.png (the curves) and collapse.md
-    (per model: the efforts that close the gap to 1/2 and 1/4 of its initial value, against
-    the CFD-coupled ones, and the gap difference on the CFD's converged points)."""
-    rows = [row for f in point_files for row in json.loads(Path(f).read_text())]
-    rows.sort(key=lambda r: (r["flow_model"] != "cfd", r["flow_model"], float(r["dp_pa"])))
+                  case_file: Path, overrides=(), tolerance_fraction: float = 0.01
+                  ) -> list[dict]:
+    """collapse.csv (the CFD-coupled points and every reduced model's, at the imposed pressure
+    drop and at the CFD's drop across the channel), collapse.png (the curves, one panel per
+    reading of dp) and collapse.md (per model and reading: the efforts that close the gap to
+    1/2 and 1/4 of its initial value, and its gap against the CFD-coupled one)."""
+    from reduced_model.flow import MODELS
+
+    _, model = case_and_model(case_file, overrides)
+    initial = min_gap(model, np.zeros(model.body.n_dofs))
+    cfd_rows = [json.loads(Path(f).read_text()) for f in point_files]
+    cfd_rows.sort(key=lambda r: float(r["dp_nominal_pa"]))
+    rows = []
+    for c in cfd_rows:
+        rows.append({**c, "dp_reference": "imposed", "dp_pa": c["dp_nominal_pa"]})
+        if c.get("dp_channel_pa"):
+            rows.append({**c, "dp_reference": "channel", "dp_pa": c["dp_channel_pa"]})
+    rows += reduced_rows(model, cfd_rows, list(MODELS), tolerance_fraction)
+    rows.sort(key=lambda r: (r["dp_reference"], r["flow_model"] != "cfd", r["flow_model"],
+                             float(r["dp_pa"])))
     with open(csv_path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
     collapse_plot(rows, png)
-    models = list(dict.fromkeys(r["flow_model"] for r in rows))
-    cfd_rows = [r for r in rows if r["flow_model"] == "cfd"]
-    by_nominal = {(r["flow_model"], float(r["dp_nominal_pa"])): r for r in rows}
+    md.write_text(collapse_markdown(rows, initial))
+    return rows
+
+
+def collapse_markdown(rows: list[dict], initial_gap_m: float) -> str:
     lines = ["# Static collapse: CFD-coupled against reduced-coupled", "",
-             f"Initial minimum gap {initial_gap_m * 1e3:g} mm. Efforts: the pressure drop "
-             "across the channel at which the equilibrium gap falls to 1/2 and 1/4 of it "
-             "(interpolated on converged points). Gap difference: each model's equilibrium "
-             "gap minus the CFD-coupled one at the same pressure drop, over the CFD's "
-             "converged points, as a fraction of the initial gap.", "",
-             "| flow | effort to 1/2 gap (Pa) | effort to 1/4 gap (Pa) | gap difference: mean "
-             "| max | converged points |", "|---|---|---|---|---|---|"]
-    cfd_ok = [r for r in cfd_rows if str(r["converged"]) == "True"]
-    for model_name in models:
-        mine = [r for r in rows if r["flow_model"] == model_name]
-        efforts = [effort_at_gap(mine, f * initial_gap_m) for f in (0.5, 0.25)]
-        diffs = []
-        if model_name != "cfd":
-            for c in cfd_ok:
-                r = by_nominal.get((model_name, float(c["dp_nominal_pa"])))
-                if r is not None and str(r["converged"]) == "True":
-                    diffs.append((float(r["min_gap_m"]) - float(c["min_gap_m"]))
-                                 / initial_gap_m)
-        cells = [model_name] + [f"{e:.0f}" if e is not None else "not reached"
-                                for e in efforts]
-        cells += ([f"{np.mean(diffs):+.3f}", f"{np.max(np.abs(diffs)):.3f}"] if diffs
-                  else ["–", "–"])
-        cells.append(f"{sum(str(r['converged']) == 'True' for r in mine)} of {len(mine)}")
-        lines.append("| " + " | ".join(cells) + " |")
+             f"Initial minimum gap {initial_gap_m * 1e3:g} mm. Efforts: the pressure drop at "
+             "which the equilibrium gap falls to 1/2 and 1/4 of it (interpolated on converged "
+             "points). Gap difference: the model's equilibrium gap minus the CFD-coupled one "
+             "at the same pressure drop, on the CFD's converged points, over the initial gap. "
+             "imposed: dp is the effort (the CFD's inlet total pressure over its outlet); "
+             "channel: dp is the CFD's own drop across the channel.", ""]
+    for reference in DP_REFERENCES:
+        mine = [r for r in rows if r["dp_reference"] == reference]
+        if not mine:
+            continue
+        lines += [f"## dp {reference}", "",
+                  "| flow | effort to 1/2 gap (Pa) | effort to 1/4 gap (Pa) | gap difference: "
+                  "mean | max | converged points |", "|---|---|---|---|---|---|"]
+        cfd_ok = {float(r["dp_nominal_pa"]): r for r in mine
+                  if r["flow_model"] == "cfd" and str(r["converged"]) == "True"}
+        for model_name in dict.fromkeys(r["flow_model"] for r in mine):
+            curve = [r for r in mine if r["flow_model"] == model_name]
+            efforts = [effort_at_gap(curve, f * initial_gap_m) for f in (0.5, 0.25)]
+            diffs = [(float(r["min_gap_m"]) - float(cfd_ok[float(r["dp_nominal_pa"])]
+                                                    ["min_gap_m"])) / initial_gap_m
+                     for r in curve if model_name != "cfd" and str(r["converged"]) == "True"
+                     and float(r["dp_nominal_pa"]) in cfd_ok]
+            cells = [model_name] + [f"{e:.0f}" if e is not None else "not reached"
+                                    for e in efforts]
+            cells += ([f"{np.mean(diffs):+.3f}", f"{np.max(np.abs(diffs)):.3f}"] if diffs
+                      else ["–", "–"])
+            cells.append(f"{sum(str(r['converged']) == 'True' for r in curve)} of {len(curve)}")
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
     flagged = [r for r in rows if str(r["converged"]) != "True"]
     if flagged:
-        lines += ["", "Points not converged (never read as equilibria):", ""]
-        lines += [f"- {r['flow_model']} at {float(r['dp_pa']):.0f} Pa: {r['status']}: "
-                  f"{r['note']}" for r in flagged]
-    md.write_text("\n".join(lines) + "\n")
-    return rows
+        lines += ["Points not converged (never read as equilibria):", ""]
+        lines += [f"- {r['flow_model']} at {float(r['dp_pa']):.0f} Pa ({r['dp_reference']}): "
+                  f"{r['status']}: {r['note']}" for r in flagged]
+    return "\n".join(lines) + "\n"
+
+
+def collapse_plot(rows: list[dict], png: Path) -> None:
+    """Minimum gap against dp per flow model, a panel per reading of dp; unconverged points
+    hollow."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    references = [ref for ref in DP_REFERENCES if any(r["dp_reference"] == ref for r in rows)]
+    fig, axes = plt.subplots(1, len(references), figsize=(6.2 * len(references), 4.5),
+                             squeeze=False, sharey=True)
+    labels = {"imposed": "imposed pressure drop (effort) Δp (Pa)",
+              "channel": "pressure drop across the channel Δp (Pa)"}
+    for ax, reference in zip(axes[0], references):
+        mine = [r for r in rows if r["dp_reference"] == reference]
+        for k, model_name in enumerate(dict.fromkeys(r["flow_model"] for r in mine)):
+            curve = sorted((r for r in mine if r["flow_model"] == model_name
+                            and r["min_gap_m"] is not None), key=lambda r: float(r["dp_pa"]))
+            dp = np.array([float(r["dp_pa"]) for r in curve])
+            gap = np.array([float(r["min_gap_m"]) for r in curve]) * 1e3
+            ok = np.array([str(r["converged"]) == "True" for r in curve], dtype=bool)
+            style = dict(color="k", lw=2.4, zorder=3) if model_name == "cfd" else \
+                dict(lw=1.2, color=plt.cm.tab10(k))
+            ax.plot(dp[ok], gap[ok], "o-", label=model_name, ms=4, **style)
+            if (~ok).any():
+                ax.plot(dp[~ok], gap[~ok], "o", mfc="none", ms=8, color=style["color"])
+        ax.set_xlabel(labels[reference])
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, title="flow (hollow: not converged)", title_fontsize=8)
+    axes[0][0].set_ylabel("equilibrium minimum gap (mm)")
+    fig.suptitle("Static collapse of the velum: CFD-coupled (black) and reduced-coupled",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=140)
+    plt.close(fig)

@@ -124,23 +124,30 @@ def test_a_cfd_iteration_that_diverges_stops_the_point_flagged(model, monkeypatc
 
 
 def test_the_collapse_tables_and_efforts(tmp_path):
-    rows = []
-    for model_name, slope in (("cfd", 0.004), ("paper", 0.005)):
-        for dp in (100, 200, 300, 400):
-            rows.append({"dp_pa": dp * 1.2, "flow_model": model_name,
-                         "min_gap_m": 0.005 - slope * dp * 1e-3 * 2, "tip_uy_m": 0.0,
-                         "iterations": 3, "converged": True, "status": "converged", "note": "",
-                         "dp_nominal_pa": dp, "wall_time_s": 1.0})
-    rows.append({**rows[-1], "dp_pa": 600, "dp_nominal_pa": 500, "converged": False,
-                 "status": "cfd_not_converged", "note": "stand-in", "flow_model": "cfd"})
-    point = tmp_path / "point.json"
-    point.write_text(json.dumps(rows))
-    out = coupled.collapse_step([point], tmp_path / "c.csv", tmp_path / "c.png",
-                                tmp_path / "c.md", 0.005)
-    assert len(out) == len(rows)
-    # gap = 5 mm - 8e-6 dp_nominal for the CFD: half the gap at dp_nominal 312.5, dp 375
-    assert coupled.effort_at_gap([r for r in rows if r["flow_model"] == "cfd"],
-                                 0.0025) == pytest.approx(375.0)
+    """collapse_step on two stand-in CFD points: both readings of dp, every reduced model at
+    each, a flagged point listed and never used; effort_at_gap interpolates."""
+    points = []
+    for k, (dp, gap, ok) in enumerate(((100.0, 0.0040, True), (300.0, 0.0020, False))):
+        row = {"dp_pa": dp, "flow_model": "cfd", "min_gap_m": gap, "tip_uy_m": -0.001,
+               "iterations": 3, "converged": ok, "status": "converged" if ok else
+               "not_converged", "note": "" if ok else "stand-in", "dp_reference": "imposed",
+               "dp_nominal_pa": dp, "dp_channel_pa": 1.2 * dp, "wall_time_s": 1.0}
+        points.append(tmp_path / f"p{k}.json")
+        points[-1].write_text(json.dumps(row))
+    rows = coupled.collapse_step(points, tmp_path / "c.csv", tmp_path / "c.png",
+                                 tmp_path / "c.md", CASE, STIFF)
+    from reduced_model.flow import MODELS
+
+    assert len(rows) == 2 * 2 * (1 + len(MODELS))
+    assert {r["dp_reference"] for r in rows} == {"imposed", "channel"}
+    channel_cfd = [r for r in rows if r["flow_model"] == "cfd" and r["dp_reference"] == "channel"]
+    assert sorted(float(r["dp_pa"]) for r in channel_cfd) == [120.0, 360.0]
     text = (tmp_path / "c.md").read_text()
-    assert "cfd at 600 Pa: cfd_not_converged" in text
+    assert "cfd at 300 Pa (imposed): not_converged: stand-in" in text
+    assert "## dp imposed" in text and "## dp channel" in text
     assert (tmp_path / "c.png").stat().st_size > 10_000
+    curve = [{"dp_pa": 100, "min_gap_m": 0.004, "converged": True},
+             {"dp_pa": 300, "min_gap_m": 0.002, "converged": True},
+             {"dp_pa": 400, "min_gap_m": 0.001, "converged": False}]
+    assert coupled.effort_at_gap(curve, 0.0025) == pytest.approx(250.0)
+    assert coupled.effort_at_gap(curve, 0.001) is None  # only on a converged point

@@ -1,6 +1,6 @@
 # The coupled answer against a CFD-coupled one (pipeline/coupled.py): `snakemake coupled`. One
-# job per imposed pressure drop (its CFD fixed point, then every reduced model's), merged into
-# the collapse curves.
+# job per imposed pressure drop (its CFD fixed point), merged with every reduced model's
+# equilibria (milliseconds each) into the collapse curves.
 
 COUPLED = config["coupled"]
 COUPLED_POINTS = [f"{float(dp):g}" for dp in COUPLED["dp_pa"]]
@@ -48,5 +48,5 @@ rule coupled_collapse:
     run:
         with steps.logged(log[0]):
             coupled.collapse_step([Path(p) for p in input.points], Path(output.csv),
-                                  Path(output.png), Path(output.md),
-                                  coupled.initial_gap(Path(input.case), COUPLED["overrides"]))
+                                  Path(output.png), Path(output.md), Path(input.case),
+                                  COUPLED["overrides"], COUPLED["tolerance_fraction"])
