@@ -27,8 +27,8 @@ models:
     # gaps 5.0-2.7 mm, RANS Re 2.6k-4.7k), the FE velum's static response to the paper's load
     # is within 15 % of its response to the CFD's wall load at the tip (velum_response_error,
     # pipeline/response.py; it applies only to shapes with a velum state). Measured
-    # 2026-12-15: -6.3, -9.6, +1.5 %; -11.5 % on the 12.5 ms shape; the 1.1 mm gap at 20 ms,
-    # outside the set, +22 %.
+    # 2026-12-15: -6.3, -9.6, +1.5 %; -11.5 % on the 12.5 ms shape; the 1.2 mm gap at 20 ms,
+    # outside the set, +21 %.
     claims:
       velum_response_error: 0.15
     locks:
@@ -171,8 +171,8 @@ models:
     # cosine bump at Re 100 is of the fit's family. The wall pressure claims nothing: 5-13 %
     # of dp RMS, the locks below.
     # Claim, on the velum too: its load moves the FE velum within 10 % of the CFD's load at the
-    # tip on the set's baseline shapes (measured 2026-12-15: -3.0, -4.2, -3.9 %; -7.8 % at
-    # 12.5 ms, -0.3 % at 20 ms).
+    # tip on the set's baseline shapes (measured 2026-12-15: -3.0, -4.2, -3.9 %; -7.9 % at
+    # 12.5 ms, -1.3 % at 20 ms).
     claims:
       flow_rate_error: 0.10
       velum_response_error: 0.10
