@@ -77,7 +77,7 @@ class NeoHookeanOperators:
         self.gradient_T = self.gradient.T.tocsr()
         rows, cols, vals = [], [], []
         for i in range(pb.Nbfun):
-            value = np.asarray(pb.basis[i][0].value)
+            value = np.asarray(pb.basis[i][0])
             rows.append(q_index.ravel())
             cols.append(np.broadcast_to(pb.element_dofs[i][:, None], (n_elem, n_qp)).ravel())
             vals.append(value.ravel())
@@ -94,7 +94,7 @@ class NeoHookeanOperators:
         for i in range(ub.Nbfun):
             grad = np.asarray(ub.basis[i][0].grad)
             self._B[:, :, :, i] = grad.reshape(4, n_elem, n_qp).transpose(1, 2, 0)
-        self._N = np.stack([np.asarray(pb.basis[k][0].value) for k in range(pb.Nbfun)],
+        self._N = np.stack([np.asarray(pb.basis[k][0]) for k in range(pb.Nbfun)],
                            axis=-1)
         self._w = weights
         self._element_dofs = np.vstack([ub.element_dofs, self.n_u + pb.element_dofs]).T
