@@ -13,6 +13,8 @@ The face's vertices cannot cross the wall (exact unilateral contact,
 
 from __future__ import annotations
 
+import contextlib
+import os
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -31,6 +33,23 @@ from reduced_model.velum import VelumGeometry
 from reduced_model.wall import Wall
 
 __all__ = ["CLOSED_GAP_M", "CoupledModel", "Drive", "ModelParameters", "Record", "Run"]
+
+#: Environment variables by which a user sets the BLAS threads himself (then left alone).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def solver_threads():
+    """One BLAS thread for a solve, unless one of BLAS_THREAD_VARIABLES is set: the solver's
+    linear algebra is small dense products and sparse LU, which threads do not speed up, and
+    runs go parallel as processes (``--jobs``, Snakemake's jobs), where each run's BLAS
+    threads only contend with the others' (README, "Speed": a sweep's runs 3.4x slower with
+    OpenBLAS's default threads on a 2-core machine). threadpoolctl sets it on the loaded
+    library, whatever was imported first."""
+    if any(v in os.environ for v in BLAS_THREAD_VARIABLES):
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 @dataclass(frozen=True)
@@ -201,6 +220,12 @@ class CoupledModel:
         along cof(F) N). ``Run.build_time_s`` is the
         time spent making the solver's matrices (and the reduction), ``wall_time_s`` that of
         the whole solve, both included."""
+        with solver_threads():
+            return self._run(drive, duration_s, rtol, atol_m, output_times, progress, rho_inf,
+                             max_steps, reduction, cutoff_hz)
+
+    def _run(self, drive, duration_s, rtol, atol_m, output_times, progress, rho_inf, max_steps,
+             reduction, cutoff_hz) -> Run:
         start = time.perf_counter()
         face = self.solid.face_operators()
         T = self.solid.T

@@ -181,3 +181,20 @@ def test_breath_measures_of_a_channel_that_closes_half_way():
     assert m["first_closure_s"] == pytest.approx(t[np.flatnonzero(closed)[0]])
     never = breath_measures(t, dp, dp, rigid, np.zeros_like(closed))
     assert never["first_closure_s"] is None and never["volume_ratio"] == pytest.approx(1.0)
+
+
+def test_a_solve_runs_on_one_blas_thread_unless_the_user_says_otherwise(monkeypatch):
+    """reduced_model.coupling.solver_threads: one BLAS thread in a solve (a sweep's runs were
+    3.4x slower with OpenBLAS's default threads, README "Speed"), the user's setting kept."""
+    from threadpoolctl import threadpool_info
+
+    from reduced_model.coupling import BLAS_THREAD_VARIABLES, solver_threads
+
+    for var in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(var, raising=False)
+    with solver_threads():
+        assert all(p["num_threads"] == 1 for p in threadpool_info() if p["user_api"] == "blas")
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "2")
+    before = [p["num_threads"] for p in threadpool_info()]
+    with solver_threads():
+        assert [p["num_threads"] for p in threadpool_info()] == before
