@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-GENERATED_PREFIXES = ("baseline_t", "env_")
+#: The reduced solver's own shapes (the baseline's, at its shape times): a velum behind them.
+REDUCED_SHAPE_PREFIX = "baseline_t"
+GENERATED_PREFIXES = (REDUCED_SHAPE_PREFIX, "env_")
 
 
 def channel_path(name: str, root: Path | str = ".") -> Path:

@@ -29,6 +29,7 @@ import numpy as np
 import warnings
 
 from channel_format import Channel
+from pipeline.response import response_errors
 from reduced_model import bernoulli_flow, production_flow_options
 from reduced_model.errors import InputError
 from reduced_model.flow import MODELS
@@ -130,7 +131,5 @@ def compare(channel: Channel, summary: dict, profiles: dict | None = None, velum
     row.update({"velum_force_cfd_n": f_cfd, "velum_force_reduced_n": f_red,
                 "velum_force_error": (f_red - f_cfd) / (dp * channel.length_m * channel.depth_m)})
     if velum is not None and profiles is not None:
-        from pipeline.response import response_errors
-
         row.update(response_errors(velum, profiles, summary, reduced))
     return row

@@ -33,7 +33,7 @@ import csv
 import json
 import shutil
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -71,8 +71,12 @@ class Equilibrium:
     dofs: np.ndarray | None = field(default=None, repr=False)
 
     def row(self) -> dict:
+        """The table's row: no state, and a gap of at least 0 (an iterate stopped on the far
+        side of the wall is on it)."""
         out = asdict(self)
         out.pop("dofs")
+        if out["min_gap_m"] is not None:
+            out["min_gap_m"] = max(float(out["min_gap_m"]), 0.0)
         return out
 
 
@@ -131,15 +135,14 @@ class Aitken:
 
 
 def fixed_point(model, load_of, dp_pa: float, dofs0=None, tolerance_fraction: float = 0.01,
-                max_iterations: int = 50, flow_model: str = "", on_iteration=None
-                ) -> Equilibrium:
+                max_iterations: int = 50, flow_model: str = "") -> Equilibrium:
     """u = S(L(u)) from ``dofs0`` (rest if None); ``load_of(dofs, iteration)`` returns the
     net face pressure at the face's quadrature points, or raises FlowFailure to stop."""
     start = time.perf_counter()
     dofs = np.zeros(model.body.n_dofs) if dofs0 is None else np.asarray(dofs0, float).copy()
     relax = Aitken()
+    gap = min_gap(model, dofs)
     for iteration in range(1, max_iterations + 1):
-        gap = min_gap(model, dofs)
         if gap <= TOUCH_GAP_M:
             return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs), iteration - 1,
                                False, "touches_wall",
@@ -164,18 +167,16 @@ def fixed_point(model, load_of, dp_pa: float, dofs0=None, tolerance_fraction: fl
 
         new = relax.update(dofs, target, keep_off_the_wall)
         change = float(np.max(np.abs(new[model.face_dofs] - dofs[model.face_dofs])))
-        if on_iteration is not None:
-            on_iteration(iteration, dofs, new, change, gap)
         dofs = new
-        if change < tolerance_fraction * min_gap(model, dofs):
-            gap = min_gap(model, dofs)
+        gap = min_gap(model, dofs)
+        if change < tolerance_fraction * gap:
             status, converged, note = "converged", True, ""
             if gap <= TOUCH_GAP_M:
                 status, converged = "touches_wall", False
                 note = f"the equilibrium lies on the wall (gap {gap:.2e} m)"
             return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs), iteration,
                                converged, status, note, wall_time_s=_since(start), dofs=dofs)
-    return Equilibrium(dp_pa, flow_model, min_gap(model, dofs), tip_uy(model, dofs),
+    return Equilibrium(dp_pa, flow_model, gap, tip_uy(model, dofs),
                        max_iterations, False, "not_converged",
                        f"no fixed point within {max_iterations} iterations (last change "
                        f"{change:.2e} m, tolerance {tolerance_fraction:g} of the gap)",
@@ -198,7 +199,6 @@ def reduced_equilibrium(model, dp_pa: float, flow_model: str, dofs0=None, **sett
                         ) -> Equilibrium:
     """The equilibrium with a reduced flow model at the pressure drop ``dp_pa``."""
     fluid = face_load_of_flow(model, flow_model)
-    face = model.solid.face_load
 
     def load_of(dofs, _iteration):
         import warnings
@@ -213,31 +213,24 @@ def reduced_equilibrium(model, dp_pa: float, flow_model: str, dofs0=None, **sett
             raise FlowFailure("no_answer", f"{flow_model}: {exc}") from None
         if flow.closed:
             raise FlowFailure("touches_wall", "the reduced channel is closed")
-        x_q = face.points[0] + face.interpolate(dofs)[0]
-        return fluid.face_pressure(flow, x_q)
+        return response.reduced_face_pressure(model, dofs, flow, fluid)
 
     return fixed_point(model, load_of, dp_pa, dofs0, flow_model=flow_model, **settings)
 
 
-def channel_of_state(model, dofs, dp_pa: float, name: str, template):
-    """The rigid channel of the state ``dofs`` at the pressure drop ``dp_pa``, as a channel
-    file's content (the fluid and depth of ``template``, a Channel)."""
-    lower, upper = model.channel(dofs)
-    return replace(template, name=name, lower=lower, upper=upper, pressure_drop_pa=dp_pa,
-                   flow_rate_m3s=None, reduced={})
-
-
 def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, config: dict,
-                    template, dofs0=None, threads: int = 1, keep_cases: int = 1,
+                    case, dofs0=None, threads: int = 1, keep_cases: int = 1,
                     log=print, **settings) -> tuple[Equilibrium, list[dict]]:
     """The CFD-coupled equilibrium at the imposed pressure drop ``dp_nominal_pa``: every
-    iteration meshes the deformed channel, solves it steady and reads its wall pressure
-    (pipeline.steps), in ``folder``/iter_K (the last ``keep_cases`` iterations' OpenFOAM
-    cases are kept, with case.foam). Returns the equilibrium (``dp_channel_pa`` the CFD's own
-    drop across the channel at the last converged iterate) and one row per iteration."""
+    iteration meshes the deformed channel (the fluid of ``case``, a Case), solves it steady
+    and reads its wall pressure (pipeline.steps), in ``folder``/iter_K (the last
+    ``keep_cases`` iterations' OpenFOAM cases are kept, with case.foam). Returns the
+    equilibrium (``dp_channel_pa`` the CFD's own drop across the channel at the last
+    converged iterate) and one row per iteration."""
     from channel_format import write_channel
     from pipeline import steps
     from pipeline.post import read_wall_csv
+    from reduced_model.output import channel_of_state
 
     folder.mkdir(parents=True, exist_ok=True)
     history, last = [], {}
@@ -248,7 +241,7 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
         work.mkdir(parents=True)
         name = f"{folder.name}_iter{iteration:02d}"
         channel_file = work / "channel.yaml"
-        write_channel(channel_of_state(model, dofs, dp_nominal_pa, name, template),
+        write_channel(channel_of_state(model, case.config, dofs, dp_nominal_pa, name),
                       channel_file)
         t0 = time.perf_counter()
         steps.mesh_step(channel_file, level, work / "mesh.msh", work / "mesh.json", config)
@@ -274,10 +267,9 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
             raise FlowFailure(f"cfd_{summary['status']}",
                               f"iteration {iteration}: the CFD run {summary['status']}: "
                               f"{summary.get('status_message', '')}")
-        profiles = read_wall_csv(work / "walls.csv")
-        state = response.VelumState(case_file="", overrides=(), time_s=0.0, dofs=dofs)
         last["dp"] = summary["pressure_drop_pa"]
-        return response.cfd_face_pressure(model, state, profiles, summary)
+        return response.cfd_face_pressure(model, dofs, read_wall_csv(work / "walls.csv"),
+                                          summary)
 
     point = fixed_point(model, load_of, dp_nominal_pa, dofs0, flow_model="cfd", **settings)
     point.dp_nominal_pa = dp_nominal_pa
@@ -301,26 +293,13 @@ def initial_gap(case_file: Path, overrides=()) -> float:
     return min_gap(model, np.zeros(model.body.n_dofs))
 
 
-def template_channel(case, model):
-    """The fluid and depth of the case's channels (walls filled in per state)."""
-    from channel_format import Channel
-
-    rest = np.zeros(model.body.n_dofs)
-    lower, upper = model.channel(rest)
-    config = case.config
-    return Channel(name="template", lower=lower, upper=upper, depth_m=float(model.params.depth_m),
-                   density_kg_m3=float(config["fluid"]["density_kg_m3"]),
-                   kinematic_viscosity_m2_s=float(config["fluid"]["kinematic_viscosity_m2_s"]),
-                   inlet_profile="uniform", pressure_drop_pa=1.0, model="auto")
-
-
 def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, folder: Path,
                config: dict, threads: int = 1, max_iterations: int = 15,
                tolerance_fraction: float = 0.01, log=print) -> dict:
     """One CFD-coupled point: the equilibrium at the imposed pressure drop, started from the
     production reduced model's (the nearest cheap guess). Writes ``iterations.csv`` (the CFD
-    iterations) and, last, ``point.json`` (the CFD row, with its state for the reduced
-    models' rows that collapse_step adds)."""
+    iterations) and, last, ``point.json`` (the CFD row; collapse_step adds the reduced
+    models' rows)."""
     from reduced_model import production_flow_options
 
     folder = Path(folder)
@@ -333,8 +312,7 @@ def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, fol
     log(f"dp {dp_nominal_pa:g} Pa: start from the {production} equilibrium "
         f"({guess.status}, gap {max(guess.min_gap_m, 0) * 1e3:.3f} mm)")
     cfd, history = cfd_equilibrium(model, dp_nominal_pa, folder / "cfd", level, config,
-                                   template_channel(case, model),
-                                   dofs0=guess.dofs if guess.converged else None,
+                                   case, dofs0=guess.dofs if guess.converged else None,
                                    threads=threads, max_iterations=max_iterations, log=log,
                                    **settings)
     with open(folder / "iterations.csv", "w", newline="") as handle:
@@ -344,8 +322,6 @@ def point_step(case_file: Path, overrides, dp_nominal_pa: float, level: str, fol
         writer.writeheader()
         writer.writerows(history)
     row = cfd.row()
-    row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0) if row["min_gap_m"] is not None \
-        else None
     (folder / "point.json").write_text(json.dumps(row, indent=2, default=float))
     log(f"dp {dp_nominal_pa:g} Pa: CFD-coupled {cfd.status} after {cfd.iterations} iterations, "
         f"gap {max(cfd.min_gap_m or 0, 0) * 1e3:.3f} mm (dp across the channel "
@@ -368,9 +344,7 @@ def reduced_rows(model, cfd_rows: list[dict], flow_models, tolerance_fraction: f
                                             tolerance_fraction=tolerance_fraction)
                 point.dp_reference, point.dp_nominal_pa = reference, float(c["dp_nominal_pa"])
                 point.dp_channel_pa = c.get("dp_channel_pa")
-                row = point.row()
-                row["min_gap_m"] = max(float(row["min_gap_m"]), 0.0)
-                rows.append(row)
+                rows.append(point.row())
     return rows
 
 
@@ -395,7 +369,7 @@ def collapse_step(point_files: list[Path], csv_path: Path, png: Path, md: Path,
     from reduced_model.flow import MODELS
 
     _, model = case_and_model(case_file, overrides)
-    initial = min_gap(model, np.zeros(model.body.n_dofs))
+    initial = min_gap(model, np.zeros(model.body.n_dofs))  # the rest state's
     cfd_rows = [json.loads(Path(f).read_text()) for f in point_files]
     cfd_rows.sort(key=lambda r: float(r["dp_nominal_pa"]))
     rows = []

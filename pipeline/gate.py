@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from channel_format import load_channel, read_mapping_file
-from pipeline.channels import channel_path, result_dir
+from pipeline.channels import REDUCED_SHAPE_PREFIX, channel_path, result_dir
 from pipeline.compare import FLOW_MODELS, compare
 from pipeline.post import read_wall_csv
 from pipeline.response import STATES_FILE, read_state
@@ -38,10 +38,8 @@ from reduced_model import production_flow_options
 
 ROOT = Path(__file__).resolve().parents[1]
 TOLERANCES = ROOT / "cases" / "tolerances.yaml"
-#: The reduced solver's velum states of the shapes it made (pipeline.response), whose names
-#: start with REDUCED_SHAPES.
+#: The reduced solver's velum states of the shapes it made (pipeline.response).
 STATES = Path("results") / "reduced" / "baseline" / STATES_FILE
-REDUCED_SHAPES = "baseline_t"
 RESPONSE_METRICS = ("velum_response_error", "face_displacement_rms_error")
 METRICS = ("flow_rate_error", "separation_error_gaps", "pressure_rms_error",
            "pressure_max_error", "velum_force_error", *RESPONSE_METRICS)
@@ -103,7 +101,7 @@ def check(tolerances: dict, root: Path = ROOT, model: str | None = None, **varia
             failures.append(f"{name}/{level}: the CFD run did not converge ({row.get('status')})")
             continue
         for metric, (limit, kind) in bounds(tolerances, model, name).items():
-            if metric in RESPONSE_METRICS and not name.startswith(REDUCED_SHAPES):
+            if metric in RESPONSE_METRICS and not name.startswith(REDUCED_SHAPE_PREFIX):
                 continue  # no velum behind this channel
             value = row.get(metric)
             if value is None:

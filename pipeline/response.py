@@ -96,49 +96,32 @@ def _built(config_json: str):
 
 def static_response(model, net_pressure_pa: np.ndarray) -> np.ndarray:
     """[u; p] of the velum (clamped at its attachment) under the net face pressure given at
-    its face's quadrature points (a dead load on the reference face, as the coupled model's);
-    the linear velum's factorization is kept on the model for the next load."""
-    import scipy.sparse.linalg as spla
-
-    from reduced_model.fem import Clamped
-
-    load = model.solid.face_load.assemble_pressure(net_pressure_pa)
-    body = model.body
-    if not body.linear:
-        conditions = {tuple(model.geometry.attached_edges): Clamped()}
-        return body.solve_static(conditions, load=load).dofs
-    factor = getattr(model, "_static_factor", None)
-    if factor is None:
-        T = model.solid.T
-        factor = model._static_factor = (T, spla.splu((T.T @ body.stiffness_matrix @ T)
-                                                      .tocsc()))
-    T, lu = factor
-    return T @ lu.solve(T.T @ load)
+    its face's quadrature points (a dead load on the reference face, as the coupled model's)."""
+    return model.static_response(model.solid.face_load.assemble_pressure(net_pressure_pa))
 
 
-def cfd_face_pressure(model, state: VelumState, profiles: dict, summary: dict) -> np.ndarray:
-    """The CFD's net pressure p_cfd(x_q) - p_other on the deformed face's quadrature points."""
-    face = model.solid.face_load
-    x_q = face.points[0] + face.interpolate(state.dofs)[0]
-    upper = profiles["upperWall"] if "upperWall" in profiles else profiles["upper"]
+def cfd_face_pressure(model, dofs: np.ndarray, profiles: dict, summary: dict) -> np.ndarray:
+    """The CFD's net pressure p_cfd(x_q) - p_other on the quadrature points of the face in
+    the state ``dofs``."""
+    upper = profiles["upperWall"]
     order = np.argsort(upper["x_m"])
-    p_cfd = np.interp(x_q, upper["x_m"][order], upper["p_pa"][order])
+    p_cfd = np.interp(model.face_quadrature_x(dofs), upper["x_m"][order], upper["p_pa"][order])
     return p_cfd - model.fluid.other_faces_pressure(summary["pressure_drop_pa"])
 
 
-def reduced_face_pressure(model, state: VelumState, flow) -> np.ndarray:
-    """A reduced flow's (ChannelFlow) net face pressure as the coupled model applies it."""
-    face = model.solid.face_load
-    x_q = face.points[0] + face.interpolate(state.dofs)[0]
-    return model.fluid.face_pressure(flow, x_q)
+def reduced_face_pressure(model, dofs: np.ndarray, flow, fluid=None) -> np.ndarray:
+    """A reduced flow's (ChannelFlow) net face pressure as the coupled model applies it
+    (``fluid``: a FaceFlowLoad, the model's own if None)."""
+    fluid = model.fluid if fluid is None else fluid
+    return fluid.face_pressure(flow, model.face_quadrature_x(dofs))
 
 
 def response_errors(state: VelumState, profiles: dict, summary: dict, flow) -> dict:
     """``velum_response_error``, ``face_displacement_rms_error`` and the tip's y displacement
     under each load (``tip_uy_cfd_m``, ``tip_uy_reduced_m``) of the reduced flow ``flow``."""
     model = _model(state.case_file, state.overrides)
-    u_cfd = static_response(model, cfd_face_pressure(model, state, profiles, summary))
-    u_red = static_response(model, reduced_face_pressure(model, state, flow))
+    u_cfd = static_response(model, cfd_face_pressure(model, state.dofs, profiles, summary))
+    u_red = static_response(model, reduced_face_pressure(model, state.dofs, flow))
     face = model.face_dofs
     tip = int(np.argmax(model.face_points[:, 0]))
     d_cfd, d_red = u_cfd[face], u_red[face]

@@ -21,8 +21,10 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from reduced_model import defaults
+from reduced_model.fem import Clamped
 from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
 from reduced_model.reduction import ReducedSystem, craig_bampton
@@ -187,10 +189,29 @@ class CoupledModel:
         volume ratio."""
         return self.fluid.station_flow(self.face_points, dp_pa).flow_m3s
 
+    def face_quadrature_x(self, dofs: np.ndarray) -> np.ndarray:
+        """Abscissae of the face's quadrature points in the state ``dofs``: where its load is
+        read from the flow."""
+        return self.solid.face_load.points[0] + self.solid.face_load.interpolate(dofs)[0]
+
     def face_load_vector(self, dofs: np.ndarray, flow: ChannelFlow) -> np.ndarray:
         """Full load vector of ``flow`` on the face of the state ``dofs`` (for static checks)."""
-        x_deformed = self.solid.face_load.points[0] + self.solid.face_load.interpolate(dofs)[0]
-        return self.solid.face_load.assemble_pressure(self.fluid.face_pressure(flow, x_deformed))
+        return self.solid.face_load.assemble_pressure(
+            self.fluid.face_pressure(flow, self.face_quadrature_x(dofs)))
+
+    def static_response(self, load: np.ndarray) -> np.ndarray:
+        """[u; p] of the velum, clamped at its attachment, under a dead load vector (n_dofs,);
+        the linear velum's factorization is kept for the next load."""
+        if not self.body.linear:
+            return self.body.solve_static({tuple(self.geometry.attached_edges): Clamped()},
+                                          load=load).dofs
+        T, lu = self._static_factor
+        return T @ lu.solve(T.T @ load)
+
+    @cached_property
+    def _static_factor(self):
+        T = self.solid.T
+        return T, spla.splu((T.T @ self.body.stiffness_matrix @ T).tocsc())
 
     def face_gaps(self, dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Gap and wall slope at each face vertex of the state ``dofs``."""

@@ -128,20 +128,35 @@ def timeseries_rows(result) -> list[dict]:
     return rows
 
 
-def channel_of_record(result, record) -> Channel:
-    """The rigid channel at one record, as a channel file's content (the CFD pipeline's input),
-    with the reduced model's own answer for it under ``reduced``."""
-    model, config = result.model, result.case.config
-    lower, upper = model.channel(record.dofs)
-    flow = model.flow(record.dofs, record.dp_pa)
+def channel_of_state(model, config: dict, dofs: np.ndarray, dp_pa: float, name: str,
+                     reduced: dict | None = None) -> Channel:
+    """The rigid channel of the state ``dofs`` at the pressure drop ``dp_pa``, as a channel
+    file's content (the CFD pipeline's input), the case's fluid (``config``) in it."""
+    lower, upper = model.channel(dofs)
     return Channel(
-        name=f"{config['name']}_t{record.t_s:.4f}", lower=lower, upper=upper,
-        depth_m=float(model.params.depth_m),
+        name=name, lower=lower, upper=upper, depth_m=float(model.params.depth_m),
         density_kg_m3=float(config["fluid"]["density_kg_m3"]),
         kinematic_viscosity_m2_s=float(config["fluid"]["kinematic_viscosity_m2_s"]),
-        inlet_profile="uniform", pressure_drop_pa=float(record.dp_pa), model="auto",
+        inlet_profile="uniform", pressure_drop_pa=float(dp_pa), model="auto",
+        reduced=reduced or {})
+
+
+def channel_of_record(result, record) -> Channel:
+    """The rigid channel at one record, with the reduced model's own answer for it under
+    ``reduced``."""
+    model, config = result.model, result.case.config
+    flow = model.flow(record.dofs, record.dp_pa)
+    return channel_of_state(
+        model, config, record.dofs, record.dp_pa, f"{config['name']}_t{record.t_s:.4f}",
         reduced={"t_s": float(record.t_s), "separation_ratio": model.params.separation_ratio,
                  "contact": bool(record.contact), **flow.summary()})
+
+
+def max_volume_change(result) -> float:
+    """The largest |A/A0 - 1| of the velum's area over a run."""
+    body = result.model.body
+    reference = body.volume()
+    return float(max(abs(body.volume(r.dofs) / reference - 1) for r in result.run.records))
 
 
 #: Face displacement, relative to the velum's length, beyond which the small-strain theory of
@@ -176,9 +191,7 @@ def summary_document(result) -> dict:
         newton = {"newton_iterations": int(stats.newton_iterations),
                   "newton_iterations_per_step": round(stats.newton_iterations / steps, 3),
                   "jacobian_factorizations": int(stats.jacobians),
-                  "max_volume_change": float(max(
-                      abs(model.body.volume(r.dofs) / model.body.volume() - 1)
-                      for r in records))}
+                  "max_volume_change": max_volume_change(result)}
     return {
         "case": result.case.config["name"], "version": __version__,
         "status": "stopped" if stats.stopped else "completed",

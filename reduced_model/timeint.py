@@ -313,20 +313,9 @@ class GeneralizedAlpha:
                 rhs[R] += (1 - af) * f_new
                 full = level.solve(rhs)
                 trial = full[R]
-            new, active_new, lam, WG = self._contact(level, trial, guess, contact, active,
-                                                     frozen)
-            settled = active_new is active or np.array_equal(active_new, active)
-            if not settled and any(np.array_equal(active_new, a) for a in seen):
-                # The load and the contact set chase each other (a point whose contact changes
-                # the flow enough to release it, and back): hold every point of the cycle at
-                # the wall for the rest of this step's iteration; the next step revisits.
-                active_new = active | active_new
-                new, active_new, lam, WG = self._contact(level, trial, guess, contact,
-                                                         active_new, frozen=True)
-                frozen = True
-            seen.append(active_new)
+            new, active_new, lam, WG, frozen, settled = self._contact_of_iterate(
+                level, trial, guess, contact, active, frozen, seen)
             change = np.max(np.abs(new - guess), initial=0.0) / self._scale(new)
-            settled = active_new is active or np.array_equal(active_new, active)
             if change < self.fixed_point_tol and settled:
                 guess, active = new, active_new
                 break
@@ -357,12 +346,35 @@ class GeneralizedAlpha:
             u_new = full
         if WG is not None:
             u_new = u_new + WG @ lam
+        return self._result(t, dt, u_new, u_hat, v_hat, a, forcing_fn, active, lam)
+
+    def _contact_of_iterate(self, level, trial, guess, contact, active, frozen, seen):
+        """:meth:`_contact` of an iterate, and (new, active, lam, WG, frozen, settled). When
+        the load and the contact set chase each other (a point whose contact changes the flow
+        enough to release it, and back: a set already ``seen`` this step), every point of the
+        cycle is held at the wall for the rest of this step's iteration; the next step
+        revisits."""
+        new, active_new, lam, WG = self._contact(level, trial, guess, contact, active, frozen)
+        settled = active_new is active or np.array_equal(active_new, active)
+        if not settled and any(np.array_equal(active_new, s) for s in seen):
+            active_new = active | active_new
+            new, active_new, lam, WG = self._contact(level, trial, guess, contact, active_new,
+                                                     frozen=True)
+            frozen = True
+        seen.append(active_new)
+        settled = active_new is active or np.array_equal(active_new, active)
+        return new, active_new, lam, WG, frozen, settled
+
+    def _result(self, t, dt, u_new, u_hat, v_hat, a, forcing_fn, active, lam) -> StepResult:
+        """The step's velocity, acceleration and local error (Zienkiewicz & Xie) from its
+        displacement ``u_new``."""
+        b, g = self.beta, self.gamma
         a_new = (u_new - u_hat) / (b * dt**2)
         v_new = v_hat + g * dt * a_new
         error = (b - 1 / 6) * dt**2 * (a_new - a)
         scale = self.atol + self.rtol * np.max(np.abs(u_new[self.mask]), initial=0.0)
         err = float(np.max(np.abs(error[self.mask]), initial=0.0) / scale)
-        return StepResult(u=u_new, v=v_new, a=a_new, load=forcing_fn(t + dt, u_new[R]),
+        return StepResult(u=u_new, v=v_new, a=a_new, load=forcing_fn(t + dt, u_new[self._R]),
                           active=active, contact_multipliers=lam, error=err)
 
     def run(self, u0: np.ndarray, t0: float, t_end: float, dt0: float,
@@ -513,20 +525,12 @@ class NewtonGeneralizedAlpha(GeneralizedAlpha):
             r = history + c_m * (self.M @ x) + c_d * (self.D @ x) + (1 - af) * self._f_int(x)
             r[R] -= (1 - af) * f_new
             full = x - level.solve(r)
-            new_sub, active_new, lam, WG = self._contact(level, full[R], x[R], contact, active,
-                                                         frozen)
-            settled = active_new is active or np.array_equal(active_new, active)
-            if not settled and any(np.array_equal(active_new, s) for s in seen):
-                active_new = active | active_new
-                new_sub, active_new, lam, WG = self._contact(level, full[R], x[R], contact,
-                                                             active_new, frozen=True)
-                frozen = True
-            seen.append(active_new)
+            _, active_new, lam, WG, frozen, settled = self._contact_of_iterate(
+                level, full[R], x[R], contact, active, frozen, seen)
             if WG is not None:
                 full = full + WG @ lam
             change = np.max(np.abs(full - x)[self.mask], initial=0.0) / \
                 self._scale(full[self.mask])
-            settled = active_new is active or np.array_equal(active_new, active)
             x, active = full, active_new
             if change < self.fixed_point_tol and settled:
                 break
@@ -544,11 +548,4 @@ class NewtonGeneralizedAlpha(GeneralizedAlpha):
                 f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
         if iteration > self.reuse_iterations:
             self._refresh = True
-        a_new = (x - u_hat) / (b * dt**2)
-        v_new = v_hat + g * dt * a_new
-        error = (b - 1 / 6) * dt**2 * (a_new - a)
-        scale = self.atol + self.rtol * np.max(np.abs(x[self.mask]), initial=0.0)
-        err = float(np.max(np.abs(error[self.mask]), initial=0.0) / scale)
-        self._f_int(x)
-        return StepResult(u=x, v=v_new, a=a_new, load=forcing_fn(t + dt, x[R]),
-                          active=active, contact_multipliers=lam, error=err)
+        return self._result(t, dt, x, u_hat, v_hat, a, forcing_fn, active, lam)

@@ -102,8 +102,7 @@ def fake_cfd(monkeypatch, status="steady", scale=1.0):
 def test_the_cfd_loop_converges_and_records_its_iterations(model, monkeypatch, tmp_path):
     case, _ = coupled.case_and_model(CASE, STIFF)
     fake_cfd(monkeypatch)
-    point, history = coupled.cfd_equilibrium(model, 200.0, tmp_path / "p", "small", {},
-                                             coupled.template_channel(case, model),
+    point, history = coupled.cfd_equilibrium(model, 200.0, tmp_path / "p", "small", {}, case,
                                              log=lambda *a: None)
     assert point.converged and point.flow_model == "cfd"
     assert len(history) == point.iterations and history[-1]["converged"]
@@ -116,8 +115,7 @@ def test_the_cfd_loop_converges_and_records_its_iterations(model, monkeypatch, t
 def test_a_cfd_iteration_that_diverges_stops_the_point_flagged(model, monkeypatch, tmp_path):
     case, _ = coupled.case_and_model(CASE, STIFF)
     fake_cfd(monkeypatch, status="diverged")
-    point, history = coupled.cfd_equilibrium(model, 200.0, tmp_path / "p", "small", {},
-                                             coupled.template_channel(case, model),
+    point, history = coupled.cfd_equilibrium(model, 200.0, tmp_path / "p", "small", {}, case,
                                              log=lambda *a: None)
     assert not point.converged and point.status == "cfd_diverged"
     assert point.iterations == 0 and len(history) == 1

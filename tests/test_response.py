@@ -52,7 +52,7 @@ def fake_cfd(channel, state, scale):
     flow = reduced_answer(channel, dp)
     face = model.solid.face_load
     x_q = face.points[0] + face.interpolate(state.dofs)[0]
-    net = response.reduced_face_pressure(model, state, flow)
+    net = response.reduced_face_pressure(model, state.dofs, flow)
     p_other = model.fluid.other_faces_pressure(dp)
     order = np.argsort(x_q)
     profiles = {"upperWall": {"x_m": x_q[order], "p_pa": p_other + scale * net[order]}}

@@ -21,7 +21,7 @@ import numpy as np
 
 from reduced_model.case import load_case
 from reduced_model.fem.hyperelastic import MATERIALS
-from reduced_model.output import summary_document
+from reduced_model.output import max_volume_change, summary_document
 from reduced_model.runner import run_case
 from reduced_model.sweep import load_sweep
 from verification.paper_figures import FIGURE_4_TIMES_S, _pyplot, draw_velum_row
@@ -36,15 +36,8 @@ COLUMNS = ("study", "key", "value", "material", "status", "classification", "fir
            "wall_time_s", "steps", "newton_iterations_per_step")
 
 
-def _volume_change(result) -> float:
-    body = result.model.body
-    reference = body.volume()
-    return max(abs(body.volume(r.dofs) / reference - 1) for r in result.run.records)
-
-
-def _run(job):
-    study, key, value, material, case = job
-    result = run_case(case)
+def _row(job, result) -> dict:
+    study, key, value, material, _ = job
     summary = summary_document(result)
     model = result.model
     reach = max(float(np.max(model.face_points[:, 0] + r.dofs_at(model.face_dofs)[:, 0]))
@@ -54,10 +47,16 @@ def _run(job):
             "first_closure_s": summary.get("first_closure_s"),
             "volume_ratio": summary["volume_ratio"],
             "max_face_displacement_m": summary["max_face_displacement_m"],
-            "max_reach_m": reach, "max_volume_change": _volume_change(result),
+            "max_reach_m": reach,
+            "max_volume_change": summary["max_volume_change"] if "max_volume_change" in summary
+            else max_volume_change(result),
             "wall_time_s": summary["wall_time_s"],
             "steps": summary["steps_accepted"] + summary["steps_rejected"],
             "newton_iterations_per_step": summary.get("newton_iterations_per_step", "")}
+
+
+def _run(job) -> dict:
+    return _row(job, run_case(job[4]))
 
 
 def jobs_of_studies(studies=STUDIES, base_overrides=()) -> list[tuple]:
@@ -145,11 +144,17 @@ def materials_step(out: Path, jobs: int = 2, studies=STUDIES, base_overrides=())
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     work = jobs_of_studies(studies, base_overrides)
+    baselines, rows = {}, [None] * len(work)
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        rows = list(pool.map(_run, work))
+        pending = {k: pool.submit(_run, job) for k, job in enumerate(work)
+                   if job[0] != "baseline"}
+        for k, job in enumerate(work):  # the baselines here: their results draw the snapshots
+            if job[0] == "baseline":
+                baselines[job[3]] = run_case(job[4])
+                rows[k] = _row(job, baselines[job[3]])
+        for k, future in pending.items():
+            rows[k] = future.result()
     write_tables(rows, out / "comparison.csv", out / "comparison.md")
-    baselines = {material: run_case(case) for (study, _, _, material, case) in work
-                 if study == "baseline"}
     snapshots(baselines, out / "snapshots.png")
     return rows
 
