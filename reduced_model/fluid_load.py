@@ -143,12 +143,13 @@ class SeparationCut:
         end = alpha + beta
         lo, hi = np.minimum(alpha, end), np.maximum(alpha, end)
         whole = (hi <= x_sep) if forward else (lo >= x_sep)
-        out = np.empty((self.n_facets, self.n_qp))
-        out[:] = whole[:, None]
-        for f in np.flatnonzero((lo < x_sep) & (x_sep < hi)):
-            xi_cut = (x_sep - alpha[f]) / beta[f]
+        out = np.repeat(whole.astype(float), self.n_qp).reshape(self.n_facets, self.n_qp)
+        cut = np.flatnonzero((lo < x_sep) & (x_sep < hi))
+        if cut.size:
+            xi_cut = (x_sep - alpha[cut]) / beta[cut]
             # the upstream side in xi: [0, xi_cut] if x grows with xi downstream, else [xi_cut, 1]
-            a, b = (0.0, xi_cut) if (beta[f] > 0) == forward else (xi_cut, 1.0)
-            out[f] = self._moments_to_weights @ ((b**self._k - a**self._k) / self._k) \
-                / self.weights
+            down = (beta[cut] > 0) == forward
+            a, b = np.where(down, 0.0, xi_cut), np.where(down, xi_cut, 1.0)
+            moments = (b[:, None] ** self._k - a[:, None] ** self._k) / self._k
+            out[cut] = moments @ self._moments_to_weights.T / self.weights
         return out.reshape(-1)
