@@ -96,6 +96,7 @@ class TransientSettings:
     max_courant: float
     startup_flow_throughs: float
     average_flow_throughs: float
+    max_average_flow_throughs: float
     settle_tolerance: float
 
 

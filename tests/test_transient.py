@@ -136,3 +136,72 @@ def test_time_average_of_a_steady_flow_is_its_steady_solution(tmp_path):
     assert pressure["rms"] < 1e-3 * abs(pressure["mean"])
     assert all(w["pressure_rms_max_pa"] < 1e-2 * averaged["pressure_drop_pa"]
                for w in averaged["walls"].values())
+
+
+def test_a_longer_window_doubles_on_the_write_grid():
+    """A window of 0.8 s (8 writes of 0.1 s, flow-through time 0.1 s: 8 T) after 0.2 s doubles
+    to 16 T, ending at 1.8 s; the next doubling (32 T) passes a 24 T cap."""
+    from pipeline.foam.run import longer_window_end_s
+
+    assert longer_window_end_s(0.2, 1.0, 0.1, 0.1, 24.0) == pytest.approx(1.8)
+    assert longer_window_end_s(0.2, 1.8, 0.1, 0.1, 24.0) is None
+    assert longer_window_end_s(0.2, 1.8, 0.1, 0.1, 32.0) == pytest.approx(3.4)
+
+
+def _fake_pimple(flow):
+    """A stand-in for pimpleFoam: the log and the monitored series of ``flow`` from 0 up to the
+    case's current end time (as a continued run leaves them), and the calls it was given."""
+    import re
+
+    calls = []
+
+    def run_foam(args, case, log_name, timeout_s=3600, append=False):
+        calls.append(list(args))
+        text = (case / "system" / "controlDict").read_text()
+        end = float(re.search(r"^endTime\s+([^;]+);", text, re.M).group(1))
+        times = np.linspace(0.0, end, int(round(500 * end)) + 1)
+        (case / "log.pimpleFoam").write_text("".join(
+            f"Time = {t:.6g}\nsmoothSolver:  Solving for Ux, Initial residual = 1e-3, "
+            f"Final residual = 1e-9, No Iterations 2\n" for t in times))
+        for name, values in (("inletFlow", flow(times)), ("inletPressure", 0 * times + 2.0)):
+            folder = case / "postProcessing" / name / "0"
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / "surfaceFieldValue.dat").write_text("# Time value\n" + "".join(
+                f"{t:.6g} {v:.9g}\n" for t, v in zip(times, values)))
+        return case / f"log.{log_name}"
+
+    return run_foam, calls
+
+
+@pytest.mark.parametrize("flow, runs, end, status", [
+    # a start-up decay e^(-t / 0.2 s), 10 % at t = 0: the halves of [0.2, 1] s differ by
+    # 1.4 % (> 1 %), those of [0.2, 1.8] s by 0.89 %: settled on the second, doubled window
+    (lambda t: -1e-3 * (1 + 0.1 * np.exp(-t / 0.2)), 2, 1.8, "time_averaged"),
+    # a drift of 12.5 % a second never settles: 8, 16 T, and the cap of 24 T stops it
+    (lambda t: -1e-3 * (1 + 0.125 * t), 2, 1.8, "not_converged"),
+    # settled on the first window: no second run
+    (lambda t: -1e-3 * (1 + 0.01 * np.sin(40 * np.pi * t)), 1, 1.0, "time_averaged")])
+def test_an_unsettled_average_is_continued_on_a_doubled_window(tmp_path, monkeypatch, flow,
+                                                                runs, end, status):
+    from pipeline.foam import run as foam_run
+
+    channel = load_channel(CHANNELS / "cosine_bump_re2000.yaml")
+    channel = replace(channel, flow_rate_m3s=None, pressure_drop_pa=10.0)
+    (tmp_path / "system").mkdir()
+    (tmp_path / "system" / "controlDict").write_text(
+        "endTime         1;\nwriteInterval   0.1;\nfunctions\n{\n    inletFlow\n    {\n"
+        "        writeInterval   1;\n    }\n}\n")
+    (tmp_path / "setup.json").write_text(json.dumps({
+        "average_start_s": 0.2, "end_time_s": 1.0, "flow_through_time_s": 0.1}))
+    fake, calls = _fake_pimple(flow)
+    monkeypatch.setattr(foam_run, "run_foam", fake)
+    settings = replace(transient_settings(load_config()), max_average_flow_throughs=24.0)
+    report = foam_run.solve(tmp_path, channel, None, threads=1, transient=settings)
+    assert report.status == status and len(calls) == runs
+    setup = json.loads((tmp_path / "setup.json").read_text())
+    assert setup["end_time_s"] == pytest.approx(end)
+    assert setup.get("average_extensions", 0) == runs - 1
+    assert report.average["flow_throughs"] == pytest.approx((end - 0.2) / 0.1)
+    control = (tmp_path / "system" / "controlDict").read_text()
+    assert f"endTime         {end:.12g};" in control and "writeInterval   1;" in control
+    assert report.unsettled == (status == "not_converged")

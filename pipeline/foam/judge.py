@@ -31,6 +31,8 @@ class RunReport:
     continuity_error: float | None = None
     message: str = ""
     average: dict = field(default_factory=dict)
+    #: a transient run that reached its end time but whose average has not settled
+    unsettled: bool = False
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -188,6 +190,7 @@ def judge_transient(case: Path, channel: Channel, settings: TransientSettings, f
                "inlet_pressure_pa": stats["inletPressure"]}
     reached = info["last_time"] >= end * (1 - 1e-4)
     residuals = info["residuals"]
+    unsettled = False
     if failed or info["blown_up"] or any(not np.isfinite(v) for v in residuals.values()):
         status = "diverged" if (info["blown_up"] or not failed) else "failed"
         message = failed.splitlines()[0] if failed else "floating-point blow-up in the log"
@@ -195,13 +198,15 @@ def judge_transient(case: Path, channel: Channel, settings: TransientSettings, f
         status = "not_converged"
         message = f"stopped at t = {info['last_time']:.4g} s before the end {end:.4g} s"
     elif free["halves_difference"] > settings.settle_tolerance:
-        status = "not_converged"
+        status, unsettled = "not_converged", True
         message = (f"the average did not settle: the means of the two halves of "
                    f"[{start:.4g}, {end:.4g}] s differ by {free['halves_difference']:.2%} "
                    f"(> {settings.settle_tolerance:.2%})")
     else:
         status, message = "time_averaged", ""
+    average["flow_throughs"] = (end - start) / setup["flow_through_time_s"]
     return RunReport(status=status, converged=status == "time_averaged",
                      iterations=info["iterations"], wall_time_s=wall_time_s,
                      final_residuals=residuals, output_change=free["halves_difference"]
-                     if free else None, message=message, average=average)
+                     if free else None, message=message, average=average,
+                     unsettled=unsettled)

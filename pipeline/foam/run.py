@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -78,6 +80,39 @@ def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600
     return log
 
 
+def longer_window_end_s(start_s: float, end_s: float, write_interval_s: float,
+                        flow_through_s: float, max_flow_throughs: float) -> float | None:
+    """The end of the averaging window [start_s, end_s] doubled in length, on the write grid
+    (a whole number of write intervals, so that the run ends on a write and the time average
+    carries on from it); None if the doubled window would exceed ``max_flow_throughs``."""
+    writes = max(1, round((end_s - start_s) / write_interval_s))
+    new_end = end_s + writes * write_interval_s
+    if new_end - start_s > max_flow_throughs * flow_through_s * (1 + 1e-9):
+        return None
+    return new_end
+
+
+def extend_average(case: Path, transient: TransientSettings) -> float | None:
+    """Lengthen a transient case's averaging window (:func:`longer_window_end_s`): the new end
+    time in system/controlDict and setup.json; None (nothing changed) at the longest
+    window."""
+    setup_file, control = case / "setup.json", case / "system" / "controlDict"
+    setup = json.loads(setup_file.read_text())
+    text = control.read_text()
+    interval = float(re.search(r"^writeInterval\s+([^;]+);", text, re.M).group(1))
+    new_end = longer_window_end_s(setup["average_start_s"], setup["end_time_s"], interval,
+                                  setup["flow_through_time_s"],
+                                  transient.max_average_flow_throughs)
+    if new_end is None:
+        return None
+    control.write_text(re.sub(r"^endTime\s+[^;]+;", f"endTime         {new_end:.12g};", text,
+                              count=1, flags=re.M))
+    setup["end_time_s"] = new_end
+    setup["average_extensions"] = setup.get("average_extensions", 0) + 1
+    setup_file.write_text(json.dumps(setup, indent=2))
+    return new_end
+
+
 def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int = 1,
           transient: TransientSettings | None = None):
     """Run the case's solver (simpleFoam, or pimpleFoam with ``transient``; in parallel with
@@ -85,7 +120,9 @@ def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int =
 
     A steady run that stopped itself (runTimeControl) while the verdict finds its output still
     moving (a slow pseudo-time oscillation can cross its own running average) is continued
-    from where it stopped, up to ``max_iterations`` in all."""
+    from where it stopped, up to ``max_iterations`` in all. A transient run whose average has
+    not settled is continued with its averaging window doubled (:func:`extend_average`), up
+    to ``max_average_flow_throughs``."""
     from pipeline.foam.judge import judge_run, judge_transient
 
     application = "pimpleFoam" if transient is not None else "simpleFoam"
@@ -106,7 +143,10 @@ def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int =
             failed = str(exc)
         first = False
         if transient is not None:
-            break
+            report = judge_transient(case, channel, transient, failed, 0.0)
+            if failed or not report.unsettled or extend_average(case, transient) is None:
+                break
+            continue
         report = judge_run(case, channel, settings, failed, 0.0)
         if failed or report.status != "not_converged" \
                 or report.iterations >= settings.max_iterations:

@@ -334,6 +334,14 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 6.0
+      max_average_flow_throughs:
+        description: >
+          a run whose average has not settled (settle_tolerance) is continued with its window
+          doubled (6, 12, 24 flow-through times by default) while the doubled window stays
+          within this; a window that never settles leaves the run not_converged
+        type: number
+        exclusiveMinimum: 0
+        default: 24.0
       settle_tolerance:
         description: >
           the average has settled when the means of the window's two halves differ by at
