@@ -156,7 +156,5 @@ def solve(case: Path, channel: Channel, settings: SolverSettings, threads: int =
                  case, "reconstructPar")
     for d in case.glob("processor*"):
         shutil.rmtree(d, ignore_errors=True)
-    if transient is not None:
-        report = judge_transient(case, channel, transient, failed, 0.0)
     report.wall_time_s = time.perf_counter() - start
     return report
