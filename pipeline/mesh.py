@@ -70,6 +70,24 @@ def domain_walls(channel: Channel, settings: MeshSettings) -> tuple[np.ndarray, 
     return outline[:n_lower], outline[n_lower:][::-1]
 
 
+def gap_doubling_cuts(lower: np.ndarray, upper: np.ndarray, x_from: float, x_throat: float,
+                      min_gap: float, cap_gaps: float | None) -> list[float]:
+    """Cuts upstream of the throat at the wall vertices where the gap, walked back from the
+    throat, first reaches 2, 4, 8, ... minimum gaps (below ``cap_gaps`` of them, none past
+    ``x_from``): sized by their own gap, the columns between them follow the local gap within
+    about a factor 2."""
+    xs = np.unique(np.concatenate([lower[:, 0], upper[:, 0], [x_from, x_throat]]))
+    xs = xs[(xs >= x_from) & (xs <= x_throat)][::-1]
+    gaps = np.array([wall_y(upper, x, "left") - wall_y(lower, x, "left") for x in xs])
+    cuts, target = [], 2.0 * min_gap
+    for k in range(1, len(xs)):
+        while gaps[k] >= target and (cap_gaps is None or target < cap_gaps * min_gap):
+            if xs[k] > x_from:
+                cuts.append(float(xs[k]))
+            target *= 2.0
+    return cuts
+
+
 def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
     """Mapped quadrilaterals: the columns and rows of :func:`pipeline.blocks.block_channel`,
     one gmsh transfinite surface each, extruded one cell thick. The walls between mesh nodes
@@ -79,7 +97,9 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
     x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
     steps = [x for x, _, _ in vertical_pieces(lower) + vertical_pieces(upper)]
     x_separated = channel.x_throat_m + settings.separated_zone_gaps * channel.min_gap_m
-    cuts = sorted({x_start, channel.x_inlet, channel.x_outlet, x_end, channel.x_throat_m, *steps}
+    cuts = sorted({x_start, channel.x_inlet, channel.x_outlet, x_end, channel.x_throat_m, *steps,
+                   *gap_doubling_cuts(lower, upper, channel.x_inlet, channel.x_throat_m,
+                                      channel.min_gap_m, settings.upstream_cap_min_gaps)}
                   | ({x_separated} if x_separated < x_end else set()))
     keep = [cuts[0]]
     for x in cuts[1:]:
@@ -99,12 +119,14 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
             sizes.append(settings.inlet_end_size_gaps * local)
         elif k == len(cuts) - 1 or x > x_separated + 1e-12:
             sizes.append(settings.outlet_end_size_gaps * local)
-        else:  # no coarser than twice the throat (the jet, the separated region), nor than
-            # a few times the wall's own vertex spacing next to the cut
+        else:  # from the throat on no coarser than twice the throat (the jet, the separated
+            # region), upstream as the settings say, nor than a few times the wall's own
+            # vertex spacing next to the cut
             spacing = breaks[np.abs(breaks - x) > 1e-12 * (x_end - x_start)]
             near = np.min(np.abs(spacing - x)) if spacing.size else np.inf
-            sizes.append(min(min(local, 2 * channel.min_gap_m) / settings.cells_along_gap,
-                             3.0 * near))
+            cap_gaps = 2.0 if x >= channel.x_throat_m else settings.upstream_cap_min_gaps
+            scale = local if cap_gaps is None else min(local, cap_gaps * channel.min_gap_m)
+            sizes.append(min(scale / settings.cells_along_gap, 3.0 * near))
     columns = refine(block_channel(lower, upper, cuts, sizes, settings.first_cell_fraction,
                                    settings.max_growth), LEVELS[level])
     smooth_lower, smooth_upper = SmoothWall(lower), SmoothWall(upper)

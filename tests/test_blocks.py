@@ -99,3 +99,66 @@ def test_roughness_of_a_smooth_field_is_its_second_difference():
     assert pressure_roughness(smooth, (0, 1), dp) == pytest.approx(2 * a * dx**2 / dp)
     noisy = {"x_m": x, "p_pa": a * x**2 + 0.01 * np.random.default_rng(1).standard_normal(101)}
     assert pressure_roughness(noisy, (0, 1), dp) == pytest.approx(math.sqrt(6) * 0.01, rel=0.2)
+
+
+def _nearly_closed_channel():
+    """A ring-like constriction: the gap falls from 10 mm to 0.1 mm (a hundredth, as on the
+    in-vitro ring's shapes, 12.9 mm to 0.114 mm) and opens again."""
+    x = np.linspace(0.0, 0.04, 81)
+    upper = 0.0101 - 0.01 * np.exp(-(((x - 0.02) / 0.006) ** 2))
+    return channel_from_dict({
+        "lower": [[0.0, 0.0], [0.04, 0.0]], "upper": np.column_stack([x, upper]).tolist(),
+        "depth_m": 0.03, "fluid": AIR, "flow_rate_m3s": 1e-6}, "nearly_closed")
+
+
+def _column_widths(msh: Path, channel) -> tuple[np.ndarray, np.ndarray]:
+    """Widths of the cells along the lower wall between the channel's inlet and its throat,
+    and from the throat to its outlet."""
+    import meshio
+
+    mesh = meshio.read(msh)
+    x = np.unique(np.round(mesh.points[np.abs(mesh.points[:, 1]) < 1e-12, 0], 12))
+    widths, left = np.diff(x), x[:-1]
+    inside = (left >= channel.x_inlet) & (x[1:] <= channel.x_outlet)
+    upstream = left < channel.x_throat_m
+    return widths[inside & upstream], widths[inside & ~upstream]
+
+
+def test_upstream_cells_follow_the_local_gap_only_when_asked(tmp_path):
+    """By default the cut at the channel's inlet is sized as the throat's (at most 2 minimum
+    gaps over cells_along_gap); with upstream_cap_min_gaps null the cells upstream of the
+    throat follow the local gap (cuts where it doubles, each sized by its own gap over
+    cells_along_gap: within a factor 2 of gap / cells_along_gap everywhere); from the throat
+    on the two meshes are the same."""
+    channel = _nearly_closed_channel()
+    held = mesh_channel(channel, "small", tmp_path / "held.msh", mesh_settings())
+    local = mesh_channel(channel, "small", tmp_path / "local.msh",
+                         mesh_settings(complete({"mesh": {"upstream_cap_min_gaps": None}})))
+    up_held, down_held = _column_widths(tmp_path / "held.msh", channel)
+    up_local, down_local = _column_widths(tmp_path / "local.msh", channel)
+    settings = mesh_settings()
+    cap = 2 * channel.min_gap_m / settings.cells_along_gap
+    assert up_held.max() == pytest.approx(cap, rel=0.05)
+    assert up_local.max() > 10 * cap  # the inlet's own gap, 50 times the throat's cap
+    np.testing.assert_allclose(down_local, down_held, rtol=1e-9)
+    import meshio
+
+    x = np.unique(np.round(meshio.read(tmp_path / "local.msh").points[:, 0], 12))
+    x = x[(x >= channel.x_inlet) & (x <= channel.x_throat_m)]
+    centre = 0.5 * (x[1:] + x[:-1])
+    local_gap = np.interp(centre, channel.upper[:, 0], channel.upper[:, 1])
+    ratio = np.diff(x) / (local_gap / settings.cells_along_gap)
+    assert 0.5 <= ratio.min() and ratio.max() <= 2.0
+    assert local["cells"] < 0.5 * held["cells"]
+    assert local["sizes_m"] == held["sizes_m"]
+
+
+def test_the_ring_shapes_are_meshed_with_their_own_mesh_settings():
+    from pipeline.settings import channel_mesh_config
+
+    config = complete({"mesh": {"max_growth": 1.1}})
+    ring, velum = (channel_mesh_config(config, n) for n in ("ring_t0.0625", "baseline_t0.0200"))
+    assert ring["upstream_cap_min_gaps"] is None and velum["upstream_cap_min_gaps"] == 2.0
+    assert ring["max_growth"] == velum["max_growth"] == 1.1  # the rest of the section holds
+    with pytest.raises(Exception, match="upstream_cap_min_gaps"):
+        mesh_settings(complete({"mesh": {"upstream_cap_min_gaps": -1.0}}))

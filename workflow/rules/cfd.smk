@@ -12,7 +12,7 @@ rule mesh:
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
     params:
-        settings={"mesh": config["mesh"]},
+        settings=lambda wildcards: {"mesh": channel_mesh_config(config, wildcards.name)},
     resources:
         mem_mb=2000,
     log:
@@ -66,7 +66,8 @@ rule post:
                         labels={"channel": "{name}", "level": "{level}",
                                 "reference": "primary"}),
     params:
-        settings={"mesh": config["mesh"], "transient": config["transient"]},
+        settings=lambda wildcards: {"mesh": channel_mesh_config(config, wildcards.name),
+                                    "transient": config["transient"]},
     log:
         "results/logs/cfd/{name}/{level}/post.log",
     run:

@@ -67,6 +67,13 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: []
+      mesh:
+        description: >-
+          mesh settings of the ring's channels over the mesh section's (keys and ranges of the
+          mesh section): its throat is a hundredth of its inlet, so its upstream cells follow
+          the local gap (README: the CFD verification pipeline)
+        type: object
+        default: {upstream_cap_min_gaps: null}
   coupled:
     description: >-
       the static collapse of `snakemake coupled`: the case's velum in equilibrium under its
@@ -195,6 +202,17 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 8.0
+      upstream_cap_min_gaps:
+        description: >
+          at the cuts upstream of the throat (the channel's inlet) the along-channel size is
+          the local gap over cells_along_gap, the gap taken at most this many minimum gaps;
+          null: the local gap itself (the flow there accelerates on the local gap's scale).
+          2 holds the meshes every gated reference and the calibrated flow model were made
+          on; the in-vitro ring, whose throat is a hundredth of its inlet, sets null
+          (invitro.mesh)
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: 2.0
       inlet_end_size_gaps:
         description: cell length at the start of the inlet extension, in inlet gaps
         type: number
