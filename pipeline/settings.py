@@ -113,18 +113,6 @@ def mesh_settings(config: dict | None = None) -> MeshSettings:
     return _section(MeshSettings, config or {}, "mesh")
 
 
-def channel_mesh_config(config: dict, name: str) -> dict:
-    """The mesh section a channel is meshed with: ``config["mesh"]``, and for the in-vitro
-    ring's shapes (``ring_tT``) ``config["invitro"]["mesh"]`` over it."""
-    from pipeline.channels import RING_SHAPE_PREFIX
-
-    filled = complete(config)
-    mesh = dict(filled["mesh"])
-    if name.startswith(RING_SHAPE_PREFIX):
-        mesh.update(filled["invitro"]["mesh"])
-    return mesh
-
-
 def solver_settings(config: dict | None = None) -> SolverSettings:
     return _section(SolverSettings, config or {}, "solver")
 

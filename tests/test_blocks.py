@@ -154,7 +154,7 @@ def test_upstream_cells_follow_the_local_gap_only_when_asked(tmp_path):
 
 
 def test_the_ring_shapes_are_meshed_with_their_own_mesh_settings():
-    from pipeline.settings import channel_mesh_config
+    from pipeline.params import channel_mesh_config
 
     config = complete({"mesh": {"max_growth": 1.1}})
     ring, velum = (channel_mesh_config(config, n) for n in ("ring_t0.0625", "baseline_t0.0200"))

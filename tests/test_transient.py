@@ -205,3 +205,23 @@ def test_an_unsettled_average_is_continued_on_a_doubled_window(tmp_path, monkeyp
     control = (tmp_path / "system" / "controlDict").read_text()
     assert f"endTime         {end:.12g};" in control and "writeInterval   1;" in control
     assert report.unsettled == (status == "not_converged")
+
+
+def test_the_second_reference_averages_longer_than_the_primary_fallback():
+    """The second reference runs with model_form_transient over the transient section: up to
+    48 flow-through times (the 2.5 ms baseline shape settles there, README), the rest of the
+    section, and the primary references' 24, as configured; a key the transient section does
+    not have is refused."""
+    from pipeline.params import second_reference_transient
+    from pipeline.settings import complete
+
+    config = load_config()
+    second = second_reference_transient(config)
+    assert second["max_average_flow_throughs"] == 48.0
+    assert config["transient"]["max_average_flow_throughs"] == 24.0
+    assert {k: v for k, v in second.items() if k != "max_average_flow_throughs"} == \
+        {k: v for k, v in config["transient"].items() if k != "max_average_flow_throughs"}
+    tuned = second_reference_transient(complete({"transient": {"settle_tolerance": 0.02}}))
+    assert tuned["settle_tolerance"] == 0.02 and tuned["max_average_flow_throughs"] == 48.0
+    with pytest.raises(Exception, match="window_size"):
+        second_reference_transient(complete({"model_form_transient": {"window_size": 3}}))

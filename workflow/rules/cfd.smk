@@ -88,7 +88,7 @@ use rule solve as solve_laminar with:
         case=directory("results/cfd/{name}/{level}/laminar/case"),
         report="results/cfd/{name}/{level}/laminar/solve.json",
     params:
-        settings={"solver": config["solver"], "transient": config["transient"]},
+        settings={"solver": config["solver"], "transient": second_reference_transient(config)},
         reference="laminar_transient",
     log:
         "results/logs/cfd/{name}/{level}/laminar/solve.log",
@@ -108,5 +108,8 @@ use rule post as post_laminar with:
                         caption="../report/velocity.rst", category="Velocity fields",
                         labels={"channel": "{name}", "level": "{level}",
                                 "reference": "laminar"}),
+    params:
+        settings=lambda wildcards: {"mesh": channel_mesh_config(config, wildcards.name),
+                                    "transient": second_reference_transient(config)},
     log:
         "results/logs/cfd/{name}/{level}/laminar/post.log",

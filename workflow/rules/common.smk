@@ -10,7 +10,7 @@ from pathlib import Path
 from pipeline import calibrate, constrictions, coupled, response, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
-from pipeline.settings import channel_mesh_config
+from pipeline.params import channel_mesh_config, second_reference_transient
 from reduced_model import sweep as study
 from verification import invitro, materials, paper_figures
 

@@ -20,6 +20,15 @@ properties:
       (4 times the cells, half the time step), so small by default (README)
     enum: [small, medium, fine]
     default: small
+  model_form_transient:
+    description: >
+      transient settings of the second reference (results/cfd/NAME/LEVEL/laminar/) over the
+      transient section's (its keys and ranges): its average is continued up to 48
+      flow-through times, the primary references' fallback up to the transient section's 24.
+      The 2.5 ms baseline shape's laminar flow wanders with a period of about 20 flow-through
+      times: its halves are 1.2 % apart on 24, 0.76 % on 48 (README)
+    type: object
+    default: {max_average_flow_throughs: 48.0}
   bfs_channels:
     description: laminar backward-facing steps against Erturk (2008), `snakemake bfs`
     type: array
