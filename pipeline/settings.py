@@ -99,6 +99,7 @@ class TransientSettings:
     average_flow_throughs: float
     max_average_flow_throughs: float
     settle_tolerance: float
+    outer_correctors: int
 
 
 @dataclass(frozen=True)

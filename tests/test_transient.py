@@ -225,3 +225,24 @@ def test_the_second_reference_averages_longer_than_the_primary_fallback():
     assert tuned["settle_tolerance"] == 0.02 and tuned["max_average_flow_throughs"] == 48.0
     with pytest.raises(Exception, match="window_size"):
         second_reference_transient(complete({"model_form_transient": {"window_size": 3}}))
+
+
+def test_outer_correctors_reach_the_pimple_dictionary(tmp_path):
+    """transient.outer_correctors is pimpleFoam's nOuterCorrectors; above 1 each outer pass is
+    SIMPLEC-consistent; the default 1 is plain PISO (no consistent keyword)."""
+    from pipeline.foam.case import write_case
+    from pipeline.settings import complete, solver_settings
+
+    channel = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    texts = {}
+    for outer in (1, 3):
+        config = complete({"transient": {"outer_correctors": outer}})
+        case = tmp_path / str(outer)
+        case.mkdir()
+        write_case(channel, case, solver_settings(config), transient=transient_settings(config))
+        text = (case / "system" / "fvSolution").read_text()
+        texts[outer] = text[text.index("PIMPLE"):text.index("}", text.index("PIMPLE"))]
+    assert "nOuterCorrectors 1;" in texts[1] and "consistent" not in texts[1]
+    assert "nOuterCorrectors 3;" in texts[3] and "consistent      yes;" in texts[3]
+    with pytest.raises(Exception, match="outer_correctors"):
+        transient_settings(complete({"transient": {"outer_correctors": 0}}))

@@ -177,7 +177,8 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
         # long); pimpleFoam then grows it to maxCo.
         context.update(application="pimpleFoam", end=_g(end, 12), average_start=_g(start, 8),
                        delta_t=_g(0.05 * channel.min_gap_m / 8 / throat_u, 4),
-                       max_courant=transient.max_courant, write_interval=_g(write_interval, 6))
+                       max_courant=transient.max_courant, write_interval=_g(write_interval, 6),
+                       outer_correctors=transient.outer_correctors)
         setup.update(flow_through_time_s=period, average_start_s=start, end_time_s=end)
     files = list(BASE_FILES)
     if model != "laminar":

@@ -377,6 +377,19 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.01
+      outer_correctors:
+        description: >
+          PIMPLE outer correctors per time step (1: PISO; more: SIMPLEC-consistent outer
+          passes). Measured 2026-12-15 on the prescribed-flow cosine bump at Re 100, level
+          small, wall cells 0.3 % of the gap (benchmarks/piso_wall_cells.py): with 1 the inlet
+          pressure fluctuates by 62 % of its mean and its mean is 16 % below the steady
+          solution's; with 3 it is steady to 0.03 % and 0.18 % from it, in half the run time.
+          1 is the default every transient result of the README was made with (README: known
+          limits of the reference)
+        type: integer
+        minimum: 1
+        maximum: 20
+        default: 1
   gci:
     description: grid uncertainty (Celik et al. 2008, pipeline/uncertainty.py)
     type: object
