@@ -7,8 +7,9 @@ CHANNEL: a cases/channels/ file with a prescribed flow rate (default cosine_bump
 whose steady laminar solution exists); FLOW_THROUGHS: simulated time in flow-through times
 (default 2). Meshes it at level small, runs simpleFoam, then pimpleFoam with 1 and 3 outer
 correctors from rest, and prints, over the last flow-through time, the inlet pressure's mean and
-standard deviation against the steady one, the wall cells' largest diffusion number
-nu dt / dy^2 and the run times. One core each, one after the other.
+RMS fluctuation (time-weighted, pipeline.foam.judge.window_statistics) against the steady one,
+the throat's wall-cell diffusion number nu dt / dy^2 and the run times; one core, one run
+after the other.
 """
 
 from __future__ import annotations
@@ -20,26 +21,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from channel_format import load_channel  # noqa: E402
 from pipeline import steps  # noqa: E402
 from pipeline.channels import channel_path  # noqa: E402
+from pipeline.foam.judge import monitored_series, window_statistics  # noqa: E402
 from pipeline.foam.run import run_foam  # noqa: E402
 from pipeline.settings import complete, load_config  # noqa: E402
-
-
-def inlet_pressure(case: Path) -> np.ndarray:
-    """(t, area-averaged kinematic p on the inlet) from the inletPressure function object."""
-    rows = []
-    for dat in sorted((case / "postProcessing" / "inletPressure").glob("*/surfaceFieldValue.dat"),
-                      key=lambda p: float(p.parent.name)):
-        rows += [[float(v) for v in line.split()[:2]] for line in dat.read_text().splitlines()
-                 if line.strip() and not line.startswith("#")]
-    return np.array(rows)
 
 
 def transient_run(channel_file: Path, work: Path, config: dict, outer: int,
@@ -56,11 +46,11 @@ def transient_run(channel_file: Path, work: Path, config: dict, outer: int,
     start = time.perf_counter()
     run_foam(["pimpleFoam"], case, "pimpleFoam", timeout_s=7200)
     elapsed = time.perf_counter() - start
-    series = inlet_pressure(case)
-    last = series[series[:, 0] >= (flow_throughs - 1) * period, 1]
+    last = window_statistics(monitored_series(case)["inletPressure"],
+                             (flow_throughs - 1) * period)
     dt = [float(m) for m in re.findall(r"^deltaT = (\S+)", (case / "log.pimpleFoam").read_text(),
                                         flags=re.M)]
-    return {"mean": last.mean(), "std": last.std(), "dt": dt[-1] if dt else float("nan"),
+    return {"mean": last["mean"], "rms": last["rms"], "dt": dt[-1] if dt else float("nan"),
             "run_s": elapsed}
 
 
@@ -75,13 +65,13 @@ def main(name: str = "cosine_bump_re100", flow_throughs: float = 2.0) -> None:
         steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "steady", 1,
                         config)
         steps.solve_step(channel_file, work / "steady", 1, work / "steady.json", config)
-        steady = inlet_pressure(work / "steady")[-1, 1]
+        steady = monitored_series(work / "steady")["inletPressure"][-1, 1]
         print(f"{name}, level small: steady inlet pressure {steady:.5g} m2/s2 (simpleFoam)")
         for outer in (1, 3):
             r = transient_run(channel_file, work, config, outer, flow_throughs)
             diffusion = channel.kinematic_viscosity_m2_s * r["dt"] / first_cell**2
             print(f"  outer correctors {outer}: mean {r['mean']:.5g} ({r['mean'] / steady - 1:+.2%}"
-                  f" from steady), std {r['std']:.3g} ({r['std'] / abs(r['mean']):.2%} of the "
+                  f" from steady), RMS {r['rms']:.3g} ({r['rms'] / abs(r['mean']):.2%} of the "
                   f"mean) over flow-through {flow_throughs - 1:g}-{flow_throughs:g}; last dt "
                   f"{r['dt']:.3g} s, throat wall-cell diffusion number {diffusion:.3g}; "
                   f"{r['run_s']:.0f} s", flush=True)

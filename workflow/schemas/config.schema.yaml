@@ -382,7 +382,7 @@ properties:
           PIMPLE outer correctors per time step (1: PISO; more: SIMPLEC-consistent outer
           passes). Measured 2026-12-15 on the prescribed-flow cosine bump at Re 100, level
           small, wall cells 0.3 % of the gap (benchmarks/piso_wall_cells.py): with 1 the inlet
-          pressure fluctuates by 62 % of its mean and its mean is 16 % below the steady
+          pressure fluctuates by 62 % of its mean and its mean is 17 % below the steady
           solution's; with 3 it is steady to 0.03 % and 0.18 % from it, in half the run time.
           1 is the default every transient result of the README was made with (README: known
           limits of the reference)
