@@ -110,9 +110,8 @@ def test_time_average_of_a_steady_flow_is_its_steady_solution(tmp_path):
     channel_file = CHANNELS / "cosine_bump_re100.yaml"
     config = load_config()
     # Wall cells of 2 % of the gap instead of the wall-resolved default 0.3 %: the claim does
-    # not depend on them, and on the default ones the PISO step is ten times smaller (and the
-    # pressure of this prescribed-flow run picks up a spurious fluctuation: README, known
-    # limits).
+    # not depend on them, and on the default ones the Courant-limited step is ten times
+    # smaller (benchmarks/piso_wall_cells.py runs there: README, known limits).
     config["mesh"]["first_cell_fraction"] = 0.02
     summaries = {}
     for reference in ("auto", "laminar_transient"):
@@ -209,18 +208,21 @@ def test_an_unsettled_average_is_continued_on_a_doubled_window(tmp_path, monkeyp
 
 def test_the_second_reference_averages_longer_than_the_primary_fallback():
     """The second reference runs with model_form_transient over the transient section: up to
-    48 flow-through times (the 2.5 ms baseline shape settles there, README), the rest of the
-    section, and the primary references' 24, as configured; a key the transient section does
+    48 flow-through times (the 2.5 ms baseline shape settles there, README) with PISO (its
+    runs are pressure-driven: README, known limits), the rest of the section, and the primary
+    references' 24 with 3 outer correctors, as configured; a key the transient section does
     not have is refused."""
     from pipeline.params import second_reference_transient
     from pipeline.settings import complete
 
     config = load_config()
     second = second_reference_transient(config)
-    assert second["max_average_flow_throughs"] == 48.0
+    own = {"max_average_flow_throughs", "outer_correctors"}
+    assert second["max_average_flow_throughs"] == 48.0 and second["outer_correctors"] == 1
     assert config["transient"]["max_average_flow_throughs"] == 24.0
-    assert {k: v for k, v in second.items() if k != "max_average_flow_throughs"} == \
-        {k: v for k, v in config["transient"].items() if k != "max_average_flow_throughs"}
+    assert config["transient"]["outer_correctors"] == 3
+    assert {k: v for k, v in second.items() if k not in own} == \
+        {k: v for k, v in config["transient"].items() if k not in own}
     tuned = second_reference_transient(complete({"transient": {"settle_tolerance": 0.02}}))
     assert tuned["settle_tolerance"] == 0.02 and tuned["max_average_flow_throughs"] == 48.0
     with pytest.raises(Exception, match="window_size"):
@@ -229,7 +231,7 @@ def test_the_second_reference_averages_longer_than_the_primary_fallback():
 
 def test_outer_correctors_reach_the_pimple_dictionary(tmp_path):
     """transient.outer_correctors is pimpleFoam's nOuterCorrectors; above 1 each outer pass is
-    SIMPLEC-consistent; the default 1 is plain PISO (no consistent keyword)."""
+    SIMPLEC-consistent; 1 is plain PISO (no consistent keyword)."""
     from pipeline.foam.case import write_case
     from pipeline.settings import complete, solver_settings
 

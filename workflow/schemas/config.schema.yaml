@@ -26,9 +26,12 @@ properties:
       transient section's (its keys and ranges): its average is continued up to 48
       flow-through times, the primary references' fallback up to the transient section's 24.
       The 2.5 ms baseline shape's laminar flow wanders with a period of about 20 flow-through
-      times: its halves are 1.2 % apart on 24, 0.76 % on 48 (README)
+      times: its halves are 1.2 % apart on 24, 0.76 % on 48 (README). Its runs are
+      pressure-driven, where PISO (1 outer corrector) has no wall-cell artefact: 3 outer
+      passes moved the 17.5 ms shape's mean flow by 0.09 % (its halves are 0.6 % apart) at
+      twice the run time, 1,211 s instead of 564 s (README)
     type: object
-    default: {max_average_flow_throughs: 48.0}
+    default: {max_average_flow_throughs: 48.0, outer_correctors: 1}
   bfs_channels:
     description: laminar backward-facing steps against Erturk (2008), `snakemake bfs`
     type: array
@@ -344,8 +347,9 @@ properties:
         default: 0.05
   transient:
     description: >
-      transient laminar runs (pimpleFoam, PISO), time-averaged (pipeline/foam/). Times are in
-      flow-through times of the channel, T = channel length / mean inlet velocity
+      transient laminar runs (pimpleFoam: PIMPLE outer passes, or PISO), time-averaged
+      (pipeline/foam/). Times are in flow-through times of the channel, T = channel length /
+      mean inlet velocity
     type: object
     additionalProperties: false
     default: {}
@@ -380,16 +384,18 @@ properties:
       outer_correctors:
         description: >
           PIMPLE outer correctors per time step (1: PISO; more: SIMPLEC-consistent outer
-          passes). Measured 2026-12-15 on the prescribed-flow cosine bump at Re 100, level
-          small, wall cells 0.3 % of the gap (benchmarks/piso_wall_cells.py): with 1 the inlet
-          pressure fluctuates by 62 % of its mean and its mean is 17 % below the steady
-          solution's; with 3 it is steady to 0.03 % and 0.18 % from it, in half the run time.
-          1 is the default every transient result of the README was made with (README: known
-          limits of the reference)
+          passes). Measured 2026-12-15 at level small (wall cells 0.3 % of the gap;
+          benchmarks/piso_wall_cells.py; README: known limits of the reference): on the
+          prescribed-flow cosine bump at Re 100, with 1 the inlet pressure fluctuates by 62 %
+          of its mean and its mean is 17 % below the steady solution's, with 3 it is steady to
+          0.03 % and 0.18 % from it, in half the run time; on the envelope's time-averaged
+          bumps 3 moves the mean pressure drop by -0.006 % (Re 500, g 0.2, l 1.5) and -0.02 %
+          (Re 1000, l 3) and shrinks the PISO fluctuation (inlet-pressure RMS 1.5 % -> 0.04 %,
+          0.6 % -> 0.24 % of the mean), in 170 s instead of 163 s and 540 s instead of 316 s
         type: integer
         minimum: 1
         maximum: 20
-        default: 1
+        default: 3
   gci:
     description: grid uncertainty (Celik et al. 2008, pipeline/uncertainty.py)
     type: object
