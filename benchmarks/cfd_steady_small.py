@@ -2,8 +2,10 @@
 
     .venv/bin/python benchmarks/cfd_steady_small.py [CHANNEL ...]
 
-CHANNEL: names of cases/channels/ files or of results/channels/ (the baseline's shapes, after
-`snakemake verify`); default: cosine_bump_re2000 and, when present, the baseline's shapes.
+CHANNEL: names of cases/channels/ files or of results/channels/ (the baseline's and the in-vitro
+ring's shapes, after `snakemake verify`); default: cosine_bump_re2000 and, when present, the
+baseline's shapes. One run at a time, nothing else running: the bar (issue #9) is a steady run
+at level small within 15 s on 2 cores.
 Prints, per channel and rank count: status, model, cells, iterations, solver time, total time.
 """
 
@@ -20,6 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 from pipeline import steps  # noqa: E402
 from pipeline.channels import channel_path  # noqa: E402
+from pipeline.params import channel_mesh_config  # noqa: E402
 from pipeline.settings import load_config  # noqa: E402
 
 
@@ -45,9 +48,10 @@ def main(names: list[str]) -> None:
     print(f"{'channel':22s} ranks status        model      cells  iterations  solve_s  total_s")
     for name in names:
         channel_file = channel_path(name, ROOT)
+        settings = {**config, "mesh": channel_mesh_config(config, name)}  # as the mesh rule
         for ranks in (1, 2):
             with tempfile.TemporaryDirectory() as tmp:
-                s = run(channel_file, ranks, Path(tmp), config)
+                s = run(channel_file, ranks, Path(tmp), settings)
             print(f"{name:22s} {ranks:5d} {s['status']:13s} {s['model']:9s} {s['cells']:6d} "
                   f"{s['iterations']:11d} {s['wall_time_s']:8.1f} {s['total_s']:8.1f}",
                   flush=True)
