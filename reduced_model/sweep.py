@@ -435,6 +435,16 @@ def _number(text):
         return np.nan
 
 
+def _parameter_values(texts: list[str]) -> tuple[np.ndarray, list[str] | None]:
+    """A swept key's values as numbers; for a key that is not numeric (``flow.model``) the
+    index of each value among its distinct ones (in order of appearance) and those names."""
+    numbers = np.array([_number(t) for t in texts])
+    if np.isfinite(numbers).all():
+        return numbers, None
+    names = list(dict.fromkeys(texts))
+    return np.array([names.index(t) for t in texts], dtype=float), names
+
+
 def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
     import matplotlib
 
@@ -442,7 +452,11 @@ def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
     import matplotlib.pyplot as plt
 
     verdict = [r["classification"] if r["status"] == "ok" else "failed" for r in rows]
-    values = {k: np.array([_number(r[k]) for r in rows]) for k in plan.keys}
+    values, categories = {}, {}
+    for key in plan.keys:
+        values[key], names = _parameter_values([r[key] for r in rows])
+        if names:
+            categories[key] = names
     if len(rows) <= MAX_DRAWN_SERIES:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
         colours = plt.cm.plasma(np.linspace(0, 0.9, max(len(rows), 2)))
@@ -476,29 +490,34 @@ def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
                                     ("negative_effort_dependence", "negative effort dependence",
                                      "s-")):
             y = np.array([_number(r[name]) for r in rows])
-            ax.semilogx(x[ok], np.nan_to_num(y[ok]), marker, label=label)
-        ax.set_xlabel(plan.keys[0])
+            ax.plot(x[ok], np.nan_to_num(y[ok]), marker, label=label)
+        _axis(ax, plan, plan.keys[0], "x", categories.get(plan.keys[0]))
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out / "measures.png", dpi=130)
         plt.close(fig)
     if len(plan.keys) >= 2:
-        _classification_maps(plan, values, verdict, out, plt)
+        _classification_maps(plan, values, verdict, out, plt, categories)
     if plan.sampled or len(plan.keys) >= 2:
-        _volume_ratio(plan, values, verdict, rows, out, plt)
+        _volume_ratio(plan, values, verdict, rows, out, plt, categories)
 
 
-def _axis(ax, plan, key, which):
+def _axis(ax, plan, key, which, names=None):
+    """Scale and label of a key's axis: log where the plan says so, the names of a
+    non-numeric key's values at their indices."""
     from matplotlib.ticker import NullFormatter
 
+    getattr(ax, f"set_{which}label")(key)
+    if names:
+        getattr(ax, f"set_{which}ticks")(range(len(names)), names, fontsize=7)
+        return
     log = plan.scales.get(key) == "log"
     getattr(ax, f"set_{which}scale")("log" if log else "linear")
-    getattr(ax, f"set_{which}label")(key)
     if log:  # the minor ticks' labels of a range under two decades overlap
         getattr(ax, f"{which}axis").set_minor_formatter(NullFormatter())
 
 
-def _classification_maps(plan, values, verdict, out, plt) -> None:
+def _classification_maps(plan, values, verdict, out, plt, categories) -> None:
     """The verdict of every run over each pair of parameters."""
     pairs = list(itertools.combinations(plan.keys, 2))
     cols = min(3, len(pairs))
@@ -511,18 +530,18 @@ def _classification_maps(plan, values, verdict, out, plt) -> None:
             if pick.any():
                 ax.scatter(values[kx][pick], values[ky][pick], s=marker_size, c=colour,
                            label=f"{name} ({pick.sum()})", edgecolors="none")
-        _axis(ax, plan, kx, "x")
-        _axis(ax, plan, ky, "y")
+        _axis(ax, plan, kx, "x", categories.get(kx))
+        _axis(ax, plan, ky, "y", categories.get(ky))
     for ax in axes.ravel()[len(pairs):]:
         ax.axis("off")
     axes.ravel()[0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"{plan.name}: verdict of each run over pairs of parameters")
+    fig.suptitle(f"{plan.name}: verdict of each run over pairs of parameters", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "classification_maps.png", dpi=120)
     plt.close(fig)
 
 
-def _volume_ratio(plan, values, verdict, rows, out, plt) -> None:
+def _volume_ratio(plan, values, verdict, rows, out, plt, categories) -> None:
     """Airflow left (volume ratio) of every run against each parameter."""
     ratio = np.array([_number(r["volume_ratio"]) for r in rows])
     n = len(plan.keys)
@@ -534,7 +553,7 @@ def _volume_ratio(plan, values, verdict, rows, out, plt) -> None:
             if pick.any():
                 ax.scatter(values[key][pick], ratio[pick], s=marker_size, c=colour, label=name,
                            edgecolors="none")
-        _axis(ax, plan, key, "x")
+        _axis(ax, plan, key, "x", categories.get(key))
         ax.axhline(0.5, color="k", lw=0.6, ls="--")
         ax.axhline(0.1, color="k", lw=0.6, ls=":")
     axes[0, 0].set_ylabel("volume ratio (airflow left)")

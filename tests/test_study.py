@@ -172,3 +172,29 @@ def test_the_shipped_study_is_a_thousand_valid_runs():
     assert len(plan.cases) == 1000 and plan.sampled
     assert set(plan.keys) == {"velum.youngs_modulus_pa", "airway.min_gap_m", "drive.pmax_pa",
                               "velum.poisson_ratio"}
+
+
+def test_a_grid_over_a_named_key_draws_its_names(tmp_path):
+    """A grid over flow.model (names, not numbers) and E: the pictures put each model at its
+    own tick, named, and E on a log axis (a regression: the names were read as NaN and the
+    maps' layout failed, so `reduced-model sweep cases/paper/flow_model_sweep.yaml` ended with
+    a traceback after its runs)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from reduced_model import sweep
+
+    plan = load_sweep(ROOT / "cases" / "paper" / "flow_model_sweep.yaml")
+    verdicts = ["apnea", "hypopnea", "flow-limited", "normal"]
+    rows = [{"run": i, "status": "ok", "classification": verdicts[i % 4],
+             "volume_ratio": 0.1 * (1 + i % 6), "flow_ratio": 0.5,
+             "negative_effort_dependence": 0.0, **{k: str(v) for k, v in zip(plan.keys, case)}}
+            for i, case in enumerate(plan.combinations)]
+    sweep._plot(plan, rows, tmp_path)
+    for picture in ("classification_maps.png", "volume_ratio.png"):
+        assert (tmp_path / picture).stat().st_size > 0
+    values, names = sweep._parameter_values([r["flow.model"] for r in rows])
+    assert names == ["paper", "consistent", "viscous", "boundary_layer", "calibrated"]
+    assert [names[int(v)] for v in values] == [r["flow.model"] for r in rows]
+    numbers, none = sweep._parameter_values([r["velum.youngs_modulus_pa"] for r in rows])
+    assert none is None and numbers.min() == 1e4
