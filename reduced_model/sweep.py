@@ -475,7 +475,8 @@ def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
             a1.plot(first["t_s"], first["rigid_flow_m3s"] * 1e3, "k:", label="rigid channel")
         a1.set_xlabel("t (s)")
         a1.set_ylabel("flow Φ (L/s)")
-        a1.legend(fontsize=7)
+        if first is not None:
+            a1.legend(fontsize=7)
         a2.set_xlabel("Δp (Pa)")
         a2.set_ylabel("Φ (L/s)")
         fig.suptitle(plan.name)
