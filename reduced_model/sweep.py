@@ -441,8 +441,8 @@ def _parameter_values(texts: list[str]) -> tuple[np.ndarray, list[str] | None]:
     numbers = np.array([_number(t) for t in texts])
     if np.isfinite(numbers).all():
         return numbers, None
-    names = list(dict.fromkeys(texts))
-    return np.array([names.index(t) for t in texts], dtype=float), names
+    index = {name: i for i, name in enumerate(dict.fromkeys(texts))}
+    return np.array([index[t] for t in texts], dtype=float), list(index)
 
 
 def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
