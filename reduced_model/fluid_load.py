@@ -131,25 +131,22 @@ class SeparationCut:
         self.weights = np.asarray(weights, dtype=float)
         self._moments_to_weights = np.linalg.inv(np.vander(self.points, increasing=True).T)
         centred = self.points - self.points.mean()
-        self._slope = centred / (centred @ centred)
-        self._mean = np.full(self.n_qp, 1.0 / self.n_qp)
-        self._mean_point = float(self.points.mean())
-        self._k = np.arange(1, self.n_qp + 1)
+        slope = centred / (centred @ centred)
+        mean = np.full(self.n_qp, 1.0 / self.n_qp) - float(self.points.mean()) * slope
+        #: x at xi = 0 and at xi = 1 of each facet's line from its points' x: X @ _ends
+        self._ends = np.column_stack([mean, mean + slope])
 
     def upstream_factor(self, x: np.ndarray, x_sep: float, forward: bool) -> np.ndarray:
-        X = x.reshape(self.n_facets, self.n_qp)
-        beta = X @ self._slope  # dx/dxi of each facet
-        alpha = X @ self._mean - beta * self._mean_point
-        end = alpha + beta
-        lo, hi = np.minimum(alpha, end), np.maximum(alpha, end)
-        whole = (hi <= x_sep) if forward else (lo >= x_sep)
-        out = np.repeat(whole.astype(float), self.n_qp).reshape(self.n_facets, self.n_qp)
-        cut = np.flatnonzero((lo < x_sep) & (x_sep < hi))
-        if cut.size:
-            xi_cut = (x_sep - alpha[cut]) / beta[cut]
+        ends = x.reshape(self.n_facets, self.n_qp) @ self._ends
+        start, end = ends[:, 0], ends[:, 1]
+        lo, hi = np.minimum(start, end), np.maximum(start, end)
+        out = np.empty((self.n_facets, self.n_qp))
+        out[:] = ((hi <= x_sep) if forward else (lo >= x_sep))[:, None]
+        for facet in np.flatnonzero((lo < x_sep) & (x_sep < hi)).tolist():
+            x0, x1 = float(start[facet]), float(end[facet])
+            xi_cut = (x_sep - x0) / (x1 - x0)
             # the upstream side in xi: [0, xi_cut] if x grows with xi downstream, else [xi_cut, 1]
-            down = (beta[cut] > 0) == forward
-            a, b = np.where(down, 0.0, xi_cut), np.where(down, xi_cut, 1.0)
-            moments = (b[:, None] ** self._k - a[:, None] ** self._k) / self._k
-            out[cut] = moments @ self._moments_to_weights.T / self.weights
+            a, b = (0.0, xi_cut) if (x1 > x0) == forward else (xi_cut, 1.0)
+            moments = [(b**k - a**k) / k for k in range(1, self.n_qp + 1)]
+            out[facet] = self._moments_to_weights @ moments / self.weights
         return out.reshape(-1)

@@ -141,11 +141,20 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     basis[boundary, np.arange(nb)] = 1.0
     basis[np.ix_(interior, np.arange(nb))] = psi
     basis[np.ix_(interior, nb + np.arange(nm))] = phi
+    # V^T K V is block diagonal: K V = [[S, K_RI Phi], [0, K_II Phi]] with S = K_RR + K_RI Psi
+    # the Schur complement (K_IR + K_II Psi = 0), and Psi^T K_II Phi = -K_RI Phi.
+    K_RI = K[boundary][:, interior]
+    Kr = np.zeros((nb + nm, nb + nm))
+    Kr[:nb, :nb] = K[boundary][:, boundary].toarray() + K_RI @ psi
+    Kr[nb:, nb:] = phi.T @ (K_II @ phi)
+    # M and D act on the displacement unknowns only.
+    moving = np.flatnonzero(displacement)
+    V = basis[moving]
 
     def project(A):
-        return basis.T @ (sp.csr_matrix(A) @ basis)
+        return V.T @ (sp.csr_matrix(A)[moving][:, moving] @ V)
 
-    Mr, Dr, Kr = project(M), project(D), project(K)
+    Mr, Dr = project(M), project(D)
     return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=0.5 * (Kr + Kr.T),
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -11,6 +13,7 @@ from reduced_model import defaults
 from reduced_model.case import Case, CaseError, read_points_csv
 from reduced_model.coupling import CoupledModel, Drive, ModelParameters, Run
 from reduced_model.errors import InputError
+from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import breath_measures, classify
 from reduced_model.reduction import ReductionError
 from reduced_model.fluid_load import CLOSED_GAP_M
@@ -198,8 +201,50 @@ def check_flow_model(case: Case, model: CoupledModel) -> None:
         raise CaseError(f"{case.source}: key 'flow.model': {exc}") from None
 
 
+@contextlib.contextmanager
+def calibration_range_note(notes: list[str]):
+    """The calibrated flow model's warnings of being used outside its data (one per flow
+    evaluation: thousands in a run) gathered into one, appended to ``notes`` and warned once;
+    every other warning passes through."""
+    caught = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            yield
+    finally:
+        _gather(caught, notes)
+
+
+def _gather(caught, notes: list[str]) -> None:
+    held = [w.message for w in caught if isinstance(w.message, CalibrationRangeWarning)]
+    for w in caught:
+        if not isinstance(w.message, CalibrationRangeWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if not held:
+        return
+    reynolds = [h.reynolds for h in held]
+    slopes = [h.slope for h in held]
+    data_re, data_slope = held[0].data_reynolds, held[0].data_slope
+    note = (f"flow model 'calibrated' used outside its data (Re {data_re[0]:g}-{data_re[1]:g}, "
+            f"convergence slope {data_slope[0]:.3g}-{data_slope[1]:.3g}) in {len(held)} flow "
+            f"evaluations, at Re {min(reynolds):.4g}-{max(reynolds):.4g} and slope "
+            f"{min(slopes):.3g}-{max(slopes):.3g}; held at the range's end there")
+    notes.append(note)
+    warnings.warn(CalibrationRangeWarning(note), stacklevel=4)
+
+
 def run_case(case: Case, progress=None) -> CaseResult:
-    """Build and integrate the coupled model of ``case``."""
+    """Build and integrate the coupled model of ``case``; the calibrated flow model's
+    out-of-range warnings come as one (:func:`calibration_range_note`) in the run's
+    warnings."""
+    notes: list[str] = []
+    with calibration_range_note(notes):
+        result = _run_case(case, progress)
+    result.run.stats.warnings[:0] = notes  # the last one stays the reason a run stopped
+    return result
+
+
+def _run_case(case: Case, progress=None) -> CaseResult:
     geometry = build_geometry(case)
     estimate_resources(case, geometry)
     try:

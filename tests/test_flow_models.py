@@ -223,6 +223,26 @@ def test_calibrated_warns_outside_its_data_and_refuses_far_outside():
         calibrated(*bump(h0=8e-3), 5000.0, nu=1e-8)  # Re about 10^7
 
 
+def test_a_run_outside_the_calibrations_data_warns_once_and_says_so_in_its_summary():
+    # The 1.1 mm-to-closure baseline leaves the data's Re (100-10,000) at every flow
+    # evaluation near closure: one warning for the run, not one per evaluation.
+    import warnings
+
+    from reduced_model.case import load_case
+    from reduced_model.runner import run_case
+
+    case = load_case("cases/paper/baseline.yaml",
+                     overrides=["flow.model=calibrated", "drive.duration_s=0.05"])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run_case(case)
+    held = [w for w in caught if issubclass(w.category, CalibrationRangeWarning)]
+    assert len(held) == 1
+    assert "outside its data" in str(held[0].message)
+    assert int(str(held[0].message).split(" in ")[1].split()[0]) > 1  # evaluations gathered
+    assert result.run.stats.warnings[0] == str(held[0].message)
+
+
 def test_convergence_slope_of_a_cosine_bump():
     """h = h0 + (H - h0)(1 + cos(2 pi x / L)) / 2 reaches 2 h0 where cos = 2 h0 / (H - h0) - 1
     upstream of the throat at L/2: beta = h0 / (L/2 - x_a); inlet narrower than 2 h0: from the

@@ -47,7 +47,14 @@ LOWEST_RATIO = 0.2
 
 
 class CalibrationRangeWarning(UserWarning):
-    """The calibrated model was used outside the range of its data."""
+    """The calibrated model was used outside the range of its data: at ``reynolds`` and
+    convergence ``slope``, the data's ranges ``data_reynolds`` and ``data_slope``."""
+
+    def __init__(self, message: str, reynolds: float = float("nan"),
+                 slope: float = float("nan"), data_reynolds=(), data_slope=()):
+        super().__init__(message)
+        self.reynolds, self.slope = reynolds, slope
+        self.data_reynolds, self.data_slope = tuple(data_reynolds), tuple(data_slope)
 
 
 def convergence_slope(x: np.ndarray, gap: np.ndarray) -> float:
@@ -104,7 +111,9 @@ class Calibration:
                 f"flow model 'calibrated' used at Re = {reynolds:.4g}, convergence slope "
                 f"{slope:.3g}, outside its data (Re {self.reynolds_min:g}-"
                 f"{self.reynolds_max:g}, slope {self.slope_min:.3g}-{self.slope_max:.3g}); "
-                "held at the range's end"), stacklevel=3)
+                "held at the range's end", reynolds, slope,
+                (self.reynolds_min, self.reynolds_max), (self.slope_min, self.slope_max)),
+                stacklevel=3)
         return max(LOWEST_RATIO, form(re_held, slope_held, self.coefficients))
 
     @property
