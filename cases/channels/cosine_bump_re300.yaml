@@ -1,4 +1,4 @@
-# Re = 300: steady laminar flaps on these meshes (NOTES.md saw it converge on a structured one); auto picks kOmegaSST
+# Re = 300: laminar (below solver.laminar_max_reynolds); steady laminar converges at levels small and medium, not on the fine level (README, grid convergence)
 name: cosine_bump_re300
 description: cosine bump on the upper wall, H = 10 mm, h0 = 2 mm, Re = q/nu = 300
   (NOTES.md)
