@@ -151,6 +151,7 @@ class _Level:
         self.W = None
         self.S = None
         self._columns: dict[int, np.ndarray] = {}
+        self.contact_operators: dict[bytes, tuple] = {}
         stats.factorizations += 1
 
     def solve(self, rhs):
@@ -196,6 +197,7 @@ class _DenseLevel:
         self.steps = 0
         self.W = np.ascontiguousarray(self.inverse[:, load_dofs])
         self.S = np.ascontiguousarray(self.W[load_dofs])
+        self.contact_operators: dict[bytes, tuple] = {}
         stats.factorizations += 1
 
     def solve(self, rhs):
@@ -267,7 +269,6 @@ class GeneralizedAlpha:
         ``frozen``: the active set as given, none entering or leaving."""
         if contact is None:
             return x, active, np.zeros(0), None
-        R = self._R
         base = x
         at_guess = None
         for _ in range(2 * len(contact.dofs) + 1):
@@ -278,12 +279,10 @@ class GeneralizedAlpha:
                     at_guess = contact.gap_fn(guess)
                 gap, slope = at_guess
                 dx, dy, s = contact.dofs[idx, 0], contact.dofs[idx, 1], slope[idx]
-                WG = level.columns(dy) - level.columns(dx) * s if np.any(s) else \
-                    level.columns(dy)
-                Z = WG[R]
+                WG, Z, inverse = self._contact_operators(level, idx, dx, dy, s)
                 # g_lin(x) = gap(guess) + (-s, 1).(x - guess) = 0 on the active points
                 target = guess[dy] - s * guess[dx] - gap[idx]
-                lam = np.linalg.solve(Z[dy] - s[:, None] * Z[dx], target - (x[dy] - s * x[dx]))
+                lam = inverse @ (target - (x[dy] - s * x[dx]))
                 x = base + Z @ lam
             if frozen:
                 return x, active, lam, WG
@@ -299,6 +298,25 @@ class GeneralizedAlpha:
             active = new_active
         self.stats.warnings.append("contact active set did not settle in one step")
         return x, active, lam, WG
+
+    #: Active sets whose contact operators a level keeps (a run meets a few dozen).
+    CONTACT_OPERATORS_KEPT = 256
+
+    def _contact_operators(self, level, idx, dx, dy, s):
+        """For the active points ``idx`` (unknowns ``dx``, ``dy``, wall slopes ``s``) on this
+        step size: WG = W[:, dy] - W[:, dx] s (n, k), Z = WG[R] and the inverse of the
+        active points' compliance G^T Z (k, k): the Woodbury correction's pieces, kept on the
+        level for the next iterate and step with the same set and slopes."""
+        key = idx.tobytes() + s.tobytes()
+        found = level.contact_operators.get(key)
+        if found is None:
+            WG = level.columns(dy) - level.columns(dx) * s if np.any(s) else level.columns(dy)
+            Z = WG[self._R]
+            found = (WG, Z, np.linalg.inv(Z[dy] - s[:, None] * Z[dx]))
+            if len(level.contact_operators) >= self.CONTACT_OPERATORS_KEPT:
+                level.contact_operators.clear()
+            level.contact_operators[key] = found
+        return found
 
     def step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active,
              force=False) -> StepResult | None:
