@@ -299,8 +299,10 @@ class GeneralizedAlpha:
         self.stats.warnings.append("contact active set did not settle in one step")
         return x, active, lam, WG
 
-    #: Active sets whose contact operators a level keeps (a run meets a few dozen).
-    CONTACT_OPERATORS_KEPT = 256
+    #: Bytes of contact operators a level keeps before it starts afresh: the baseline's
+    #: breath meets 6-35 active sets a step size, 6 MB in all reduced and 38 MB for the full
+    #: model (55 MB at 4,377 unknowns); a longer run or finer mesh stays bounded.
+    CONTACT_OPERATORS_BYTES = 32e6
 
     def _contact_operators(self, level, idx, dx, dy, s):
         """For the active points ``idx`` (unknowns ``dx``, ``dy``, wall slopes ``s``) on this
@@ -313,9 +315,10 @@ class GeneralizedAlpha:
             WG = level.columns(dy) - level.columns(dx) * s if np.any(s) else level.columns(dy)
             Z = WG[self._R]
             found = (WG, Z, np.linalg.inv(Z[dy] - s[:, None] * Z[dx]))
-            if len(level.contact_operators) >= self.CONTACT_OPERATORS_KEPT:
-                level.contact_operators.clear()
-            level.contact_operators[key] = found
+            kept = level.contact_operators
+            if sum(a.nbytes for v in kept.values() for a in v) > self.CONTACT_OPERATORS_BYTES:
+                kept.clear()
+            kept[key] = found
         return found
 
     def step(self, t, dt, u, v, a, f_n, forcing_fn, contact, active,

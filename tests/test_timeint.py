@@ -102,6 +102,51 @@ def test_contact_holds_a_mass_on_a_wall():
     assert last.contact_multipliers[0] == pytest.approx(-k * g0 - force, rel=1e-6)
 
 
+def test_kept_contact_operators_change_nothing(monkeypatch):
+    """The Woodbury pieces of an active set are kept on a step size's level for its next
+    iterate and step: a string of masses pushed onto a wall and pulled off it again (points
+    touching and leaving one by one, many active sets) moves exactly as when nothing is kept."""
+    n = 10  # unknown 0: a massless, stiff x (the wall is flat); 1..n: the string's y
+    K = np.zeros((n + 1, n + 1))
+    K[0, 0] = 1e6
+    for i in range(1, n + 1):
+        K[i, i] += 2 * 400.0
+        if i > 1:
+            K[i, i - 1] = K[i - 1, i] = -400.0
+    M = np.diag([0.0] + [0.05] * n)
+    D = 0.002 * K
+    g0 = 0.01
+    points = np.arange(1, n + 1)
+    contact = ContactPoints(dofs=np.column_stack([np.zeros(n, int), points]),
+                            gap_fn=lambda u: (g0 + u[points], np.zeros(n)))
+
+    def forcing(t, u):
+        f = np.zeros(n + 1)
+        f[points] = -12.0 * np.sin(2 * np.pi * 2 * t) * np.sin(np.pi * points / (n + 1))
+        return f
+
+    keeping = GeneralizedAlpha._contact_operators
+
+    def afresh(self, level, *args):
+        level.contact_operators.clear()
+        return keeping(self, level, *args)
+
+    histories = []
+    for operators in (keeping, afresh):
+        monkeypatch.setattr(GeneralizedAlpha, "_contact_operators", operators)
+        integrator = GeneralizedAlpha(M, D, K, error_mask=np.r_[False, np.ones(n, bool)],
+                                      rtol=1e-4, atol=1e-9, dt_max=0.005, rho_inf=0.5)
+        trace = []
+        integrator.run(np.zeros(n + 1), 0.0, 0.5, 0.005, forcing,
+                       lambda t, u, active, result: trace.append(
+                           np.concatenate([[t], u, active])), contact=contact)
+        histories.append(np.array(trace))
+    sets = {tuple(row[-n:]) for row in histories[0]}
+    assert len(sets) > 4  # the points touch and leave at different times
+    assert histories[0].shape == histories[1].shape
+    assert np.array_equal(histories[0], histories[1])
+
+
 def test_condensed_solve_equals_the_full_solve():
     """Static condensation onto the load subset (W = A^-1 E_R, S = W[R]) is exact: a chain of
     springs and masses loaded on two of its unknowns, integrated once condensing from the
