@@ -493,3 +493,21 @@ def test_a_mapping_that_crashes_falls_back_to_mapfieldspar(tmp_path, monkeypatch
     monkeypatch.setattr(foam_case, "run_foam", fake_run_foam)
     assert foam_case.map_fields(tmp_path / "coarse", tmp_path) == "mapFieldsPar"
     assert calls[1][0] == "mapFieldsPar" and calls[1][-1] == "(U k p)"
+
+
+def test_settings_come_in_the_schemas_order_whatever_a_file_says():
+    """schema_ordered: a section's keys in its schema's order, keys it does not name sorted
+    after them, list items kept in place; values untouched."""
+    from pipeline.settings import schema, schema_ordered
+
+    given = {"solver": {"residual_u": 1e-3, "residual_p": 1e-3},
+             "verify_channels": ["poiseuille", "cosine_bump_re100"],
+             "transient": {"outer_correctors": 3, "max_courant": 0.8}}
+    ordered = schema_ordered(given)
+    assert ordered == given
+    solver_order = list(schema()["properties"]["solver"]["properties"])
+    assert list(ordered["solver"]) == sorted(ordered["solver"], key=solver_order.index)
+    assert list(ordered)[:2] == [k for k in schema()["properties"] if k in given][:2]
+    assert ordered["verify_channels"] == ["poiseuille", "cosine_bump_re100"]
+    free = schema_ordered({"b": 1, "a": {"d": 2, "c": 3}}, {})
+    assert list(free) == ["a", "b"] and list(free["a"]) == ["c", "d"]

@@ -88,6 +88,19 @@ def test_editing_the_flow_theory_reruns_the_comparison_and_no_cfd_of_a_channel_f
 
 @needs_openfoam
 @pytest.mark.slow
+def test_the_same_settings_in_another_key_order_rerun_nothing(repo):
+    """A --configfile that restates defaults in another order than the schema's changes no
+    setting, so no job's params and nothing reruns (Snakemake compares params as written)."""
+    assert "Nothing to be done" in snakemake(repo, "verify", "-n")
+    reordered = repo / "reordered.yaml"
+    reordered.write_text("solver: {residual_u: 1.0e-3, residual_p: 1.0e-3}\n"
+                         "transient: {outer_correctors: 3, max_courant: 0.8}\n")
+    assert "Nothing to be done" in snakemake(repo, "verify", "-n", "--configfile",
+                                             str(reordered))
+
+
+@needs_openfoam
+@pytest.mark.slow
 def test_no_input_depends_on_what_is_on_disk(repo):
     """The verify table's inputs are the same with and without a grid-convergence table on
     disk, and the grid-convergence table declares the channel files it reads."""
