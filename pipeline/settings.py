@@ -41,22 +41,6 @@ def complete(config: dict | None = None) -> dict:
     return filled
 
 
-def schema_ordered(value, sub: dict | None = None):
-    """``value`` with every mapping's keys in its schema's order (``properties``; keys the
-    schema does not name after them, sorted; a mapping with no schema of its own, sorted):
-    the same settings whatever order a config file lists them in. Snakemake compares a job's
-    params as written, so the same settings in another order would rerun it."""
-    sub = schema() if sub is None else sub
-    if isinstance(value, list):
-        return [schema_ordered(v, sub.get("items", {})) for v in value]
-    if not isinstance(value, dict):
-        return value
-    properties = sub.get("properties", {})
-    named = [k for k in properties if k in value]
-    keys = named + sorted((k for k in value if k not in properties), key=str)
-    return {k: schema_ordered(value[k], properties.get(k, {})) for k in keys}
-
-
 def load_config(path: Path = CONFIG_PATH) -> dict:
     """The repository's configuration, completed."""
     return complete(yaml.safe_load(Path(path).read_text()) or {})

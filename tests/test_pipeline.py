@@ -498,7 +498,8 @@ def test_a_mapping_that_crashes_falls_back_to_mapfieldspar(tmp_path, monkeypatch
 def test_settings_come_in_the_schemas_order_whatever_a_file_says():
     """schema_ordered: a section's keys in its schema's order, keys it does not name sorted
     after them, list items kept in place; values untouched."""
-    from pipeline.settings import schema, schema_ordered
+    from pipeline.config_order import schema_ordered
+    from pipeline.settings import schema
 
     given = {"solver": {"residual_u": 1e-3, "residual_p": 1e-3},
              "verify_channels": ["poiseuille", "cosine_bump_re100"],
