@@ -143,9 +143,9 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     basis[np.ix_(interior, nb + np.arange(nm))] = phi
     # V^T K V is block diagonal: K V = [[S, K_RI Phi], [0, K_II Phi]] with S = K_RR + K_RI Psi
     # the Schur complement (K_IR + K_II Psi = 0), and Psi^T K_II Phi = -K_RI Phi.
-    K_RI = K[boundary][:, interior]
+    K_R = K[boundary]
     Kr = np.zeros((nb + nm, nb + nm))
-    Kr[:nb, :nb] = K[boundary][:, boundary].toarray() + K_RI @ psi
+    Kr[:nb, :nb] = K_R[:, boundary].toarray() + K_R[:, interior] @ psi
     Kr[nb:, nb:] = phi.T @ (K_II @ phi)
     # M and D act on the displacement unknowns only.
     moving = np.flatnonzero(displacement)
