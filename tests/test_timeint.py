@@ -147,6 +147,63 @@ def test_kept_contact_operators_change_nothing(monkeypatch):
     assert np.array_equal(histories[0], histories[1])
 
 
+def _pressed_string(load_predictor: bool, rtol: float, with_contact: bool):
+    """A string of 10 masses under a load that grows as its gap to a wall closes (a pressure
+    that depends on the state, as the flow's does), pushed onto the wall and pulled off: its
+    state at 50 output times and the integrator's stats."""
+    n, g0 = 10, 0.01
+    K = np.zeros((n + 1, n + 1))
+    K[0, 0] = 1e6  # unknown 0: a massless, stiff x (the wall is flat); 1..n: the string's y
+    for i in range(1, n + 1):
+        K[i, i] += 2 * 400.0
+        if i > 1:
+            K[i, i - 1] = K[i - 1, i] = -400.0
+    M, D = np.diag([0.0] + [0.05] * n), 0.002 * K
+    points = np.arange(1, n + 1)
+    contact = ContactPoints(dofs=np.column_stack([np.zeros(n, int), points]),
+                            gap_fn=lambda u: (g0 + u[points], np.zeros(n)))
+
+    def forcing(t, u):
+        gap = np.maximum(g0 + u[points], 0.0)
+        f = np.zeros(n + 1)
+        f[points] = -12.0 * np.sin(4 * np.pi * t) * np.sin(np.pi * points / (n + 1)) * (
+            1 + 0.5 * g0 / (gap + 0.5 * g0))
+        return f
+
+    times = np.linspace(0.01, 0.5, 50)
+    integrator = GeneralizedAlpha(M, D, K, error_mask=np.r_[False, np.ones(n, bool)],
+                                  rtol=rtol, atol=1e-9, dt_max=0.005, rho_inf=0.5,
+                                  load_predictor=load_predictor)
+    states = {}
+    integrator.run(np.zeros(n + 1), 0.0, 0.5, 0.005, forcing,
+                   lambda t, u, active, result: states.__setitem__(round(t, 12), u[1:]),
+                   output_times=times, contact=contact if with_contact else None)
+    return np.array([states[round(x, 12)] for x in times]), integrator.stats
+
+
+@pytest.mark.parametrize("with_contact", [False, True])
+def test_the_load_predictor_saves_load_iterations_not_accuracy(with_contact):
+    """Each step's load fixed point starts from the step's dynamics under the extrapolated
+    load: about one load evaluation a step where Newmark's u_hat needs two, and the same error
+    against a run at rtol 1e-6. Without contact the steps are the same ones; with it (points
+    touching and leaving one by one) the impacts' timing moves the step sequence."""
+    reference, _ = _pressed_string(False, 1e-6, with_contact)
+    runs = {}
+    for predictor in (False, True):
+        states, stats = _pressed_string(predictor, 1e-4, with_contact)
+        scale = np.abs(reference).max()
+        runs[predictor] = (np.abs(states - reference).max() / scale,
+                           stats.fixed_point_iterations / (stats.accepted + stats.rejected),
+                           stats.accepted)
+    (error_hat, per_step_hat, steps_hat), (error, per_step, steps) = runs[False], runs[True]
+    # measured: 1.99 and 1.09 iterations a step without contact, 1.79 and 1.03 with it
+    assert per_step_hat > 1.7 and per_step < 0.65 * per_step_hat, runs
+    if with_contact:  # measured 8.6e-3 against u_hat's 8.0e-3: the impacts' timing
+        assert error < 1.25 * error_hat, runs
+    else:  # the same steps and, to the fixed point's tolerance, the same states (2.25e-3)
+        assert steps == steps_hat and error == pytest.approx(error_hat, rel=0.01), runs
+
+
 def test_condensed_solve_equals_the_full_solve():
     """Static condensation onto the load subset (W = A^-1 E_R, S = W[R]) is exact: a chain of
     springs and masses loaded on two of its unknowns, integrated once condensing from the

@@ -248,3 +248,25 @@ def test_outer_correctors_reach_the_pimple_dictionary(tmp_path):
     assert "nOuterCorrectors 3;" in texts[3] and "consistent      yes;" in texts[3]
     with pytest.raises(Exception, match="outer_correctors"):
         transient_settings(complete({"transient": {"outer_correctors": 0}}))
+
+
+def test_wall_shear_stress_every_step_only_where_it_is_averaged(tmp_path):
+    """A steady run computes the wall shear stress at its last iteration only (the same field,
+    bit for bit: README); a transient run's fieldAverage needs it at every step."""
+    from pipeline.foam.case import write_case
+    from pipeline.settings import solver_settings
+
+    channel = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    config = load_config()
+    blocks = {}
+    for transient in (None, transient_settings(config)):
+        case = tmp_path / ("transient" if transient else "steady")
+        case.mkdir()
+        write_case(channel, case, solver_settings(config), transient=transient)
+        text = (case / "system" / "controlDict").read_text()
+        start = text.index("type            wallShearStress;")
+        blocks[case.name] = text[start:text.index("}", start)]
+    assert "executeControl  writeTime;" in blocks["steady"]
+    assert "executeControl" not in blocks["transient"]
+    assert "wallShearStress { mean on;" in (tmp_path / "transient" / "system" /
+                                            "controlDict").read_text()
