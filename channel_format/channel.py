@@ -202,6 +202,11 @@ def load_channel(path: str | Path, name: str | None = None) -> Channel:
     return channel_from_dict(raw, str(path), name=name or path.stem)
 
 
+#: libyaml's emitter where PyYAML has it (the same text as yaml.safe_dump, 4x faster: the
+#: velum's shapes take 8 ms each in Python's), Python's otherwise.
+SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def write_channel(channel: Channel, path: str | Path) -> Path:
     """Write ``channel`` as a channel file (coordinates to the nanometre)."""
     doc = channel.to_dict()
@@ -209,5 +214,5 @@ def write_channel(channel: Channel, path: str | Path) -> Path:
     doc["upper"] = np.round(channel.upper, 9).tolist()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    path.write_text(yaml.dump(doc, Dumper=SAFE_DUMPER, sort_keys=False, default_flow_style=None))
     return path

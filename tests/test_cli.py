@@ -45,7 +45,7 @@ def test_run_writes_every_output(run_dir):
     shapes = sorted((run_dir / "shapes").glob("*.yaml"))
     assert len(shapes) == 3  # t = 0, 0.025, 0.05 at the default 0.025 s interval
     channel = yaml.safe_load(shapes[-1].read_text())
-    # the channel format's own text (yaml.safe_dump, block style for the keys)
+    # written by libyaml's emitter: the very text of Python's (yaml.safe_dump)
     assert shapes[-1].read_text() == yaml.safe_dump(channel, sort_keys=False,
                                                     default_flow_style=None)
     assert set(channel) >= {"lower", "upper", "depth_m", "fluid", "inlet_profile",
