@@ -9,7 +9,9 @@
 # - claims: metric -> bound on every channel of the set, a statement about the model's physics
 #   in the set's regime, said in the comment above it;
 # - locks: channel -> metric -> bound, regression locks that claim nothing: the error measured
-#   at level medium on 2026-12-15 (python -m pipeline.gate --propose) plus a margin of 0.02
+#   at level medium on 2026-12-17 (python -m pipeline.gate --propose; those of 2026-12-15 had
+#   drifted by up to 0.011 with the calibrated fit's redo and the reduced solver's changes since)
+#   plus a margin of 0.02
 #   (absolute, in the metric's own unit: fractions of the CFD flow rate, of dp, of dp L w, or
 #   minimum gaps). The CFD runs are deterministic for a given mesh and their outputs steady to
 #   0.2 %, so the margin covers that and floating-point differences between machines, and no
@@ -34,60 +36,60 @@ models:
     locks:
       baseline_t0.0025:
         flow_rate_error: 0.105  # measured +0.0846, + 0.02
-        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6169, + 0.02
         pressure_rms_error: 0.104  # measured +0.0833, + 0.02
         pressure_max_error: 0.172  # measured +0.1512, + 0.02
         velum_force_error: 0.044  # measured +0.0232, + 0.02
         velum_response_error: 0.083  # measured -0.0625, + 0.02
         face_displacement_rms_error: 0.084  # measured +0.0632, + 0.02
       baseline_t0.0075:
-        flow_rate_error: 0.058  # measured +0.0374, + 0.02
-        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
-        pressure_rms_error: 0.112  # measured +0.0915, + 0.02
-        pressure_max_error: 0.187  # measured +0.1662, + 0.02
-        velum_force_error: 0.084  # measured +0.0633, + 0.02
+        flow_rate_error: 0.058  # measured +0.0373, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7388, + 0.02
+        pressure_rms_error: 0.112  # measured +0.0917, + 0.02
+        pressure_max_error: 0.187  # measured +0.1665, + 0.02
+        velum_force_error: 0.084  # measured +0.0635, + 0.02
         velum_response_error: 0.116  # measured -0.0958, + 0.02
         face_displacement_rms_error: 0.118  # measured +0.0976, + 0.02
       baseline_t0.0175:
-        flow_rate_error: 0.154  # measured +0.1339, + 0.02
-        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
-        pressure_rms_error: 0.113  # measured +0.0928, + 0.02
-        pressure_max_error: 0.211  # measured +0.1909, + 0.02
-        velum_force_error: 0.060  # measured -0.0399, + 0.02
+        flow_rate_error: 0.153  # measured +0.1322, + 0.02
+        separation_error_gaps: 0.601  # measured +0.5809, + 0.02
+        pressure_rms_error: 0.111  # measured +0.0906, + 0.02
+        pressure_max_error: 0.209  # measured +0.1880, + 0.02
+        velum_force_error: 0.059  # measured -0.0382, + 0.02
         velum_response_error: 0.035  # measured +0.0147, + 0.02
-        face_displacement_rms_error: 0.040  # measured +0.0197, + 0.02
+        face_displacement_rms_error: 0.040  # measured +0.0196, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.558  # measured +0.5374, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
-        pressure_rms_error: 0.200  # measured +0.1792, + 0.02
+        pressure_rms_error: 0.200  # measured +0.1793, + 0.02
         pressure_max_error: 0.438  # measured +0.4175, + 0.02
         velum_force_error: 0.059  # measured -0.0382, + 0.02
   consistent:
     locks:
       baseline_t0.0025:
         flow_rate_error: 0.314  # measured +0.2933, + 0.02
-        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
-        pressure_rms_error: 0.396  # measured +0.3758, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6169, + 0.02
+        pressure_rms_error: 0.396  # measured +0.3759, + 0.02
         pressure_max_error: 0.615  # measured +0.5941, + 0.02
         velum_force_error: 0.235  # measured -0.2149, + 0.02
         velum_response_error: 0.168  # measured +0.1477, + 0.02
         face_displacement_rms_error: 0.180  # measured +0.1595, + 0.02
       baseline_t0.0075:
-        flow_rate_error: 0.242  # measured +0.2215, + 0.02
-        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
-        pressure_rms_error: 0.326  # measured +0.3058, + 0.02
-        pressure_max_error: 0.524  # measured +0.5032, + 0.02
-        velum_force_error: 0.180  # measured -0.1596, + 0.02
+        flow_rate_error: 0.242  # measured +0.2214, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7388, + 0.02
+        pressure_rms_error: 0.326  # measured +0.3056, + 0.02
+        pressure_max_error: 0.524  # measured +0.5031, + 0.02
+        velum_force_error: 0.180  # measured -0.1594, + 0.02
         velum_response_error: 0.115  # measured +0.0944, + 0.02
         face_displacement_rms_error: 0.124  # measured +0.1033, + 0.02
       baseline_t0.0175:
-        flow_rate_error: 0.208  # measured +0.1877, + 0.02
-        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
-        pressure_rms_error: 0.193  # measured +0.1725, + 0.02
-        pressure_max_error: 0.336  # measured +0.3159, + 0.02
-        velum_force_error: 0.121  # measured -0.1009, + 0.02
+        flow_rate_error: 0.207  # measured +0.1863, + 0.02
+        separation_error_gaps: 0.601  # measured +0.5809, + 0.02
+        pressure_rms_error: 0.191  # measured +0.1701, + 0.02
+        pressure_max_error: 0.335  # measured +0.3142, + 0.02
+        velum_force_error: 0.120  # measured -0.0997, + 0.02
         velum_response_error: 0.117  # measured +0.0967, + 0.02
-        face_displacement_rms_error: 0.124  # measured +0.1032, + 0.02
+        face_displacement_rms_error: 0.124  # measured +0.1031, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.604  # measured +0.5836, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
@@ -98,33 +100,33 @@ models:
     locks:
       baseline_t0.0025:
         flow_rate_error: 0.285  # measured +0.2641, + 0.02
-        separation_error_gaps: 0.637  # measured +0.6170, + 0.02
+        separation_error_gaps: 0.637  # measured +0.6169, + 0.02
         pressure_rms_error: 0.362  # measured +0.3412, + 0.02
-        pressure_max_error: 0.566  # measured +0.5454, + 0.02
+        pressure_max_error: 0.566  # measured +0.5455, + 0.02
         velum_force_error: 0.213  # measured -0.1926, + 0.02
         velum_response_error: 0.152  # measured +0.1314, + 0.02
         face_displacement_rms_error: 0.162  # measured +0.1419, + 0.02
       baseline_t0.0075:
         flow_rate_error: 0.225  # measured +0.2048, + 0.02
-        separation_error_gaps: 0.759  # measured +0.7387, + 0.02
-        pressure_rms_error: 0.306  # measured +0.2851, + 0.02
-        pressure_max_error: 0.495  # measured +0.4741, + 0.02
-        velum_force_error: 0.167  # measured -0.1464, + 0.02
+        separation_error_gaps: 0.759  # measured +0.7388, + 0.02
+        pressure_rms_error: 0.306  # measured +0.2850, + 0.02
+        pressure_max_error: 0.495  # measured +0.4740, + 0.02
+        velum_force_error: 0.167  # measured -0.1462, + 0.02
         velum_response_error: 0.105  # measured +0.0849, + 0.02
         face_displacement_rms_error: 0.114  # measured +0.0930, + 0.02
       baseline_t0.0175:
-        flow_rate_error: 0.184  # measured +0.1634, + 0.02
-        separation_error_gaps: 0.598  # measured +0.5776, + 0.02
-        pressure_rms_error: 0.168  # measured +0.1475, + 0.02
-        pressure_max_error: 0.297  # measured +0.2761, + 0.02
-        velum_force_error: 0.104  # measured -0.0839, + 0.02
+        flow_rate_error: 0.183  # measured +0.1621, + 0.02
+        separation_error_gaps: 0.601  # measured +0.5809, + 0.02
+        pressure_rms_error: 0.166  # measured +0.1454, + 0.02
+        pressure_max_error: 0.295  # measured +0.2746, + 0.02
+        velum_force_error: 0.103  # measured -0.0828, + 0.02
         velum_response_error: 0.098  # measured +0.0773, + 0.02
         face_displacement_rms_error: 0.103  # measured +0.0829, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.228  # measured +0.2078, + 0.02
         separation_error_gaps: 0.412  # measured -0.3917, + 0.02
-        pressure_rms_error: 0.079  # measured +0.0582, + 0.02
-        pressure_max_error: 0.175  # measured +0.1541, + 0.02
+        pressure_rms_error: 0.079  # measured +0.0583, + 0.02
+        pressure_max_error: 0.178  # measured +0.1578, + 0.02
         velum_force_error: 0.034  # measured +0.0132, + 0.02
   boundary_layer:
     # Claim: Thwaites' separation with the Poiseuille loss of the core gives the flow rate
@@ -143,26 +145,26 @@ models:
         velum_response_error: 0.081  # measured -0.0601, + 0.02
         face_displacement_rms_error: 0.083  # measured +0.0629, + 0.02
       baseline_t0.0075:
-        flow_rate_error: 0.036  # measured -0.0157, + 0.02
-        separation_error_gaps: 0.267  # measured -0.2463, + 0.02
-        pressure_rms_error: 0.155  # measured +0.1344, + 0.02
-        pressure_max_error: 0.288  # measured +0.2680, + 0.02
-        velum_force_error: 0.109  # measured +0.0883, + 0.02
+        flow_rate_error: 0.036  # measured -0.0158, + 0.02
+        separation_error_gaps: 0.266  # measured -0.2458, + 0.02
+        pressure_rms_error: 0.155  # measured +0.1346, + 0.02
+        pressure_max_error: 0.289  # measured +0.2682, + 0.02
+        velum_force_error: 0.109  # measured +0.0884, + 0.02
         velum_response_error: 0.121  # measured -0.1009, + 0.02
         face_displacement_rms_error: 0.126  # measured +0.1051, + 0.02
       baseline_t0.0175:
-        flow_rate_error: 0.029  # measured -0.0089, + 0.02
-        separation_error_gaps: 1.002  # measured -0.9818, + 0.02
-        pressure_rms_error: 0.130  # measured +0.1097, + 0.02
-        pressure_max_error: 0.267  # measured +0.2463, + 0.02
-        velum_force_error: 0.101  # measured +0.0802, + 0.02
+        flow_rate_error: 0.031  # measured -0.0101, + 0.02
+        separation_error_gaps: 0.999  # measured -0.9789, + 0.02
+        pressure_rms_error: 0.132  # measured +0.1117, + 0.02
+        pressure_max_error: 0.270  # measured +0.2500, + 0.02
+        velum_force_error: 0.102  # measured +0.0815, + 0.02
         velum_response_error: 0.149  # measured -0.1287, + 0.02
         face_displacement_rms_error: 0.151  # measured +0.1306, + 0.02
       cosine_bump_re100:
         flow_rate_error: 0.144  # measured +0.1233, + 0.02
         separation_error_gaps: 1.122  # measured -1.1017, + 0.02
-        pressure_rms_error: 0.091  # measured +0.0702, + 0.02
-        pressure_max_error: 0.277  # measured +0.2561, + 0.02
+        pressure_rms_error: 0.091  # measured +0.0703, + 0.02
+        pressure_max_error: 0.278  # measured +0.2578, + 0.02
         velum_force_error: 0.056  # measured +0.0355, + 0.02
   calibrated:
     # Claim: the fitted jet-area ratio gives the flow rate within 10 % of the CFD on every
@@ -178,32 +180,32 @@ models:
       velum_response_error: 0.10
     locks:
       baseline_t0.0025:
-        flow_rate_error: 0.102  # measured +0.0815, + 0.02
-        separation_error_gaps: 0.038  # measured -0.0170, + 0.02
-        pressure_rms_error: 0.102  # measured +0.0816, + 0.02
-        pressure_max_error: 0.172  # measured +0.1513, + 0.02
-        velum_force_error: 0.023  # measured +0.0027, + 0.02
-        velum_response_error: 0.051  # measured -0.0304, + 0.02
-        face_displacement_rms_error: 0.051  # measured +0.0308, + 0.02
+        flow_rate_error: 0.100  # measured +0.0794, + 0.02
+        separation_error_gaps: 0.048  # measured -0.0276, + 0.02
+        pressure_rms_error: 0.101  # measured +0.0809, + 0.02
+        pressure_max_error: 0.172  # measured +0.1510, + 0.02
+        velum_force_error: 0.025  # measured +0.0046, + 0.02
+        velum_response_error: 0.052  # measured -0.0319, + 0.02
+        face_displacement_rms_error: 0.053  # measured +0.0323, + 0.02
       baseline_t0.0075:
-        flow_rate_error: 0.093  # measured +0.0722, + 0.02
-        separation_error_gaps: 0.297  # measured +0.2761, + 0.02
-        pressure_rms_error: 0.107  # measured +0.0862, + 0.02
-        pressure_max_error: 0.180  # measured +0.1598, + 0.02
-        velum_force_error: 0.028  # measured +0.0075, + 0.02
-        velum_response_error: 0.062  # measured -0.0419, + 0.02
-        face_displacement_rms_error: 0.062  # measured +0.0417, + 0.02
+        flow_rate_error: 0.091  # measured +0.0705, + 0.02
+        separation_error_gaps: 0.290  # measured +0.2692, + 0.02
+        pressure_rms_error: 0.106  # measured +0.0853, + 0.02
+        pressure_max_error: 0.180  # measured +0.1596, + 0.02
+        velum_force_error: 0.030  # measured +0.0093, + 0.02
+        velum_response_error: 0.064  # measured -0.0432, + 0.02
+        face_displacement_rms_error: 0.064  # measured +0.0431, + 0.02
       baseline_t0.0175:
-        flow_rate_error: 0.099  # measured +0.0788, + 0.02
-        separation_error_gaps: 0.051  # measured -0.0307, + 0.02
-        pressure_rms_error: 0.071  # measured +0.0506, + 0.02
-        pressure_max_error: 0.151  # measured +0.1308, + 0.02
-        velum_force_error: 0.026  # measured +0.0050, + 0.02
-        velum_response_error: 0.059  # measured -0.0387, + 0.02
-        face_displacement_rms_error: 0.057  # measured +0.0368, + 0.02
+        flow_rate_error: 0.097  # measured +0.0760, + 0.02
+        separation_error_gaps: 0.062  # measured -0.0416, + 0.02
+        pressure_rms_error: 0.071  # measured +0.0500, + 0.02
+        pressure_max_error: 0.157  # measured +0.1362, + 0.02
+        velum_force_error: 0.028  # measured +0.0078, + 0.02
+        velum_response_error: 0.061  # measured -0.0408, + 0.02
+        face_displacement_rms_error: 0.059  # measured +0.0390, + 0.02
       cosine_bump_re100:
-        flow_rate_error: 0.026  # measured -0.0055, + 0.02
+        flow_rate_error: 0.029  # measured -0.0084, + 0.02
         separation_error_gaps: 1.483  # measured -1.4630, + 0.02
-        pressure_rms_error: 0.146  # measured +0.1254, + 0.02
-        pressure_max_error: 0.430  # measured +0.4097, + 0.02
-        velum_force_error: 0.079  # measured +0.0582, + 0.02
+        pressure_rms_error: 0.147  # measured +0.1270, + 0.02
+        pressure_max_error: 0.434  # measured +0.4136, + 0.02
+        velum_force_error: 0.079  # measured +0.0587, + 0.02
