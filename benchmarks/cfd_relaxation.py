@@ -18,17 +18,15 @@ differences the grid study resolves; adopting it reruns every reference and the 
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from pipeline import steps  # noqa: E402
+from cfd_steady_small import ROOT, run  # noqa: E402
+
 from pipeline.channels import channel_path  # noqa: E402
 from pipeline.params import channel_mesh_config  # noqa: E402
 from pipeline.settings import load_config  # noqa: E402
@@ -58,18 +56,10 @@ def set_relaxation(fv_solution: Path, factors: dict) -> dict:
     return found
 
 
-def run(channel_file: Path, ranks: int, work: Path, config: dict, factors: dict) -> dict:
-    start = time.perf_counter()
-    steps.mesh_step(channel_file, "small", work / "mesh.msh", work / "mesh.json", config)
-    steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "case", ranks,
-                    config)
-    used = set_relaxation(work / "case" / "system" / "fvSolution", factors)
-    steps.solve_step(channel_file, work / "case", ranks, work / "solve.json", config)
-    steps.post_step(channel_file, work / "case", work / "solve.json", work / "mesh.json",
-                    "small", work / "summary.json", work / "walls.csv", work / "velocity.png",
-                    config)
-    summary = json.loads((work / "summary.json").read_text())
-    summary["total_s"] = time.perf_counter() - start
+def run_with(channel_file: Path, ranks: int, work: Path, config: dict, factors: dict) -> dict:
+    used = {}
+    summary = run(channel_file, ranks, work, config, prepare=lambda case: used.update(
+        set_relaxation(case / "system" / "fvSolution", factors)))
     summary["relaxation"] = used
     return summary
 
@@ -97,7 +87,7 @@ def main() -> None:
         summaries = []
         for factors in ({}, changed):
             with tempfile.TemporaryDirectory() as tmp:
-                summaries.append(run(channel_file, args.ranks, Path(tmp), settings, factors))
+                summaries.append(run_with(channel_file, args.ranks, Path(tmp), settings, factors))
         base = summaries[0]
         for s in summaries:
             f = s["relaxation"]

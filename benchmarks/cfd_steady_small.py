@@ -26,11 +26,15 @@ from pipeline.params import channel_mesh_config  # noqa: E402
 from pipeline.settings import load_config  # noqa: E402
 
 
-def run(channel_file: Path, ranks: int, work: Path, config: dict) -> dict:
+def run(channel_file: Path, ranks: int, work: Path, config: dict, prepare=None) -> dict:
+    """Mesh, case, solve and post at level small in ``work``; ``prepare(case)``, if given,
+    edits the case before the solve."""
     start = time.perf_counter()
     steps.mesh_step(channel_file, "small", work / "mesh.msh", work / "mesh.json", config)
     steps.case_step(channel_file, work / "mesh.msh", work / "mesh.json", work / "case", ranks,
                     config)
+    if prepare is not None:
+        prepare(work / "case")
     steps.solve_step(channel_file, work / "case", ranks, work / "solve.json", config)
     steps.post_step(channel_file, work / "case", work / "solve.json", work / "mesh.json",
                     "small", work / "summary.json", work / "walls.csv", work / "velocity.png",

@@ -27,6 +27,7 @@ from cfd_steady_small import ROOT, run  # noqa: E402
 
 from channel_format import load_channel  # noqa: E402
 from pipeline.channels import channel_path  # noqa: E402
+from pipeline.params import channel_mesh_config  # noqa: E402
 from pipeline.settings import load_config  # noqa: E402
 
 
@@ -56,6 +57,7 @@ def main() -> None:
         gap = load_channel(channel_file).min_gap_m
         summaries = []
         for settings in (config, looser):
+            settings = {**settings, "mesh": channel_mesh_config(config, name)}  # as the rule
             with tempfile.TemporaryDirectory() as tmp:
                 summaries.append(run(channel_file, 2, Path(tmp), settings))
         base = summaries[0]
