@@ -357,17 +357,22 @@ class GeneralizedAlpha:
         if condensed:
             y0 = level.solve(history)
             y0_sub = y0[R]
+
+        def response(load):
+            """The step's state under ``load`` on the load subset: (its subset, the whole
+            state, None when condensed)."""
+            if condensed:
+                return y0_sub + (1 - af) * (level.S @ load), None
+            rhs = history.copy()
+            rhs[R] += (1 - af) * load
+            whole = level.solve(rhs)
+            return whole[R], whole
+
         if self.load_predictor:
             # The first iterate: the step's own dynamics under the load extrapolated from the
             # last two accepted steps (a second-order predictor of the interface load), on
             # the wall where it would cross it, the active set starting from its one.
-            f_predicted = self._predicted_load(t, dt, f_n)
-            if condensed:
-                guess = y0_sub + (1 - af) * (level.S @ f_predicted)
-            else:
-                rhs = history.copy()
-                rhs[R] += (1 - af) * f_predicted
-                guess = level.solve(rhs)[R]
+            guess = response(self._predicted_load(t, dt, f_n))[0]
             if contact is not None:
                 guess, active = self._contact(level, guess, guess, contact, active,
                                               warn=False)[:2]
@@ -378,13 +383,7 @@ class GeneralizedAlpha:
         for _ in range(self.max_fixed_point):
             self.stats.fixed_point_iterations += 1
             f_new = forcing_fn(t + dt, guess)
-            if condensed:
-                trial = y0_sub + (1 - af) * (level.S @ f_new)
-            else:
-                rhs = history.copy()
-                rhs[R] += (1 - af) * f_new
-                full = level.solve(rhs)
-                trial = full[R]
+            trial, full = response(f_new)
             new, active_new, lam, WG, frozen, settled = self._contact_of_iterate(
                 level, trial, guess, contact, active, frozen, seen)
             change = np.max(np.abs(new - guess), initial=0.0) / self._scale(new)

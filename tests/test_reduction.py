@@ -115,9 +115,9 @@ def test_the_reduced_velum_follows_the_full_one_on_the_stiffness_sweep(youngs_mo
     # two step sequences (at the production 1e-3 each solver alone is 0.9-2.6 % of the peak
     # flow off its time-converged answer, and the difference between them, 0.55-0.94 % on the
     # baseline with one BLAS thread, moved to 1.3 % with two: the impacts' timing). Measured
-    # (benchmarks/reduction_accuracy.py): flow 0.73, 0.45, 0.18, 0.28, 0.00, 0.00 %, tip at
-    # most 0.47 % (the baseline's 0.33-0.73 % as round-off moves its impacts). The verdicts
-    # are compared at the production settings.
+    # (benchmarks/reduction_accuracy.py, with the load predictor): flow 0.40, 0.37, 0.13,
+    # 0.28, 0.00, 0.00 %, tip at most 0.43 % (the baseline's 0.33-0.73 % before it, as
+    # round-off moved its impacts). The verdicts are compared at the production settings.
     overrides = [f"velum.youngs_modulus_pa={youngs_modulus_pa}"]
     case = load_case(f"{CASES}/baseline.yaml", overrides=overrides)
     model = CoupledModel(build_geometry(case), build_parameters(case))
