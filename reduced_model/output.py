@@ -252,6 +252,15 @@ def write_velum_series(result, folder: Path) -> None:
         + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
 
 
+#: Fixed margins of the run's two figures (figure fractions), a little wider than what
+#: matplotlib's tight_layout finds for the baseline and the in-vitro ring (snapshots: left
+#: 0.067-0.078, bottom 0.098-0.117, top 0.927-0.958; flow: left 0.054-0.076, bottom 0.154,
+#: top 0.876, wspace 0.27-0.34), which costs a third of the figures' time (0.2 s a run) to
+#: find the same thing again.
+SNAPSHOT_MARGINS = dict(left=0.085, right=0.985, bottom=0.125, top=0.925)
+FLOW_MARGINS = dict(left=0.085, right=0.985, bottom=0.16, top=0.87, wspace=0.36)
+
+
 def write_figures(result, folder: Path) -> None:
     import matplotlib
 
@@ -288,7 +297,7 @@ def write_figures(result, folder: Path) -> None:
     ax.set_ylabel("y (mm)")
     ax.set_title(f"{kind.capitalize()} snapshots ({result.classification})")
     ax.legend(fontsize=7, ncol=2, loc="upper right")
-    fig.tight_layout()
+    fig.subplots_adjust(**SNAPSHOT_MARGINS)
     fig.savefig(folder / "snapshots.png", dpi=130)
     plt.close(fig)
 
@@ -313,7 +322,7 @@ def write_figures(result, folder: Path) -> None:
     fig.suptitle(f"{result.case.config['name']}: {result.classification}, "
                  f"NED {result.measures['negative_effort_dependence'] or 0:.2f}, "
                  f"airflow left {result.measures['volume_ratio'] or 0:.2f}")
-    fig.tight_layout()
+    fig.subplots_adjust(**FLOW_MARGINS)
     fig.savefig(folder / "flow.png", dpi=130)
     plt.close(fig)
 

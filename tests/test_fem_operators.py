@@ -110,3 +110,25 @@ def test_meshing_leaves_the_stack_limit_as_it_found_it():
     before = resource.getrlimit(resource.RLIMIT_STACK)
     mesh_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), 0.5)
     assert resource.getrlimit(resource.RLIMIT_STACK) == before
+
+
+def test_probing_at_vertices_takes_their_nodal_values(rectangle):
+    """A Lagrange basis is 1 at its own vertex and 0 at every other node, so the probe of a
+    vertex is its nodal dof; it must equal the located evaluation of the shape functions
+    there, for the P2 displacement and the P1 pressure, and a point off the vertices still
+    goes through the located path."""
+    rng = np.random.default_rng(3)
+    field = rng.standard_normal(rectangle.n_dofs)
+    vertices = rectangle.mesh.p.T[rng.choice(rectangle.mesh.p.shape[1], 25, replace=False)]
+    for basis, values in ((rectangle.displacement_basis, field[: rectangle.n_u]),
+                          (rectangle.pressure_basis, field[rectangle.n_u:])):
+        fast = rectangle.probe_matrix(basis, vertices)
+        located = rectangle.located_probe_matrix(basis, vertices)
+        assert fast.nnz == fast.shape[0]  # one nodal dof a row: the vertex path was taken
+        assert np.abs(fast @ values - located @ values).max() <= 1e-12 * np.abs(values).max()
+    mixed = np.vstack([vertices[:3], [[0.0101, 0.0023]]])
+    probe = rectangle.probe_matrix(rectangle.displacement_basis, mixed)
+    assert probe.nnz > probe.shape[0]
+    assert np.allclose(probe.toarray(),
+                       rectangle.located_probe_matrix(rectangle.displacement_basis,
+                                                      mixed).toarray(), atol=1e-12)

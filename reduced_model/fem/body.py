@@ -16,7 +16,6 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.spatial import cKDTree
 from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis,
                    LinearForm, asm)
 
@@ -517,8 +516,14 @@ class ElasticBody:
 
     # -- evaluation ------------------------------------------------------------------------
     @cached_property
-    def _centroid_tree(self) -> cKDTree:
+    def _centroid_tree(self):
+        from scipy.spatial import cKDTree  # 0.1-0.2 s to import, needed only off the vertices
+
         return cKDTree(self.mesh.p[:, self.mesh.t].mean(axis=1).T)
+
+    @cached_property
+    def _vertex_index(self) -> dict[tuple[float, float], int]:
+        return {(float(x), float(y)): k for k, (x, y) in enumerate(self.mesh.p.T)}
 
     def locate(self, points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
         """Index of the triangle holding each point (M, 2); InputError for points outside."""
@@ -556,8 +561,24 @@ class ElasticBody:
     def probe_matrix(self, basis: Basis, points: np.ndarray) -> sp.csr_matrix:
         """Sparse matrix taking a ``basis`` dof vector to its values at ``points`` (M, 2).
 
-        Rows are component-major: component c of point m is row c * M + m.
+        Rows are component-major: component c of point m is row c * M + m. A point that is a
+        mesh vertex takes the vertex's nodal dofs (a Lagrange basis is 1 there for its own
+        function, 0 for the others); the others are located in the mesh.
         """
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        m = len(points)
+        vertex = np.array([self._vertex_index.get((float(x), float(y)), -1)
+                           for x, y in points]) if _is_lagrange(basis) else np.full(m, -1)
+        if np.all(vertex >= 0):
+            n_comp = basis.nodal_dofs.shape[0]
+            rows = np.arange(n_comp * m)
+            cols = basis.nodal_dofs[:, vertex].ravel()
+            return sp.csr_matrix((np.ones(n_comp * m), (rows, cols)), shape=(n_comp * m, basis.N))
+        return self.located_probe_matrix(basis, points)
+
+    def located_probe_matrix(self, basis: Basis, points: np.ndarray) -> sp.csr_matrix:
+        """:meth:`probe_matrix` with every point located in the mesh (its shape functions
+        evaluated there), vertices included."""
         points = np.atleast_2d(np.asarray(points, dtype=float))
         cells = self.locate(points)
         x = points.T
@@ -572,6 +593,13 @@ class ElasticBody:
         cols = np.broadcast_to(basis.element_dofs[:, cells][:, None, :], vals.shape)
         return sp.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())),
                              shape=(n_comp * m, basis.N))
+
+
+def _is_lagrange(basis: Basis) -> bool:
+    """Whether ``basis`` is the P1 or P2 Lagrange basis (scalar or vector) of the body."""
+    elem = basis.elem
+    inner = elem.elem if isinstance(elem, ElementVector) else elem
+    return type(inner) in (ElementTriP1, ElementTriP2)
 
 
 @dataclass
