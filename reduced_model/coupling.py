@@ -215,7 +215,11 @@ class CoupledModel:
     def rigid_flow_m3s(self, dp_pa: float) -> float:
         """The flow of the channel at rest (``initial_dofs``) under the same flow model: the
         reference of the volume ratio."""
-        return self.fluid.station_flow(self.face_position(self.initial_dofs), dp_pa).flow_m3s
+        return self.fluid.flow_of_stations(*self._rigid_stations, dp_pa).flow_m3s
+
+    @cached_property
+    def _rigid_stations(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.fluid.stations(self.face_position(self.initial_dofs))
 
     def _rest_state(self, load_steps: int = REST_LOAD_STEPS) -> np.ndarray:
         """The body's static equilibrium, on the solver's unknowns, under its side faces' loads

@@ -64,8 +64,15 @@ class FaceFlowLoad:
     def station_flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow on the face's stations, without wall pressures and forces (cheap:
         what every fixed-point iterate of every step needs)."""
+        return self.flow_of_stations(*self.stations(face_position), dp_pa)
+
+    def stations(self, face_position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The face's stations x (non-decreasing) and the gap to the wall at each."""
         x = np.maximum.accumulate(face_position[:, 0])
-        gap = np.maximum(face_position[:, 1] - self.wall.height(x), 0.0)
+        return x, np.maximum(face_position[:, 1] - self.wall.height(x), 0.0)
+
+    def flow_of_stations(self, x: np.ndarray, gap: np.ndarray, dp_pa: float) -> ChannelFlow:
+        """:meth:`station_flow` on stations already made (:meth:`stations`)."""
         return flow_on_stations(x, gap, dp_pa, max(dp_pa, 0.0), self.settings, self.model,
                                 CLOSED_GAP_M)
 
