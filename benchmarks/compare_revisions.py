@@ -1,6 +1,6 @@
 """The reduced solver's speed at a git revision against the working tree, interleaved.
 
-    .venv/bin/python benchmarks/compare_revisions.py REV [--pairs 10] [--case cases/paper/baseline.yaml]
+    .venv/bin/python benchmarks/compare_revisions.py REV [--pairs 10] [--case CASE_FILE]
 
 A shared machine's speed drifts by tens of per cent within minutes, so "before" and "after"
 measured minutes apart can differ more than the change does. This runs the two codes in
@@ -8,8 +8,8 @@ alternation, ``--pairs`` times: REV from ``git archive`` on ``PYTHONPATH`` (byte
 the working tree, so neither pays for compiling its sources), each pair as (1) one process
 running the case five times in process and reporting the best solver ``wall_time_s`` and its
 ``build_time_s``, (2) the whole ``reduced-model run CASE --quiet`` process, every output
-written. One core (OMP/BLAS threads 1). Prints each pair and then, per code, the mean and the
-best, and the mean ratio new / old.
+written; CASE_FILE defaults to cases/paper/baseline.yaml. One core (OMP/BLAS threads 1).
+Prints each pair and then, per code, the mean and the best, and the mean ratio new / old.
 """
 
 from __future__ import annotations
