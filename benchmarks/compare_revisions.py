@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 import compileall
+import io
+import json
 import os
 import statistics
 import subprocess
@@ -40,10 +42,7 @@ def export(rev: str, into: Path) -> Path:
     """The tree of ``rev`` in ``into`` (git archive), byte-compiled."""
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", rev],
                              check=True, capture_output=True).stdout
-    into.mkdir(parents=True)
-    archive_file = into.parent / "rev.tar"
-    archive_file.write_bytes(archive)
-    with tarfile.open(archive_file) as tar:
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
         tar.extractall(into, filter="data")
     compileall.compile_dir(str(into), quiet=1)
     return into
@@ -54,7 +53,7 @@ def measure(code_root: Path, case: Path, work: Path, env: dict) -> tuple[float, 
     env = {**env, "PYTHONPATH": str(code_root)}
     out = subprocess.run([sys.executable, "-c", SOLVER_PROBE, str(case)], check=True,
                          capture_output=True, text=True, env=env, cwd=code_root)
-    solver_s, build_s = (float(x) for x in out.stdout.strip().splitlines()[-1][1:-1].split(","))
+    solver_s, build_s = json.loads(out.stdout.strip().splitlines()[-1])
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "reduced_model", "run", str(case), "--out",
                     str(work / "run"), "--quiet"], check=True, capture_output=True, env=env,
