@@ -28,7 +28,8 @@ from reduced_model.errors import InputError
 from reduced_model.fem import Clamped
 from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
-from reduced_model.reduction import ReducedSystem, craig_bampton
+from reduced_model.reduction import ReducedSystem
+from reduced_model.reduction_cache import cached_craig_bampton
 from reduced_model.solid import VelumOperator, follower_load
 from reduced_model.fem.hyperelastic import InvertedElementError
 from reduced_model.timeint import (ContactPoints, GeneralizedAlpha, NewtonGeneralizedAlpha,
@@ -325,9 +326,10 @@ class CoupledModel:
         and mid-edges: all the face load touches), reduced_model.reduction. A boundary of the
         vertices alone is statically exact there too, but misses the mid-edges' dynamics:
         1.7 % of the peak flow off the full model on the baseline, against 0.4 % (README, "The
-        reduced-order velum")."""
+        reduced-order velum"). Read from the store of reductions when it holds the very same
+        computation (reduced_model.reduction_cache)."""
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
-        return craig_bampton(M, D, K, self.solid.face_operators().R, mask, cutoff_hz)
+        return cached_craig_bampton(M, D, K, self.solid.face_operators().R, mask, cutoff_hz)
 
     def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
             atol_m: float = defaults.ATOL_M, output_times=(), progress=None,

@@ -231,7 +231,8 @@ def _reduction_summary(system) -> dict:
             "reduction_boundary_unknowns": int(system.n_boundary),
             "reduction_modes_hz": [round(float(f), 3) for f in system.mode_frequencies_hz],
             "reduction_cutoff_hz": system.cutoff_hz,
-            "reduction_first_dropped_hz": system.first_dropped_hz}
+            "reduction_first_dropped_hz": system.first_dropped_hz,
+            "reduction_from_cache": bool(system.from_cache)}
 
 
 def write_velum_series(result, folder: Path) -> None:

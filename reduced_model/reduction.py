@@ -59,6 +59,8 @@ class ReducedSystem:
     mode_frequencies_hz: np.ndarray
     first_dropped_hz: float | None
     cutoff_hz: float
+    #: read from the store of reductions (reduced_model.reduction_cache), not computed
+    from_cache: bool = False
 
     @property
     def n_boundary(self) -> int:

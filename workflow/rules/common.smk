@@ -4,6 +4,7 @@
 # params; Snakemake reruns a job whose params or input files changed, and a rewritten channel
 # file with the same content reruns nothing after it).
 
+import os
 from glob import glob
 from pathlib import Path
 
@@ -13,6 +14,11 @@ from pipeline.channels import channel_path
 from pipeline.params import channel_mesh_config, second_reference_transient
 from reduced_model import sweep as study
 from verification import invitro, materials, paper_figures
+
+# The reduced solver's store of reductions (reduced_model.reduction_cache) lives outside the
+# results and is no declared input: the workflow's runs compute every reduction themselves (a
+# stored one is the same bit for bit, so this costs time, never a different table).
+os.environ["REDUCED_MODEL_CACHE"] = "off"
 
 BASE = config["baseline"]
 BASELINE_NAMES = [f"baseline_t{t:.4f}" for t in BASE["shape_times_s"]]

@@ -1,0 +1,173 @@
+"""A persistent store of Craig-Bampton reductions, keyed by what they are computed from.
+
+A reduction (reduced_model.reduction.craig_bampton) is a pure function of the full model's M,
+D and K, the boundary unknowns, the unknowns with mass, the cutoff, the code of
+``reduction.py`` and the numerical libraries doing it. The key is the SHA-256 of all of
+those (the matrices' own arrays, bit for bit), so a stored reduction is used only where the
+same computation would give it again: a change of mesh, material, density, damping, outline,
+cutoff or of the reduction's code misses, and a run that finds one integrates the very same
+matrices it would have built (the series are the same bit for bit). What repeats a velum —
+a sweep over the drive (pmax, frequency, duration), a rerun with other outputs, the tests —
+skips the reduction's constraint-mode solves and eigenvalue problem, about 0.15 s of the
+baseline's 0.17 s build (README, "Speed").
+
+Where: ``$REDUCED_MODEL_CACHE`` (a directory; ``off`` switches the store off), else
+``$XDG_CACHE_HOME/reduced_model``, else ``~/.cache/reduced_model``. Each entry is a
+directory of ``.npy`` files (6.3 MB for the baseline) that appears whole; the oldest entries by
+last use go once the store is past CACHE_BYTES. A store that cannot be written or an entry
+that cannot be read is no error: the reduction is computed as without it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import scipy
+import scipy.sparse as sp
+
+from reduced_model import reduction
+from reduced_model.reduction import ReducedSystem, craig_bampton
+
+#: The environment variable naming the store's directory (or ``off``).
+CACHE_ENVIRONMENT = "REDUCED_MODEL_CACHE"
+#: Bytes the store may hold before its least recently used entries go (about 40 baselines).
+CACHE_BYTES = 256e6
+#: The entries' layout; a change of it misses every older entry.
+FORMAT = 1
+
+
+def cache_directory() -> Path | None:
+    """The store's directory, None when ``$REDUCED_MODEL_CACHE`` is ``off``."""
+    chosen = os.environ.get(CACHE_ENVIRONMENT)
+    if chosen is not None:
+        return None if chosen.strip().lower() in ("off", "0", "false", "no", "") \
+            else Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "reduced_model"
+
+
+def _blas_threads() -> int:
+    """BLAS threads in use (the projections' sums may round differently with more)."""
+    from threadpoolctl import threadpool_info
+
+    return max((int(lib.get("num_threads", 1)) for lib in threadpool_info()
+                if lib.get("user_api") == "blas"), default=1)
+
+
+def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
+    """SHA-256 (hex) of a reduction's inputs, the reduction module's source and the versions
+    of numpy and scipy."""
+    digest = hashlib.sha256()
+
+    def add(array):
+        array = np.ascontiguousarray(array)
+        digest.update(f"{array.dtype.str}{array.shape}".encode())
+        digest.update(array.tobytes())
+
+    digest.update(f"format {FORMAT} numpy {np.__version__} scipy {scipy.__version__} "
+                  f"blas threads {_blas_threads()} cutoff {float(cutoff_hz)!r} "
+                  f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES}".encode())
+    digest.update(Path(reduction.__file__).read_bytes())
+    for matrix in (M, D, K):
+        matrix = sp.csr_matrix(matrix)
+        matrix.sort_indices()
+        for array in (matrix.indptr, matrix.indices, matrix.data):
+            add(array)
+    add(np.asarray(boundary, dtype=np.int64))
+    add(np.asarray(displacement, dtype=bool))
+    return digest.hexdigest()
+
+
+#: The arrays of an entry, one ``.npy`` file each (read without a zip archive's checksums:
+#: 6 ms less for the baseline's 6.3 MB basis).
+ARRAYS = ("M", "D", "K", "basis", "boundary", "mode_frequencies_hz", "scalars")
+
+
+def load(entry: Path, n_full: int, boundary: np.ndarray) -> ReducedSystem | None:
+    """The entry (a directory) at ``entry``, None if it is missing or unreadable or does not
+    fit a model of ``n_full`` unknowns with this ``boundary`` (then it is removed)."""
+    if not entry.is_dir():
+        return None
+    try:
+        data = {name: np.load(entry / f"{name}.npy", allow_pickle=False) for name in ARRAYS}
+        dropped, cutoff = (float(x) for x in data["scalars"])
+        system = ReducedSystem(
+            M=data["M"], D=data["D"], K=data["K"], basis=data["basis"],
+            boundary=data["boundary"], mode_frequencies_hz=data["mode_frequencies_hz"],
+            first_dropped_hz=None if np.isnan(dropped) else dropped, cutoff_hz=cutoff,
+            from_cache=True)
+        m = system.size
+        fits = (system.basis.shape == (n_full, m) and system.D.shape == (m, m)
+                and system.K.shape == (m, m)
+                and np.array_equal(system.boundary, np.asarray(boundary)))
+    except (OSError, ValueError, EOFError):
+        fits = False
+    if not fits:
+        shutil.rmtree(entry, ignore_errors=True)
+        return None
+    try:
+        os.utime(entry)  # its last use, for the eviction
+    except OSError:
+        pass
+    return system
+
+
+def store(entry: Path, system: ReducedSystem) -> None:
+    """Write ``system`` as the directory ``entry``, made whole under another name and renamed
+    (a reader never sees a partial entry; of two runs storing the same, one keeps its own),
+    then trim the store to CACHE_BYTES; nothing if the directory cannot be written."""
+    temporary = entry.with_name(f".{entry.name}.{os.getpid()}.tmp")
+    arrays = {"M": system.M, "D": system.D, "K": system.K, "basis": system.basis,
+              "boundary": system.boundary, "mode_frequencies_hz": system.mode_frequencies_hz,
+              "scalars": np.array([np.nan if system.first_dropped_hz is None
+                                   else system.first_dropped_hz, system.cutoff_hz])}
+    try:
+        temporary.mkdir(parents=True, exist_ok=True)
+        for name, array in arrays.items():
+            np.save(temporary / f"{name}.npy", np.asarray(array), allow_pickle=False)
+        os.rename(temporary, entry)
+    except OSError:
+        shutil.rmtree(temporary, ignore_errors=True)
+        return
+    trim(entry.parent)
+
+
+def _size(entry: Path) -> int:
+    return sum(f.stat().st_size for f in entry.iterdir())
+
+
+def trim(directory: Path, limit_bytes: float = CACHE_BYTES) -> None:
+    """Remove the least recently used entries until the store holds at most ``limit_bytes``."""
+    entries = []
+    for entry in directory.glob("cb-*"):
+        try:
+            entries.append((entry.stat().st_mtime, _size(entry), entry))
+        except OSError:
+            continue
+    total = sum(size for _, size, _ in entries)
+    for _, size, entry in sorted(entries, key=lambda e: e[0]):
+        if total <= limit_bytes:
+            break
+        shutil.rmtree(entry, ignore_errors=True)
+        total -= size
+
+
+def cached_craig_bampton(M, D, K, boundary, displacement, cutoff_hz: float,
+                         directory: Path | None = None) -> ReducedSystem:
+    """:func:`reduced_model.reduction.craig_bampton`, from the store when it holds the same
+    computation (``directory``: the store's, :func:`cache_directory` by default; None and the
+    store off: computed every time)."""
+    directory = cache_directory() if directory is None else directory
+    if directory is None:
+        return craig_bampton(M, D, K, boundary, displacement, cutoff_hz)
+    path = directory / f"cb-{reduction_key(M, D, K, boundary, displacement, cutoff_hz)}"
+    found = load(path, K.shape[0], np.asarray(boundary))
+    if found is not None:
+        return found
+    system = craig_bampton(M, D, K, boundary, displacement, cutoff_hz)
+    store(path, system)
+    return system

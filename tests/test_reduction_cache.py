@@ -1,0 +1,135 @@
+"""The store of reductions (reduced_model.reduction_cache): a stored reduction is the computed
+one bit for bit, any change of its inputs misses, a broken or unwritable store is no error, and
+a run that finds its reduction gives the same series."""
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from reduced_model import reduction_cache as store
+from reduced_model.case import load_case
+from reduced_model.reduction import craig_bampton
+from reduced_model.runner import run_case
+from test_reduction import chain
+
+#: A cutoff of the 40-mass chain (unit masses and springs) that keeps its lowest few
+#: fixed-interface modes (test_reduction.py).
+CUTOFF_HZ = 0.2
+N = 40
+
+
+def inputs(stiffness: float = 1.0):
+    M, K = chain(N, stiffness)
+    return M, 0.01 * K, K, np.array([N - 1]), np.ones(N, bool)
+
+
+def same(a, b) -> bool:
+    return all(np.array_equal(getattr(a, k), getattr(b, k)) for k in
+               ("M", "D", "K", "basis", "boundary", "mode_frequencies_hz")) and \
+        a.first_dropped_hz == b.first_dropped_hz and a.cutoff_hz == b.cutoff_hz
+
+
+def test_a_stored_reduction_is_the_computed_one_bit_for_bit(tmp_path):
+    computed = craig_bampton(*inputs(), CUTOFF_HZ)
+    first = store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    second = store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    assert not first.from_cache and second.from_cache
+    assert same(computed, first) and same(computed, second)
+    assert len(list(tmp_path.glob("cb-*"))) == 1
+
+
+@pytest.mark.parametrize("change", ["cutoff", "stiffness", "boundary", "mass"])
+def test_any_change_of_the_inputs_misses(tmp_path, change):
+    store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    M, D, K, boundary, moving = inputs(1.0 + 1e-15 if change == "stiffness" else 1.0)
+    cutoff = CUTOFF_HZ * (1 + 1e-12) if change == "cutoff" else CUTOFF_HZ
+    if change == "boundary":
+        boundary = np.array([N - 2])
+    if change == "mass":
+        M = M.tolil()
+        M[3, 3] = 1.0 + 2.0**-50  # one ulp-scale change in one entry
+        M = M.tocsr()
+    again = store.cached_craig_bampton(M, D, K, boundary, moving, cutoff, directory=tmp_path)
+    assert not again.from_cache
+    assert same(again, craig_bampton(M, D, K, boundary, moving, cutoff))
+    assert len(list(tmp_path.glob("cb-*"))) == 2
+
+
+def test_the_key_follows_the_reduction_code(monkeypatch, tmp_path):
+    key = store.reduction_key(*inputs(), CUTOFF_HZ)
+    source = tmp_path / "reduction.py"
+    source.write_text("# another version of the reduction\n")
+    monkeypatch.setattr(store.reduction, "__file__", str(source))
+    assert store.reduction_key(*inputs(), CUTOFF_HZ) != key
+
+
+def test_a_broken_entry_is_recomputed_and_replaced(tmp_path):
+    store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    entry, = tmp_path.glob("cb-*")
+    (entry / "basis.npy").write_bytes(b"\x93NUMPY broken")
+    again = store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    assert not again.from_cache and same(again, craig_bampton(*inputs(), CUTOFF_HZ))
+    assert store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path).from_cache
+
+
+def test_an_entry_of_another_shape_is_not_used(tmp_path):
+    computed = store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
+    entry, = tmp_path.glob("cb-*")
+    np.save(entry / "basis.npy", computed.basis[:-1])
+    assert store.load(entry, N, np.array([N - 1])) is None
+    assert not entry.exists()
+
+
+def test_an_unwritable_store_computes_without_it(tmp_path):
+    blocked = tmp_path / "not_a_directory"
+    blocked.write_text("a file where the store would be")
+    system = store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=blocked / "store")
+    assert not system.from_cache and same(system, craig_bampton(*inputs(), CUTOFF_HZ))
+    assert [p.name for p in tmp_path.iterdir()] == ["not_a_directory"]
+
+
+@pytest.mark.parametrize("value", ["off", "OFF", "0", ""])
+def test_the_store_can_be_switched_off(monkeypatch, value):
+    monkeypatch.setenv(store.CACHE_ENVIRONMENT, value)
+    assert store.cache_directory() is None
+
+
+def test_the_default_store_is_the_users_cache(monkeypatch, tmp_path):
+    monkeypatch.delenv(store.CACHE_ENVIRONMENT, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert store.cache_directory() == tmp_path / "reduced_model"
+
+
+def test_the_least_recently_used_entries_go_past_the_limit(tmp_path):
+    sizes = []
+    for k, stiffness in enumerate((1.0, 2.0, 3.0)):
+        store.cached_craig_bampton(*inputs(stiffness), CUTOFF_HZ, directory=tmp_path)
+        entry = max(tmp_path.glob("cb-*"), key=lambda e: e.stat().st_mtime_ns)
+        sizes.append(store._size(entry))
+    entries = sorted(tmp_path.glob("cb-*"), key=lambda e: e.stat().st_mtime_ns)
+    # the first one used again: the second is now the least recently used
+    assert store.cached_craig_bampton(*inputs(1.0), CUTOFF_HZ, directory=tmp_path).from_cache
+    store.trim(tmp_path, limit_bytes=sum(sizes) - 1)
+    left = set(tmp_path.glob("cb-*"))
+    assert entries[1] not in left and entries[0] in left and entries[2] in left
+
+
+def series_digest(result) -> str:
+    digest = hashlib.sha256()
+    for r in result.run.records:
+        digest.update(np.array([r.t_s, r.dp_pa, r.flow.flow_m3s]).tobytes())
+        digest.update(r.dofs.tobytes())
+    return digest.hexdigest()
+
+
+def test_a_run_that_finds_its_reduction_gives_the_same_series(monkeypatch, tmp_path):
+    monkeypatch.setenv(store.CACHE_ENVIRONMENT, str(tmp_path))
+    case = load_case("cases/paper/baseline.yaml", overrides=["drive.duration_s=0.03"])
+    first, second = run_case(case), run_case(case)
+    assert not first.run.reduced.from_cache and second.run.reduced.from_cache
+    assert series_digest(first) == series_digest(second)
+    monkeypatch.setenv(store.CACHE_ENVIRONMENT, "off")
+    without = run_case(case)
+    assert not without.run.reduced.from_cache
+    assert series_digest(without) == series_digest(first)
