@@ -4,7 +4,9 @@ Prints, for the paper's baseline (cases/paper/baseline.yaml): the solver time (`
 summary.json, the reduction included, and `build_time_s`, its part making the matrices) of the
 reduced-order velum and of `solver.reduction=none` in the same process, best of 5 (bars: the
 reduced one <= 0.1 s and >= 10 x faster); the whole `reduced-model run` process with every
-output, best of 3 (bar: <= 1.5 s) and where its time goes; the 6-value stiffness sweep with
+output, best of 3 (bar: <= 1.5 s) and where its time goes; each with the store of reductions
+off (every run computes its reduction: a new velum) and primed (a velum run before:
+reduced_model.reduction_cache); the 6-value stiffness sweep with
 --jobs 2; how the time grows with the FE unknowns.
 Run: .venv/bin/python benchmarks/reduced_baseline.py
 """
@@ -22,6 +24,7 @@ from pathlib import Path  # noqa: E402
 
 from reduced_model.case import load_case  # noqa: E402
 from reduced_model.output import write_run  # noqa: E402
+from reduced_model.reduction_cache import CACHE_ENVIRONMENT  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 from reduced_model.sweep import load_sweep, run_sweep  # noqa: E402
 
@@ -35,9 +38,14 @@ def best_run(overrides=(), repeat=5):
 
 
 def main():
+    store = tempfile.TemporaryDirectory()
+    os.environ[CACHE_ENVIRONMENT] = "off"
     reduced = best_run()
     full = best_run(["solver.reduction=none"])
-    for name, r in (("craig_bampton", reduced), ("none", full)):
+    os.environ[CACHE_ENVIRONMENT] = store.name
+    run_case(load_case(CASES / "baseline.yaml"))  # primes the store
+    primed = best_run()
+    for name, r in (("craig_bampton", reduced), ("  from store", primed), ("none", full)):
         s = r.run.stats
         print(f"baseline, reduction {name:13s}: solver {r.run.wall_time_s:.3f} s (matrices and "
               f"reduction {r.run.build_time_s:.3f} s), {s.accepted} + {s.rejected} steps, "
@@ -53,17 +61,21 @@ def main():
               f"{time.perf_counter() - start:.2f} s")
         cli = [sys.executable, "-m", "reduced_model", "run", str(CASES / "baseline.yaml"),
                "--out", str(Path(tmp) / "cli"), "--quiet"]
-        times = []
-        for _ in range(3):
-            start = time.perf_counter()
-            subprocess.run(cli, check=True, capture_output=True)
-            times.append(time.perf_counter() - start)
-        print(f"whole `reduced-model run` process, every output: best of 3 {min(times):.2f} s")
+        for label, where in (("store off", "off"), ("store primed", store.name)):
+            times = []
+            for _ in range(3):
+                start = time.perf_counter()
+                subprocess.run(cli, check=True, capture_output=True,
+                               env={**os.environ, CACHE_ENVIRONMENT: where})
+                times.append(time.perf_counter() - start)
+            print(f"whole `reduced-model run` process, every output, {label}: best of 3 "
+                  f"{min(times):.2f} s")
         start = time.perf_counter()
         subprocess.run([sys.executable, "-c", "import reduced_model.cli, reduced_model.runner, "
                         "reduced_model.output, matplotlib.pyplot"], check=True)
         print(f"  of which imports (numpy, scipy, scikit-fem, gmsh, matplotlib): "
               f"{time.perf_counter() - start:.2f} s")
+        os.environ[CACHE_ENVIRONMENT] = "off"  # below: new velums, each its own reduction
         plan = load_sweep(CASES / "stiffness_sweep.yaml")
         start = time.perf_counter()
         run_sweep(plan, Path(tmp) / "sweep", jobs=2, progress=False)
