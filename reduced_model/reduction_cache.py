@@ -2,7 +2,8 @@
 
 A reduction (reduced_model.reduction.craig_bampton) is a pure function of the full model's M,
 D and K, the boundary unknowns, the unknowns with mass, the cutoff, the code of
-``reduction.py`` and the numerical libraries doing it. The key is the SHA-256 of all of
+``reduction.py`` and the numerical libraries doing it (numpy's and scipy's versions, the BLAS
+library, its kernel and threads). The key is the SHA-256 of all of
 those (the matrices' own arrays, bit for bit), so a stored reduction is used only where the
 same computation would give it again: a change of mesh, material, density, damping, outline,
 cutoff or of the reduction's code misses, and a run that finds one integrates the very same
@@ -50,17 +51,20 @@ def cache_directory() -> Path | None:
     return Path(base) / "reduced_model"
 
 
-def _blas_threads() -> int:
-    """BLAS threads in use (the projections' sums may round differently with more)."""
+def _blas_signature() -> str:
+    """The BLAS libraries in use: their kind, version, kernel architecture and threads (a
+    product's sums may round differently with another kernel or more threads)."""
     from threadpoolctl import threadpool_info
 
-    return max((int(lib.get("num_threads", 1)) for lib in threadpool_info()
-                if lib.get("user_api") == "blas"), default=1)
+    return ";".join(sorted(
+        f"{lib.get('internal_api')} {lib.get('version')} {lib.get('architecture')} "
+        f"{lib.get('num_threads')}" for lib in threadpool_info()
+        if lib.get("user_api") == "blas"))
 
 
 def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
-    """SHA-256 (hex) of a reduction's inputs, the reduction module's source and the versions
-    of numpy and scipy."""
+    """SHA-256 (hex) of a reduction's inputs, the reduction module's source, the versions of
+    numpy and scipy and the BLAS in use (:func:`_blas_signature`)."""
     digest = hashlib.sha256()
 
     def add(array):
@@ -69,7 +73,7 @@ def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
         digest.update(array.tobytes())
 
     digest.update(f"format {FORMAT} numpy {np.__version__} scipy {scipy.__version__} "
-                  f"blas threads {_blas_threads()} cutoff {float(cutoff_hz)!r} "
+                  f"blas {_blas_signature()} cutoff {float(cutoff_hz)!r} "
                   f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES}".encode())
     digest.update(Path(reduction.__file__).read_bytes())
     for matrix in (M, D, K):
