@@ -35,8 +35,9 @@ from reduced_model.reduction import ReducedSystem, craig_bampton
 
 #: The environment variable naming the store's directory (or ``off``).
 CACHE_ENVIRONMENT = "REDUCED_MODEL_CACHE"
-#: Bytes the store may hold before its least recently used entries go (about 40 baselines).
-CACHE_BYTES = 256e6
+#: Bytes the store may hold before its least recently used entries go: about 125 baselines (a
+#: sweep cycling through more velums than it holds would find none of them: LRU).
+CACHE_BYTES = 1e9
 #: The entries' layout; a change of it misses every older entry.
 FORMAT = 1
 
