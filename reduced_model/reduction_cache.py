@@ -14,7 +14,7 @@ baseline's 0.17 s build (README, "Speed").
 
 Where: ``$REDUCED_MODEL_CACHE`` (a directory; ``off`` switches the store off), else
 ``$XDG_CACHE_HOME/reduced_model``, else ``~/.cache/reduced_model``. Each entry is a
-directory of ``.npy`` files (6.3 MB for the baseline) that appears whole; the oldest entries by
+directory of ``.npy`` files (8.0 MB for the baseline) that appears whole; the oldest entries by
 last use go once the store is past CACHE_BYTES. A store that cannot be written or an entry
 that cannot be read is no error: the reduction is computed as without it.
 """
