@@ -91,9 +91,10 @@ def main() -> None:
         base = summaries[0]
         for s in summaries:
             f = s["relaxation"]
-            changes = "" if s is base else (
-                f"{s['flow_rate_m3s'] / base['flow_rate_m3s'] - 1:+9.1e} "
-                f"{s['pressure_drop_pa'] / base['pressure_drop_pa'] - 1:+9.1e}")
+            changes = "" if s is base else " ".join(
+                f"{s[k] / base[k] - 1:+9.1e}" if s.get(k) is not None and base.get(k)
+                else f"{'-':>9s}"  # a run without the output (diverged, failed) has none
+                for k in ("flow_rate_m3s", "pressure_drop_pa"))
             print(f"{name:22s} {f['u']:g}/{f['turbulence']:g}/{f['p']:g}".ljust(36)
                   + f" {s['status']:13s} {s['iterations']:10d} {s['wall_time_s']:8.1f} "
                   + changes, flush=True)
