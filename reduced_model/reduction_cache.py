@@ -43,12 +43,18 @@ FORMAT = 1
 
 
 def cache_directory() -> Path | None:
-    """The store's directory, None when ``$REDUCED_MODEL_CACHE`` is ``off``."""
+    """The store's directory, None when ``$REDUCED_MODEL_CACHE`` is ``off`` (or there is no
+    home directory to keep it in)."""
     chosen = os.environ.get(CACHE_ENVIRONMENT)
     if chosen is not None:
         return None if chosen.strip().lower() in ("off", "0", "false", "no", "") \
             else Path(chosen)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    base = os.environ.get("XDG_CACHE_HOME")
+    if not base:
+        try:
+            base = Path.home() / ".cache"
+        except RuntimeError:  # no home directory to be found: no store
+            return None
     return Path(base) / "reduced_model"
 
 
