@@ -21,6 +21,7 @@ that cannot be read is no error: the reduction is computed as without it.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -69,6 +70,12 @@ def _blas_signature() -> str:
         if lib.get("user_api") == "blas"))
 
 
+@functools.lru_cache(maxsize=4)
+def _code(path: str) -> bytes:
+    """The reduction module's source (read once a process)."""
+    return Path(path).read_bytes()
+
+
 def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
     """SHA-256 (hex) of a reduction's inputs, the reduction module's source, the versions of
     numpy and scipy and the BLAS in use (:func:`_blas_signature`)."""
@@ -82,7 +89,7 @@ def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
     digest.update(f"format {FORMAT} numpy {np.__version__} scipy {scipy.__version__} "
                   f"blas {_blas_signature()} cutoff {float(cutoff_hz)!r} "
                   f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES}".encode())
-    digest.update(Path(reduction.__file__).read_bytes())
+    digest.update(_code(reduction.__file__))
     for matrix in (M, D, K):
         matrix = sp.csr_matrix(matrix)
         matrix.sort_indices()
@@ -176,7 +183,7 @@ def cached_craig_bampton(M, D, K, boundary, displacement, cutoff_hz: float,
     if directory is None:
         return craig_bampton(M, D, K, boundary, displacement, cutoff_hz)
     path = directory / f"cb-{reduction_key(M, D, K, boundary, displacement, cutoff_hz)}"
-    found = load(path, K.shape[0], np.asarray(boundary))
+    found = load(path, K.shape[0], boundary)
     if found is not None:
         return found
     system = craig_bampton(M, D, K, boundary, displacement, cutoff_hz)

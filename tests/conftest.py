@@ -1,9 +1,10 @@
 """Checks shared by every test module."""
 
-import os
 import resource
 
 import pytest
+
+from reduced_model.reduction_cache import CACHE_ENVIRONMENT
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -11,13 +12,9 @@ def reduction_store(tmp_path_factory):
     """The reduced solver's store of reductions (reduced_model.reduction_cache) in a directory
     of the test session's own, never the user's: the tests' runs of one velum share it (the
     stored path is the production one) and leave nothing behind."""
-    before = os.environ.get("REDUCED_MODEL_CACHE")
-    os.environ["REDUCED_MODEL_CACHE"] = str(tmp_path_factory.mktemp("reductions"))
-    yield
-    if before is None:
-        os.environ.pop("REDUCED_MODEL_CACHE", None)
-    else:
-        os.environ["REDUCED_MODEL_CACHE"] = before
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv(CACHE_ENVIRONMENT, str(tmp_path_factory.mktemp("reductions")))
+        yield
 
 
 @pytest.fixture(autouse=True, scope="module")
