@@ -4,7 +4,8 @@ Prints, for the paper's baseline (cases/paper/baseline.yaml): the solver time (`
 summary.json, the reduction included, and `build_time_s`, its part making the matrices) of the
 reduced-order velum and of `solver.reduction=none` in the same process, best of 5 (bars: the
 reduced one <= 0.1 s and >= 10 x faster); the whole `reduced-model run` process with every
-output, best of 3 (bar: <= 1.5 s) and where its time goes; each with the store of reductions
+output, best of 3 (bar: <= 1.5 s) and where its time goes, with the floor under it (the
+interpreter and the libraries a run imports, best of 5 processes); each with the store of reductions
 off (every run computes its reduction: a new velum) and primed (a velum run before:
 reduced_model.reduction_cache); the 6-value stiffness sweep with
 --jobs 2; how the time grows with the FE unknowns.
@@ -35,6 +36,33 @@ def best_run(overrides=(), repeat=5):
     case = load_case(CASES / "baseline.yaml", overrides=list(overrides))
     runs = [run_case(case) for _ in range(repeat)]
     return min(runs, key=lambda r: r.run.wall_time_s)
+
+
+#: What the process bar (<= 1.5 s) spends before the run: an interpreter; the third-party
+#: libraries a run imports, none of ours (its floor with every output written); matplotlib
+#: alone (the figures'); and ours with all of them.
+IMPORTS = (
+    ("an interpreter alone (python -c pass)", "pass"),
+    ("the libraries a run imports (numpy, scipy.sparse.linalg, scikit-fem, gmsh, meshio, "
+     "PyYAML, jsonschema, tqdm, matplotlib with Agg)",
+     "import numpy, scipy.sparse, scipy.sparse.linalg, skfem, gmsh, meshio, yaml, jsonschema, "
+     "tqdm, matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot"),
+    ("  of them matplotlib with Agg", "import matplotlib; matplotlib.use('Agg'); "
+     "import matplotlib.pyplot"),
+    ("a run's imports, ours with them",
+     "import reduced_model.cli, reduced_model.runner, reduced_model.output, matplotlib; "
+     "matplotlib.use('Agg'); import matplotlib.pyplot"),
+)
+
+
+def best_process(code: str, repeat: int = 5) -> float:
+    """The best wall time of ``repeat`` processes running ``python -c code``."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        times.append(time.perf_counter() - start)
+    return min(times)
 
 
 def main():
@@ -70,11 +98,8 @@ def main():
                 times.append(time.perf_counter() - start)
             print(f"whole `reduced-model run` process, every output, {label}: best of 3 "
                   f"{min(times):.2f} s")
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import reduced_model.cli, reduced_model.runner, "
-                        "reduced_model.output, matplotlib.pyplot"], check=True)
-        print(f"  of which imports (numpy, scipy, scikit-fem, gmsh, matplotlib): "
-              f"{time.perf_counter() - start:.2f} s")
+        for label, code in IMPORTS:
+            print(f"  {label}: best of 5 {best_process(code):.2f} s")
         os.environ[CACHE_ENVIRONMENT] = "off"  # below: new velums, each its own reduction
         plan = load_sweep(CASES / "stiffness_sweep.yaml")
         start = time.perf_counter()
