@@ -40,7 +40,7 @@ $(VENV_STAMP): requirements.lock pyproject.toml | $(SYSTEM_STAMP)
 	@touch $@
 
 test: setup
-	$(PY) -m pytest -ra
+	$(PY) -m pytest -ra --durations=15
 
 verify: setup
 	$(PY) -m reduced_model run cases/paper/baseline.yaml --out results/baseline
