@@ -26,7 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from cfd_steady_small import ROOT, run  # noqa: E402
+from cfd_steady_small import ROOT, default_channels, relative_changes, run  # noqa: E402
 
 from pipeline.channels import channel_path  # noqa: E402
 from pipeline.foam.case import time_dirs  # noqa: E402
@@ -93,8 +93,7 @@ def main() -> None:
     if args.ranks < 1:
         parser.error(f"--ranks must be at least 1, got {args.ranks}")
     config = load_config()
-    names = args.channels or ["cosine_bump_re2000"] + sorted(
-        p.stem for p in (ROOT / "results" / "channels").glob("baseline_t*.yaml"))
+    names = args.channels or default_channels()
     shares = "".join(f" {name:>8.8s}" for name in [*SHARES, "rest"])
     print(f"{'channel':20s} {'p solver':8s} status        iterations  solve_s  ms/it{shares}"
           f" {'d_flow':>9s} {'d_dp':>9s}")
@@ -104,7 +103,7 @@ def main() -> None:
         base = None
         for p_solver in [None] + ([args.p_solver] if args.p_solver else []):
             s = profiled_run(channel_file, args.ranks, settings, p_solver)
-            base = base or s
+            base = s if base is None else base
             line = (f"{name:20s} {'given' if p_solver else 'GAMG':8s} {s['status']:13s} "
                     f"{s['iterations']:10d} {s['wall_time_s']:8.1f} "
                     f"{1e3 * s['wall_time_s'] / max(s['iterations'], 1):6.1f}")
@@ -114,9 +113,7 @@ def main() -> None:
                 parts["rest"] = prof["run"] - sum(parts.values())
                 line += "".join(f" {100 * v / prof['run']:7.0f}%" for v in parts.values())
             if s is not base:
-                line += " " + " ".join(
-                    f"{s[k] / base[k] - 1:+9.1e}" if s.get(k) is not None and base.get(k)
-                    else f"{'-':>9s}" for k in ("flow_rate_m3s", "pressure_drop_pa"))
+                line += " " + relative_changes(s, base)
             print(line, flush=True)
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from cfd_steady_small import ROOT, run  # noqa: E402
+from cfd_steady_small import ROOT, default_channels, relative_changes, run  # noqa: E402
 
 from pipeline.channels import channel_path  # noqa: E402
 from pipeline.params import channel_mesh_config  # noqa: E402
@@ -76,8 +76,7 @@ def main() -> None:
         if not 0 < getattr(args, key) <= 1:
             parser.error(f"--{key} must be in (0, 1], got {getattr(args, key)}")
     config = load_config()
-    names = args.channels or ["cosine_bump_re2000"] + sorted(
-        p.stem for p in (ROOT / "results" / "channels").glob("baseline_t*.yaml"))
+    names = args.channels or default_channels()
     changed = {"u": args.u, "turbulence": args.turbulence, "p": args.p}
     print(f"{'channel':22s} {'U/k,w/p':>13s} status        iterations  solve_s "
           f"{'d_flow':>9s} {'d_dp':>9s}")
@@ -91,10 +90,7 @@ def main() -> None:
         base = summaries[0]
         for s in summaries:
             f = s["relaxation"]
-            changes = "" if s is base else " ".join(
-                f"{s[k] / base[k] - 1:+9.1e}" if s.get(k) is not None and base.get(k)
-                else f"{'-':>9s}"  # a run without the output (diverged, failed) has none
-                for k in ("flow_rate_m3s", "pressure_drop_pa"))
+            changes = "" if s is base else relative_changes(s, base)
             print(f"{name:22s} {f['u']:g}/{f['turbulence']:g}/{f['p']:g}".ljust(36)
                   + f" {s['status']:13s} {s['iterations']:10d} {s['wall_time_s']:8.1f} "
                   + changes, flush=True)

@@ -44,11 +44,23 @@ def run(channel_file: Path, ranks: int, work: Path, config: dict, prepare=None) 
     return summary
 
 
+def default_channels() -> list[str]:
+    """The 15 s bar's channels: cosine_bump_re2000 and, when present, the baseline's shapes."""
+    return ["cosine_bump_re2000"] + sorted(
+        p.stem for p in (ROOT / "results" / "channels").glob("baseline_t*.yaml"))
+
+
+def relative_changes(summary: dict, base: dict) -> str:
+    """A run's flow rate and pressure drop against ``base``'s (relative), "-" where either run
+    has none (diverged, failed)."""
+    return " ".join(
+        f"{summary[k] / base[k] - 1:+9.1e}" if summary.get(k) is not None and base.get(k)
+        else f"{'-':>9s}" for k in ("flow_rate_m3s", "pressure_drop_pa"))
+
+
 def main(names: list[str]) -> None:
     config = load_config()
-    if not names:
-        names = ["cosine_bump_re2000"] + sorted(
-            p.stem for p in (ROOT / "results" / "channels").glob("baseline_t*.yaml"))
+    names = names or default_channels()
     print(f"{'channel':22s} ranks status        model      cells  iterations  solve_s  total_s")
     for name in names:
         channel_file = channel_path(name, ROOT)

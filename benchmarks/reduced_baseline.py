@@ -55,12 +55,12 @@ IMPORTS = (
 )
 
 
-def best_process(code: str, repeat: int = 5) -> float:
-    """The best wall time of ``repeat`` processes running ``python -c code``."""
+def best_process(args: list[str], repeat: int = 5, env=None) -> float:
+    """The best wall time of ``repeat`` processes ``python ARGS``."""
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", code], check=True)
+        subprocess.run([sys.executable, *args], check=True, capture_output=True, env=env)
         times.append(time.perf_counter() - start)
     return min(times)
 
@@ -87,19 +87,14 @@ def main():
         write_run(reduced, Path(tmp) / "out")
         print(f"  writing its outputs (CSV, JSON, shapes, VTU, two figures) in process: "
               f"{time.perf_counter() - start:.2f} s")
-        cli = [sys.executable, "-m", "reduced_model", "run", str(CASES / "baseline.yaml"),
+        cli = ["-m", "reduced_model", "run", str(CASES / "baseline.yaml"),
                "--out", str(Path(tmp) / "cli"), "--quiet"]
         for label, where in (("store off", "off"), ("store primed", store.name)):
-            times = []
-            for _ in range(3):
-                start = time.perf_counter()
-                subprocess.run(cli, check=True, capture_output=True,
-                               env={**os.environ, CACHE_ENVIRONMENT: where})
-                times.append(time.perf_counter() - start)
+            best = best_process(cli, repeat=3, env={**os.environ, CACHE_ENVIRONMENT: where})
             print(f"whole `reduced-model run` process, every output, {label}: best of 3 "
-                  f"{min(times):.2f} s")
+                  f"{best:.2f} s")
         for label, code in IMPORTS:
-            print(f"  {label}: best of 5 {best_process(code):.2f} s")
+            print(f"  {label}: best of 5 {best_process(['-c', code]):.2f} s")
         os.environ[CACHE_ENVIRONMENT] = "off"  # below: new velums, each its own reduction
         plan = load_sweep(CASES / "stiffness_sweep.yaml")
         start = time.perf_counter()
