@@ -60,13 +60,20 @@ DEFAULTS = {
 #: are there (defaults RING_DEFAULTS), the ``velum`` section does not apply.
 
 
-def _number(minimum=None, maximum=None, exclusive_min=None, exclusive_max=None):
+def _number(minimum=None, maximum=None, exclusive_min=None, exclusive_max=None,
+            doc: str | None = None):
     schema = {"type": "number"}
     for key, value in (("minimum", minimum), ("maximum", maximum),
                        ("exclusiveMinimum", exclusive_min), ("exclusiveMaximum", exclusive_max)):
         if value is not None:
             schema[key] = value
-    return schema
+    return _doc(doc, schema) if doc else schema
+
+
+def _doc(text: str, schema: dict) -> dict:
+    """``schema`` with its key's meaning and source as its ``description`` (the keys table of
+    ``reduced-model keys`` and of the documentation is made from these)."""
+    return {**schema, "description": text}
 
 
 _POINTS = {"type": "array", "minItems": 2,
@@ -76,67 +83,181 @@ _EDGES = {"type": ["array", "null"], "items": {"type": "integer", "minimum": 0}}
 SCHEMA = {
     "type": "object", "additionalProperties": False,
     "properties": {
-        "name": {"type": "string"},
+        "name": _doc("name of the run, used in messages and the progress bar",
+                     {"type": "string"}),
         "velum": {"type": "object", "additionalProperties": False, "properties": {
-            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9),
-            "poisson_ratio": _number(minimum=0, exclusive_max=0.5),
-            "material": {"enum": list(MATERIALS)},
-            "density_kg_m3": _number(exclusive_min=0, maximum=1e5),
-            "damping_ratio": _number(minimum=0, maximum=2),
-            "mesh_size_m": _number(exclusive_min=0, maximum=0.01),
-            "other_faces_pressure": {"anyOf": [{"enum": ["upstream", "downstream"]},
-                                               _number(minimum=-1e5, maximum=1e5)]},
-            "load_past_separation": {"type": "boolean"},
-            "outline": {"anyOf": [{"type": "string"}, _POINTS]},
-            "attached_edges": _EDGES,
-            "airway_edges": _EDGES,
-            "geometry": {"type": "object", "additionalProperties": False, "properties": {
-                "length_m": _number(exclusive_min=0, maximum=0.2),
-                "root_thickness_m": _number(exclusive_min=0, maximum=0.05),
-                "tip_thickness_m": _number(exclusive_min=0, maximum=0.05),
-                "throat_fraction": _number(exclusive_min=0, maximum=1),
-                "root_extra_gap_m": _number(minimum=0, maximum=0.05),
-                "attached_top_fraction": _number(minimum=0, maximum=0.9)}},
+            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9, doc=(
+                "Young's modulus E of the velum (Pa); seed paper sec. 3: 10 kPa")),
+            "poisson_ratio": _number(minimum=0, exclusive_max=0.5, doc=(
+                "Poisson's ratio; seed paper sec. 3: 'close to 0.5' (0 runs: the mixed "
+                "form's lambda -> 0 limit)")),
+            "material": _doc("small strain (linear, the seed paper's assumption) or finite "
+                             "strain (neo_hookean; always the full FE model)",
+                             {"enum": list(MATERIALS)}),
+            "density_kg_m3": _number(exclusive_min=0, maximum=1e5, doc=(
+                "tissue density (kg/m3): soft tissue, mostly water")),
+            "damping_ratio": _number(minimum=0, maximum=2, doc=(
+                "Rayleigh damping ratio at 2 and 40 Hz, spanning the velum's lowest modes; "
+                "soft-tissue loss factors 0.1-0.3 (Fung, Biomechanics, 1993, ch. 7)")),
+            "mesh_size_m": _number(exclusive_min=0, maximum=0.01, doc=(
+                "FE element size (m); the baseline's outputs change < 0.1 % from 1.25 to "
+                "0.6 mm")),
+            "other_faces_pressure": _doc(
+                "pressure on the velum's non-airway faces: upstream, downstream or a number "
+                "(Pa, outlet = 0); the seed paper does not say (our assumption: upstream)",
+                {"anyOf": [{"enum": ["upstream", "downstream"]},
+                           _number(minimum=-1e5, maximum=1e5)]}),
+            "load_past_separation": _doc(
+                "whether the airway face carries the jet's pressure p2 past the separation "
+                "point (true) or nothing there (false): the two readings of the seed's "
+                "'integrating the pressure ... up to the flow separation point'",
+                {"type": "boolean"}),
+            "outline": _doc("the velum's outline: default, a CSV file of x,y (m, "
+                            "counter-clockwise) or a list of [x, y] points",
+                            {"anyOf": [{"type": "string"}, _POINTS]}),
+            "attached_edges": _doc("with a custom outline: the edge indices clamped to the "
+                                   "palate (edge i runs from point i to point i+1)", _EDGES),
+            "airway_edges": _doc("with a custom outline: the edge indices facing the airway, "
+                                 "consecutive, upstream to downstream", _EDGES),
+            "geometry": {"type": "object", "additionalProperties": False,
+                         "description": "the default outline's shape (our assumptions: the "
+                                        "seed paper gives no coordinates)",
+                         "properties": {
+                "length_m": _number(exclusive_min=0, maximum=0.2, doc=(
+                    "velum length (m); seed paper sec. 3: 'of order of 30 mm'")),
+                "root_thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+                    "thickness at the palate (m); with the tip's, the seed's 5 mm mean")),
+                "tip_thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+                    "thickness at the tip (m)")),
+                "throat_fraction": _number(exclusive_min=0, maximum=1, doc=(
+                    "where the face's closest point to the wall lies, as a fraction of the "
+                    "length from the root")),
+                "root_extra_gap_m": _number(minimum=0, maximum=0.05, doc=(
+                    "how much farther from the wall the face is at the root than at the "
+                    "throat (m)")),
+                "attached_top_fraction": _number(minimum=0, maximum=0.9, doc=(
+                    "the top face clamped too over this fraction of the length from the "
+                    "root"))}},
         }},
         "airway": {"type": "object", "additionalProperties": False, "properties": {
-            "min_gap_m": {"anyOf": [{"type": "null"},
-                                    _number(exclusive_min=0, maximum=0.05)]},
-            "depth_m": _number(exclusive_min=0, maximum=0.2),
-            "wall": {"anyOf": [{"enum": ["flat"]}, _POINTS]}}},
+            "min_gap_m": _doc("initial minimum gap between velum and wall (m; null: the "
+                              "outline's own, 5 mm for the default one); a custom outline is "
+                              "shifted to reach it",
+                              {"anyOf": [{"type": "null"},
+                                         _number(exclusive_min=0, maximum=0.05)]}),
+            "depth_m": _number(exclusive_min=0, maximum=0.2, doc=(
+                "frontal width over which forces are integrated (m); seed paper sec. 3: "
+                "30 mm")),
+            "wall": _doc("the rigid pharyngeal wall: flat (y = 0) or a polyline of [x, y] "
+                         "points", {"anyOf": [{"enum": ["flat"]}, _POINTS]})}},
         "fluid": {"type": "object", "additionalProperties": False, "properties": {
-            "density_kg_m3": _number(exclusive_min=0, maximum=100),
-            "kinematic_viscosity_m2_s": _number(exclusive_min=0, maximum=1)}},
+            "density_kg_m3": _number(exclusive_min=0, maximum=100, doc=(
+                "air density (kg/m3), room temperature")),
+            "kinematic_viscosity_m2_s": _number(exclusive_min=0, maximum=1, doc=(
+                "air kinematic viscosity (m2/s), room temperature"))}},
         "flow": {"type": "object", "additionalProperties": False, "properties": {
-            "model": {"enum": list(FLOW_MODELS)},
-            "separation_ratio": _number(minimum=1, maximum=5),
-            "thwaites_separation": _number(exclusive_min=-1, exclusive_max=0)}},
+            "model": _doc("the flow theory (reduced_model/flow/); paper: the seed's eqs. 3-4",
+                          {"enum": list(FLOW_MODELS)}),
+            "separation_ratio": _number(minimum=1, maximum=5, doc=(
+                "A_sep / A0 of paper, consistent and viscous; seed paper sec. 4: 1.2")),
+            "thwaites_separation": _number(exclusive_min=-1, exclusive_max=0, doc=(
+                "Thwaites' lambda at which boundary_layer separates (Thwaites 1949; White, "
+                "Viscous Fluid Flow, sec. 4-6.6)"))}},
         "drive": {"type": "object", "additionalProperties": False, "properties": {
-            "pmax_pa": _number(minimum=-1e4, maximum=1e4),
-            "frequency_hz": _number(exclusive_min=0, maximum=100),
-            "duration_s": _number(exclusive_min=0, maximum=60)}},
+            "pmax_pa": _number(minimum=-1e4, maximum=1e4, doc=(
+                "peak of dp(t) = pmax sin(2 pi f t) (Pa); seed paper sec. 5: 800 Pa")),
+            "frequency_hz": _number(exclusive_min=0, maximum=100, doc=(
+                "f of the drive (Hz); the seed's sin(4 pi t): 2 Hz")),
+            "duration_s": _number(exclusive_min=0, maximum=60, doc=(
+                "simulated time (s); the seed's half period: 0.25 s"))}},
         "solver": {"type": "object", "additionalProperties": False, "properties": {
-            "rtol": _number(exclusive_min=0, maximum=0.1),
-            "atol_m": _number(exclusive_min=0, maximum=1e-3),
-            "rho_inf": _number(minimum=0, maximum=1),
-            "max_steps": {"type": "integer", "minimum": 10, "maximum": 10_000_000},
-            "reduction": {"enum": list(REDUCTIONS)},
-            "reduction_cutoff_hz": _number(exclusive_min=0, maximum=1e6)}},
+            "rtol": _number(exclusive_min=0, maximum=0.1, doc=(
+                "local error tolerance of the adaptive time integration")),
+            "atol_m": _number(exclusive_min=0, maximum=1e-3, doc=(
+                "absolute displacement floor of the error estimate (m)")),
+            "rho_inf": _number(minimum=0, maximum=1, doc=(
+                "generalized-alpha spectral radius at infinity (Chung & Hulbert 1993)")),
+            "max_steps": _doc("step budget (accepted and rejected); past it the run stops "
+                              "with status stopped",
+                              {"type": "integer", "minimum": 10, "maximum": 10_000_000}),
+            "reduction": _doc("the velum in time: craig_bampton (reduced-order model) or none "
+                              "(the full FE model)", {"enum": list(REDUCTIONS)}),
+            "reduction_cutoff_hz": _number(exclusive_min=0, maximum=1e6, doc=(
+                "fixed-interface modes kept by the reduction (Hz); more than 200 modes is "
+                "refused"))}},
         "output": {"type": "object", "additionalProperties": False, "properties": {
-            "shape_interval_s": _number(exclusive_min=0, maximum=60)}},
-        "ring": {"type": ["object", "null"], "additionalProperties": False, "properties": {
-            "radius_m": _number(exclusive_min=0, maximum=0.2),
-            "thickness_m": _number(exclusive_min=0, maximum=0.05),
-            "internal_pressure_pa": _number(minimum=-1e5, maximum=1e5),
-            "water": {"enum": list(WATER_MODELS)},
-            "attached_half_angle_deg": _number(exclusive_min=0, exclusive_max=90),
-            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9),
-            "poisson_ratio": _number(minimum=0, exclusive_max=0.5),
-            "material": {"enum": ["neo_hookean"]},
-            "density_kg_m3": _number(exclusive_min=0, maximum=1e5),
-            "damping_ratio": _number(minimum=0, maximum=2),
-            "mesh_size_m": _number(exclusive_min=0, maximum=0.01)}},
+            "shape_interval_s": _number(exclusive_min=0, maximum=60, doc=(
+                "interval of exported shapes, VTU files and snapshots (s)"))}},
+        "ring": {"type": ["object", "null"], "additionalProperties": False,
+                 "description": "the in-vitro set-up's latex ring instead of a velum "
+                                "(docs: the in-vitro set-up, sources of each default)",
+                 "properties": {
+            "radius_m": _number(exclusive_min=0, maximum=0.2, doc=(
+                "outer radius of the latex tube (m)")),
+            "thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+                "latex wall thickness (m)")),
+            "internal_pressure_pa": _number(minimum=-1e5, maximum=1e5, doc=(
+                "water pressure at rest (Pa); not published")),
+            "water": _doc("enclosed (sealed, incompressible) or reservoir (pressure held)",
+                          {"enum": list(WATER_MODELS)}),
+            "attached_half_angle_deg": _number(exclusive_min=0, exclusive_max=90, doc=(
+                "half-angle of the clamped arc on the ring's top (deg); our assumption")),
+            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9, doc=(
+                "latex Young's modulus (Pa)")),
+            "poisson_ratio": _number(minimum=0, exclusive_max=0.5, doc=(
+                "latex Poisson's ratio; rubber is nearly incompressible")),
+            "material": _doc("the ring's material (finite strain only)",
+                             {"enum": ["neo_hookean"]}),
+            "density_kg_m3": _number(exclusive_min=0, maximum=1e5, doc=(
+                "latex density (kg/m3); not published")),
+            "damping_ratio": _number(minimum=0, maximum=2, doc=(
+                "Rayleigh damping ratio; the velum's, not published")),
+            "mesh_size_m": _number(exclusive_min=0, maximum=0.01, doc=(
+                "FE element size (m)"))}},
     },
 }
+
+
+def key_table(prefix: str = "") -> list[dict]:
+    """Every case key under ``prefix`` (dotted; "" for all), depth first in the schema's
+    order: ``key``, ``default``, ``allowed`` and ``meaning`` (the schema's description).
+    ``reduced-model keys`` prints it and the documentation's keys table is made from it."""
+    rows = []
+
+    def walk(schema: dict, defaults, path: list[str]):
+        key = ".".join(path)
+        children = schema.get("properties")
+        nested = children and key not in ("velum.geometry", "ring")
+        if nested:
+            for name, child in children.items():
+                default = defaults.get(name) if isinstance(defaults, dict) else None
+                walk(child, default, path + [name])
+            return
+        if children:  # a section whose keys are all optional: list them, defaults inside
+            section_defaults = RING_DEFAULTS if key == "ring" else {}
+            for name, child in children.items():
+                rows.append({"key": f"{key}.{name}",
+                             "default": section_defaults.get(name, _geometry_default(name)),
+                             "allowed": _allowed(child),
+                             "meaning": child.get("description", "")})
+            return
+        rows.append({"key": key, "default": defaults, "allowed": _allowed(schema),
+                     "meaning": schema.get("description", "")})
+
+    walk(SCHEMA, DEFAULTS, [])
+    return [r for r in rows if r["key"] == prefix or r["key"].startswith(prefix.rstrip(".")
+                                                                            + ".")
+            or not prefix]
+
+
+def _geometry_default(name: str):
+    """The default outline's value of a ``velum.geometry`` key (reduced_model.velum)."""
+    import inspect
+
+    from reduced_model.velum import default_velum
+
+    parameter = inspect.signature(default_velum).parameters.get(name)
+    return None if parameter is None else parameter.default
 
 
 class CaseError(InputError):
@@ -151,16 +272,19 @@ def _allowed(schema: dict) -> str:
     kind = schema.get("type")
     lo = schema.get("minimum", schema.get("exclusiveMinimum"))
     hi = schema.get("maximum", schema.get("exclusiveMaximum"))
-    if kind == "number" and (lo is not None or hi is not None):
+    if kind in ("number", "integer") and (lo is not None or hi is not None):
         left = "[" if "minimum" in schema else "("
         right = "]" if "maximum" in schema else ")"
-        return (f"a number in {left}{'-inf' if lo is None else lo}, "
-                f"{'inf' if hi is None else hi}{right}")
+        what = "an integer" if kind == "integer" else "a number"
+        return (f"{what} in {left}{'-inf' if lo is None else f'{lo:g}'}, "
+                f"{'inf' if hi is None else f'{hi:g}'}{right}")
     if kind == "object":
         return "a mapping with keys " + ", ".join(schema.get("properties", {}))
     if kind == "array":
         return "a list of [x, y] points" if schema is _POINTS else "a list"
-    return str(kind)
+    if schema is _EDGES or kind == ["array", "null"]:
+        return "null or a list of edge indices (integers >= 0)"
+    return "true or false" if kind == "boolean" else "a " + str(kind)
 
 
 def _merge(base: dict, update: dict) -> dict:

@@ -1,21 +1,46 @@
-"""Command line: ``reduced-model run CASE.yaml --out DIR [--set key=value]...`` and
-``reduced-model sweep SWEEP.yaml --out DIR [--jobs N] [--fresh] [--chunk K/N | --merge DIR...]``."""
+"""The reduced solver's command line.
+
+    reduced-model run CASE.yaml --out DIR [--set KEY=VALUE]...
+    reduced-model sweep SWEEP.yaml --out DIR [--jobs N] [--fresh] [--chunk K/N | --merge DIR...]
+    reduced-model keys [PREFIX]
+    reduced-model outline CASE.yaml [--out PNG]
+
+Exit status: 0 done, 1 a run stopped or a sweep had failed runs, 2 bad input (nothing written),
+130 interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from channel_format import FileFormatError
+from reduced_model import __version__
 from reduced_model.errors import InputError
+
+EPILOG = """examples:
+  reduced-model run cases/paper/baseline.yaml --out results/baseline
+  reduced-model run cases/paper/baseline.yaml --out results/stiff --set velum.youngs_modulus_pa=1e6
+  reduced-model sweep cases/paper/stiffness_sweep.yaml --out results/stiffness --jobs 2
+  reduced-model keys velum
+  reduced-model outline cases/examples/custom_outline/case.yaml --out outline.png
+"""
+
+
+def print_warnings(warnings_list) -> None:
+    """A run's warnings (its summary's), one line each on stderr."""
+    for text in warnings_list:
+        print(f"warning: {text}", file=sys.stderr)
 
 
 def _run(args) -> int:
     from tqdm import tqdm
 
     from reduced_model.case import load_case
-    from reduced_model.output import output_lock, write_run
+    from reduced_model.flow.calibrated import CalibrationRangeWarning
+    from reduced_model.output import output_lock, run_warnings, write_run
     from reduced_model.runner import run_case
 
     case = load_case(args.case, overrides=args.set)
@@ -23,9 +48,13 @@ def _run(args) -> int:
     duration = case.get("drive.duration_s")
     with output_lock(out):
         with tqdm(total=duration, desc=case.config["name"], unit="s sim", disable=args.quiet,
-                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}]") as bar:
+                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}]") as bar, \
+                warnings.catch_warnings():
+            # gathered into one line of the run's warnings, printed below
+            warnings.simplefilter("ignore", CalibrationRangeWarning)
             result = run_case(case, progress=lambda t: bar.update(t - bar.n))
         write_run(result, out, figures=not args.no_figures)
+    print_warnings(run_warnings(result))
     if result.run.stats.stopped:
         print(f"error: {result.run.stats.warnings[-1]}; wrote {out} with status 'stopped' "
               "(raise solver.max_steps to go on)", file=sys.stderr)
@@ -65,30 +94,94 @@ def _sweep(args) -> int:
             shutil.rmtree(out)
         rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet, runs=runs)
     failed = [r for r in rows if r["status"] != "ok"]
+    warned = [r for r in rows if r.get("warnings")]
     if len(rows) <= 50:
         for row in rows:
             values = ", ".join(f"{k}={row[k]}" for k in plan.keys)
             print(f"{values}: {row.get('classification') or row.get('error')}")
+    if warned:
+        print(f"warning: {len(warned)} of {len(rows)} runs have warnings (column 'warnings' "
+              f"of {args.out}/sweep.csv)", file=sys.stderr)
     print(f"wrote {args.out}/sweep.csv ({len(rows)} runs, {len(failed)} failed)")
     return 1 if failed else 0
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="reduced-model", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run one case")
-    run.add_argument("case", help="case file (YAML)")
-    run.add_argument("--out", required=True, help="output folder (replaced as a whole)")
+def _keys(args) -> int:
+    from reduced_model.case import key_table
+
+    rows = key_table(args.prefix or "")
+    if not rows:
+        raise InputError(f"keys {args.prefix!r}: no case key starts with it; the sections are "
+                         "name, velum, airway, fluid, flow, drive, solver, output, ring")
+    width = max(len(r["key"]) for r in rows)
+    for r in rows:
+        print(f"{r['key']:<{width}}  default {r['default']!r}; {r['allowed']}")
+        if r["meaning"]:
+            print(f"{'':<{width}}  {r['meaning']}")
+    return 0
+
+
+def _outline(args) -> int:
+    from reduced_model.case import load_case
+    from reduced_model.outline_plot import draw_outline
+    from reduced_model.runner import build_geometry
+
+    case = load_case(args.case, overrides=args.set)
+    geometry = build_geometry(case)
+    out = Path(args.out) if args.out else Path(f"{Path(args.case).stem}_outline.png")
+    draw_outline(geometry, out, title=f"{case.config['name']} ({args.case})")
+    print(f"{len(geometry.outline)} edges; attached (clamped): "
+          f"{_ranges(geometry.attached_edges)}; airway face: {_ranges(geometry.airway_edges)}; "
+          f"wrote {out}")
+    return 0
+
+
+def _ranges(edges) -> str:
+    """[0, 1, 2, 5] -> '0-2, 5'."""
+    edges = sorted(int(e) for e in edges)
+    if not edges:
+        return "none"
+    parts, start = [], edges[0]
+    for a, b in zip(edges, edges[1:] + [None]):
+        if b != a + 1:
+            parts.append(f"{start}" if start == a else f"{start}-{a}")
+            start = b
+    return ", ".join(parts)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="reduced-model", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="The reduced fluid-structure solver of velum collapse: a 2D FE velum "
+                    "loaded by quasi-steady 1D flow through the airway, integrated over a "
+                    "breath (Payan, Pelorson & Perrier).", epilog=EPILOG)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    run = sub.add_parser("run", help="run one case", description="Run one case file: the "
+                         "velum over the drive's breath; writes timeseries.csv, summary.json, "
+                         "shapes/, the velum's VTU series and figures into OUT.")
+    run.add_argument("case", help="case file (YAML); every key it leaves out has its default "
+                     "(reduced-model keys)")
+    run.add_argument("--out", required=True,
+                     help="output folder; written aside and moved into place at the end (an "
+                          "earlier result folder there is replaced as a whole)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a case key by its dotted name; repeatable")
+                     help="override a case key by its dotted name, e.g. "
+                          "velum.youngs_modulus_pa=2e4; repeatable")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
-    sweep = sub.add_parser("sweep", help="run a parameter sweep")
-    sweep.add_argument("sweep", help="sweep file (YAML)")
-    sweep.add_argument("--out", required=True)
-    sweep.add_argument("--jobs", type=int, default=1)
-    sweep.add_argument("--quiet", action="store_true")
+    sweep = sub.add_parser("sweep", help="run a parameter sweep or sampled study",
+                           description="Run every case of a sweep file (a grid under 'vary' "
+                           "or samples under 'sample'); rows are written as runs end, and the "
+                           "same command again resumes, skipping the runs already done.")
+    sweep.add_argument("sweep", help="sweep file (YAML): base, vary or sample, set")
+    sweep.add_argument("--out", required=True,
+                       help="study folder: sweep.csv, runs/, plan.json, pictures, summary.json")
+    sweep.add_argument("--jobs", type=int, default=1,
+                       help="runs in parallel, one process and one BLAS thread each "
+                            "(default 1)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.add_argument("--fresh", action="store_true",
                        help="start over: remove OUT's earlier runs instead of resuming them")
     sweep.add_argument("--chunk", metavar="K/N",
@@ -96,7 +189,27 @@ def main(argv=None) -> int:
     sweep.add_argument("--merge", nargs="+", metavar="CHUNK_DIR",
                        help="merge the chunks' results into OUT (tables, pictures)")
     sweep.set_defaults(func=_sweep)
-    args = parser.parse_args(argv)
+    keys = sub.add_parser("keys", help="list the case keys with their defaults and ranges",
+                          description="Every case key (or those under PREFIX): its default, "
+                          "the allowed values and its meaning and source.")
+    keys.add_argument("prefix", nargs="?", default="",
+                      help="a section or dotted key, e.g. velum or drive.pmax_pa")
+    keys.set_defaults(func=_keys)
+    outline = sub.add_parser("outline", help="draw a case's outline with its numbered edges",
+                             description="Draw the case's velum (or ring) and wall with every "
+                             "edge numbered, the attached (clamped) edges and the airway face "
+                             "marked: the picture to pick velum.attached_edges and "
+                             "velum.airway_edges from.")
+    outline.add_argument("case", help="case file (YAML)")
+    outline.add_argument("--out", help="PNG to write (default: CASE_outline.png here)")
+    outline.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                         help="override a case key by its dotted name; repeatable")
+    outline.set_defaults(func=_outline)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except (InputError, FileFormatError) as exc:

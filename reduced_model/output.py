@@ -11,6 +11,7 @@ import json
 import os
 import shutil
 import tempfile
+import warnings as warnings_module
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -19,6 +20,7 @@ import numpy as np
 from channel_format import Channel, write_channel
 from reduced_model import __version__
 from reduced_model.errors import InputError
+from reduced_model.flow.calibrated import CalibrationRangeWarning
 
 TIMESERIES_COLUMNS = ["t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "a_min_m2", "min_gap_m",
                       "x_min_m", "x_sep_m", "contact", "closed", "tip_ux_m", "tip_uy_m",
@@ -164,27 +166,45 @@ def max_volume_change(result) -> float:
 SMALL_STRAIN_LIMIT = 0.10
 
 
-def summary_document(result) -> dict:
+def run_warnings(result) -> list[str]:
+    """What a run's reader must know before trusting it: the solver's own warnings (a flow
+    model outside its data, a stop) and the validity checks of the outputs (a gap below the
+    element size; a face that moved beyond small strain's 10 % of the length)."""
     model = result.model
     records = result.run.records
     gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.depth_m
-    stats = result.run.stats
     length = float(np.ptp(model.geometry.outline[:, 0]))
-    max_disp = max(float(np.linalg.norm(r.dofs_at(model.face_dofs), axis=1).max())
-                   for r in records)
-    warnings = list(stats.warnings)
+    warnings = list(result.run.stats.warnings)
     mesh_size = float(result.case.body["mesh_size_m"])
     if gaps[0] < mesh_size:
         warnings.append(f"the initial minimum gap ({gaps[0] * 1e3:.3g} mm) is below the "
                         f"{model.geometry.kind}'s "
                         f"element size ({mesh_size * 1e3:.3g} mm): the face between its "
                         "vertices, and so the contact, is resolved more coarsely than the gap")
-    finite_strain = model.params.material == "neo_hookean"
-    if max_disp > SMALL_STRAIN_LIMIT * length and not finite_strain:
+    max_disp = max_face_displacement_m(result)
+    if max_disp > SMALL_STRAIN_LIMIT * length and model.params.material != "neo_hookean":
         warnings.append(f"the velum moves {max_disp * 1e3:.1f} mm, {max_disp / length:.0%} of its "
                         "length: beyond the small-strain model's validity (10 %); read the "
                         "deformation as qualitative (velum.material: neo_hookean is the "
                         "finite-strain model)")
+    return warnings
+
+
+def max_face_displacement_m(result) -> float:
+    """The largest displacement of an airway-face unknown over the run (m)."""
+    face = result.model.face_dofs
+    return max(float(np.linalg.norm(r.dofs_at(face), axis=1).max())
+               for r in result.run.records)
+
+
+def summary_document(result) -> dict:
+    model = result.model
+    records = result.run.records
+    gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.depth_m
+    stats = result.run.stats
+    max_disp = max_face_displacement_m(result)
+    warnings = run_warnings(result)
+    finite_strain = model.params.material == "neo_hookean"
     newton = {}
     if finite_strain:
         steps = max(1, stats.accepted + stats.rejected)
@@ -329,8 +349,11 @@ def write_figures(result, folder: Path) -> None:
 
 
 def write_run(result, out: Path, figures: bool = True) -> Path:
-    """Write every output of a run into ``out`` (replaced as a whole)."""
-    with staged_directory(out) as stage:
+    """Write every output of a run into ``out`` (replaced as a whole). The calibrated flow
+    model's range warnings of the outputs' re-evaluations are the run's, already in its
+    summary's warnings, and are not repeated."""
+    with staged_directory(out) as stage, warnings_module.catch_warnings():
+        warnings_module.simplefilter("ignore", CalibrationRangeWarning)
         rows = timeseries_rows(result)
         with open(stage / "timeseries.csv", "w", newline="") as handle:
             writer = csv.DictWriter(handle, fieldnames=TIMESERIES_COLUMNS)

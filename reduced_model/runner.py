@@ -215,8 +215,15 @@ def calibration_range_note(notes: list[str]):
         _gather(caught, notes)
 
 
+#: Flow evaluations below this Re are at a pressure drop within a few micropascals of zero (Re
+#: grows as sqrt(dp): the baseline's 1.9e4 at 800 Pa is 1 at 2e-6 Pa), where the flow is zero
+#: to print precision: being outside the calibration's data there is no news to a user.
+NEGLIGIBLE_REYNOLDS = 1.0
+
+
 def _gather(caught, notes: list[str]) -> None:
-    held = [w.message for w in caught if isinstance(w.message, CalibrationRangeWarning)]
+    held = [w.message for w in caught if isinstance(w.message, CalibrationRangeWarning)
+            and not w.message.reynolds < NEGLIGIBLE_REYNOLDS]
     for w in caught:
         if not isinstance(w.message, CalibrationRangeWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)

@@ -34,14 +34,17 @@ import itertools
 import json
 import multiprocessing
 import os
+import sys
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from reduced_model.case import Case, CaseError, load_case, read_mapping_file
+from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import CLASSES
-from reduced_model.output import timeseries_rows
+from reduced_model.output import run_warnings, timeseries_rows
 from reduced_model.runner import run_case
 
 SWEEP_KEYS = {"name", "base", "vary", "sample", "set"}
@@ -56,6 +59,8 @@ MEASURES = ("peak_flow_m3s", "rigid_peak_flow_m3s", "flow_ratio", "volume_ratio"
             "negative_effort_dependence", "closure_fraction", "first_closure_s",
             "inspired_volume_m3", "rigid_inspired_volume_m3")
 SERIES = ("t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "min_gap_m")
+#: Between a run's warnings in sweep.csv's ``warnings`` column.
+WARNING_SEPARATOR = " | "
 #: Runs whose flow against time is drawn in flow.png (beyond it the picture is unreadable).
 MAX_DRAWN_SERIES = 30
 
@@ -73,7 +78,7 @@ class SweepPlan:
     @property
     def columns(self) -> list[str]:
         return ["run", *self.keys, "status", "classification", *MEASURES, "wall_time_s",
-                "error"]
+                "warnings", "error"]
 
 
 def code_fingerprint() -> str:
@@ -194,9 +199,9 @@ def load_sweep(path: Path, overrides=()) -> SweepPlan:
     common = [f"{k}={json.dumps(v)}" for k, v in fixed.items()] + list(overrides)
     cases = []
     for combo in combinations:
-        overrides = common + [f"{k}={json.dumps(v)}" for k, v in zip(keys, combo)]
+        run_overrides = common + [f"{k}={json.dumps(v)}" for k, v in zip(keys, combo)]
         try:
-            cases.append(load_case(base, overrides=overrides))
+            cases.append(load_case(base, overrides=run_overrides))
         except CaseError as exc:
             values = ", ".join(f"{k}={v!r}" for k, v in zip(keys, combo))
             block = "vary" if "vary" in raw else "sample"
@@ -219,13 +224,16 @@ def _spans_decades(values) -> bool:
 def _run_one(args):
     index, case = args
     try:
-        result = run_case(case)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", CalibrationRangeWarning)  # in the row's warnings
+            result = run_case(case)
     except Exception as exc:  # a failed run is reported in its row, never dropped
         return index, None, f"{type(exc).__name__}: {exc}"
     rows = timeseries_rows(result)
     series = {k: [row[k] for row in rows] for k in SERIES}
     return index, {"measures": result.measures, "classification": result.classification,
-                   "wall_time_s": result.run.wall_time_s, "series": series}, None
+                   "wall_time_s": result.run.wall_time_s, "series": series,
+                   "warnings": WARNING_SEPARATOR.join(run_warnings(result))}, None
 
 
 def _row(plan: SweepPlan, index: int, payload, error) -> dict:
@@ -235,7 +243,7 @@ def _row(plan: SweepPlan, index: int, payload, error) -> dict:
     else:
         row.update({"status": "ok", "classification": payload["classification"],
                     **{k: payload["measures"].get(k) for k in MEASURES},
-                    "wall_time_s": payload["wall_time_s"]})
+                    "wall_time_s": payload["wall_time_s"], "warnings": payload["warnings"]})
     return {k: ("" if row.get(k) is None else row.get(k)) for k in plan.columns}
 
 
@@ -318,6 +326,10 @@ def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
     done = _read_done(plan, table)
     wanted = range(len(plan.cases)) if runs is None else runs
     todo = [(i, plan.cases[i]) for i in wanted if i not in done]
+    skipped = len(wanted) - len(todo)
+    if skipped:
+        print(f"{table}: {skipped} of {len(wanted)} runs already done, skipped; running the "
+              f"other {len(todo)} (--fresh starts over)", file=sys.stderr)
     (out / "runs").mkdir(exist_ok=True)
     new_file = not table.exists() or table.stat().st_size == 0
     with open(table, "a", newline="") as handle:
