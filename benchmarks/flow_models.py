@@ -2,7 +2,7 @@
 solver's face): the bar is 1 ms (every model keeps the coupled solver's speed); and the
 paper's baseline run under each model (best of 2, one core).
 
-    python benchmarks/flow_models.py
+    python benchmarks/flow_models.py [--json [PATH]]
 """
 
 import time
@@ -16,6 +16,8 @@ from reduced_model.case import load_case
 from reduced_model.flow import MODELS, FlowSettings, flow_on_stations
 from reduced_model.runner import run_case
 
+from report import Report, arguments
+
 BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"
 
 STATIONS = 100
@@ -23,6 +25,8 @@ REPEATS = 2000
 
 
 def main() -> None:
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("flow_models", "The flow models: one evaluation, and the baseline under each")
     x = np.linspace(0.0, 0.03, STATIONS)
     gap = 2e-3 + 8e-3 * 0.5 * (1 + np.cos(2 * np.pi * x / 0.03))
     settings = FlowSettings()
@@ -37,6 +41,8 @@ def main() -> None:
                 times.append(time.perf_counter() - start)
         print(f"  {name:15s} {np.median(times) * 1e6:8.1f} us   (95th percentile "
               f"{np.percentile(times, 95) * 1e6:.1f} us; bar 1000 us)")
+        report.add(f"`{name}`: one evaluation on {STATIONS} stations", np.median(times) * 1e6,
+                   "µs", bar=1000.0, note=f"median of {REPEATS}")
     print("the paper's baseline (cases/paper/baseline.yaml) under each model, best of 2:")
     for name in MODELS:
         best, result = np.inf, None
@@ -49,6 +55,10 @@ def main() -> None:
                 best = min(best, time.perf_counter() - start)
         print(f"  {name:15s} {best:6.2f} s  ({result.run.stats.accepted} steps, "
               f"{result.classification}, volume ratio {result.measures['volume_ratio']:.3f})")
+        report.add(f"`{name}`: the paper's baseline, run_case", best, "s",
+                   note=f"best of 2; {result.run.stats.accepted} steps, "
+                        f"{result.classification}")
+    report.write(args.json)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ interpreter and the libraries a run imports, best of 5 processes); each with the
 off (every run computes its reduction: a new velum) and primed (a velum run before:
 reduced_model.reduction_cache); the 6-value stiffness sweep with
 --jobs 2; how the time grows with the FE unknowns.
-Run: .venv/bin/python benchmarks/reduced_baseline.py
+Run: .venv/bin/python benchmarks/reduced_baseline.py [--json [PATH]]
 """
 
 import os
@@ -28,6 +28,8 @@ from reduced_model.output import write_run  # noqa: E402
 from reduced_model.reduction_cache import CACHE_ENVIRONMENT  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 from reduced_model.sweep import load_sweep, run_sweep  # noqa: E402
+
+from report import Report, arguments  # noqa: E402
 
 CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
 
@@ -66,6 +68,8 @@ def best_process(args: list[str], repeat: int = 5, env=None) -> float:
 
 
 def main():
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("reduced_baseline", "The reduced solver on the paper's baseline (one core)")
     store = tempfile.TemporaryDirectory()
     os.environ[CACHE_ENVIRONMENT] = "off"
     reduced = best_run()
@@ -78,6 +82,12 @@ def main():
         print(f"baseline, reduction {name:13s}: solver {r.run.wall_time_s:.3f} s (matrices and "
               f"reduction {r.run.build_time_s:.3f} s), {s.accepted} + {s.rejected} steps, "
               f"{s.fixed_point_iterations} load iterations, {r.classification}")
+    report.add("solver `wall_time_s`, reduced-order velum, store off", reduced.run.wall_time_s,
+               "s", bar=0.1, note="best of 5; the reduction built in the run")
+    report.add("solver `wall_time_s`, reduced-order velum, from the store",
+               primed.run.wall_time_s, "s", bar=0.1, note="best of 5")
+    report.add("solver `wall_time_s`, full FE model (`solver.reduction: none`)",
+               full.run.wall_time_s, "s", note="best of 5")
     integration = ((full.run.wall_time_s - full.run.build_time_s)
                    / (reduced.run.wall_time_s - reduced.run.build_time_s))
     print(f"  speed-up {full.run.wall_time_s / reduced.run.wall_time_s:.1f} x "
@@ -93,20 +103,28 @@ def main():
             best = best_process(cli, repeat=3, env={**os.environ, CACHE_ENVIRONMENT: where})
             print(f"whole `reduced-model run` process, every output, {label}: best of 3 "
                   f"{best:.2f} s")
+            report.add(f"whole `reduced-model run` process, every output, {label}", best, "s",
+                       note="best of 3 processes")
         for label, code in IMPORTS:
-            print(f"  {label}: best of 5 {best_process(['-c', code]):.2f} s")
+            seconds = best_process(['-c', code])
+            print(f"  {label}: best of 5 {seconds:.2f} s")
+            report.add(f"import: {label.strip()}", seconds, "s", note="best of 5 processes")
         os.environ[CACHE_ENVIRONMENT] = "off"  # below: new velums, each its own reduction
         plan = load_sweep(CASES / "stiffness_sweep.yaml")
         start = time.perf_counter()
         run_sweep(plan, Path(tmp) / "sweep", jobs=2, progress=False)
-        print(f"stiffness sweep, {len(plan.cases)} values, --jobs 2: "
-              f"{time.perf_counter() - start:.2f} s")
+        sweep_s = time.perf_counter() - start
+        print(f"stiffness sweep, {len(plan.cases)} values, --jobs 2: {sweep_s:.2f} s")
+        report.add(f"stiffness sweep, {len(plan.cases)} values, --jobs 2", sweep_s, "s")
     print(f"{'mesh_size_mm':>12} {'unknowns':>9} {'steps':>6} {'reduced_s':>9} {'full_s':>7}")
     for h in (2.0e-3, 1.4e-3, 1.0e-3, 0.7e-3):
         r = best_run([f"velum.mesh_size_m={h}"], repeat=1)
         f = best_run([f"velum.mesh_size_m={h}", "solver.reduction=none"], repeat=1)
         print(f"{h * 1e3:12.2f} {r.model.body.n_dofs:9d} {r.run.stats.accepted:6d} "
               f"{r.run.wall_time_s:9.2f} {f.run.wall_time_s:7.2f}")
+        report.add(f"solver, {r.model.body.n_dofs} FE unknowns: reduced", r.run.wall_time_s, "s")
+        report.add(f"solver, {f.model.body.n_dofs} FE unknowns: full", f.run.wall_time_s, "s")
+    report.write(args.json)
 
 
 if __name__ == "__main__":

@@ -55,3 +55,29 @@ coupled:
   level: small
   max_iterations: 15
   tolerance_fraction: 0.01
+
+# What the reduced model is asked to get right, and how closely (the verdict,
+# results/verify/verdict.md). flow_rate: the flow through a rigid channel at the CFD's pressure
+# drop; wall_pressure: the RMS of the wall-pressure error up to separation, over dp;
+# separation: the first separation point past the throat, in minimum gaps; velum_response:
+# the velum's tip displacement under the model's load against under the CFD's (one-way), and
+# the effort that closes half the gap against the CFD-coupled velum's (snakemake coupled).
+aims:
+  flow_rate: {limit: 10, meaning: Flow rate}
+  wall_pressure: {limit: 10, meaning: Wall pressure up to separation}
+  separation: {limit: 0.5, meaning: Separation point}
+  velum_response: {limit: 10, meaning: Velum response}
+
+# The verdict's groups of channels (fnmatch patterns), each summarised on its own.
+verdict_groups:
+  - {name: "The velum's shapes (the baseline's breath)", channels: ["baseline_t*"]}
+  - {name: "Laminar cosine bumps", channels: [cosine_bump_re100, cosine_bump_re300]}
+  - {name: "Transitional cosine bump", channels: [cosine_bump_re2000]}
+  - {name: "The in-vitro ring", channels: ["ring_t*"]}
+  - {name: "Straight channel (Poiseuille)", channels: [poiseuille]}
+
+# What else the verdict reads, each a study of its own that it then depends on (and runs):
+# convergence (the three-grid uncertainty, snakemake convergence), model_form (the spread of
+# the two CFD references, snakemake model_form), coupled (the collapse effort), envelope.
+# Empty: the verification table and the two-grid uncertainty of its own runs only.
+verdict_with: []

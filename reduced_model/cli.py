@@ -54,9 +54,10 @@ def _run(args) -> int:
             warnings.simplefilter("ignore", CalibrationRangeWarning)
             result = run_case(case, progress=lambda t: bar.update(t - bar.n))
         write_run(result, out, figures=not args.no_figures)
-    print_warnings(run_warnings(result))
     if result.run.stats.stopped:
-        print(f"error: {result.run.stats.warnings[-1]}; wrote {out} with status 'stopped' "
+        reason = result.run.stats.warnings[-1]
+        print_warnings([w for w in run_warnings(result) if w != reason])
+        print(f"error: {reason}; wrote {out} with status 'stopped' "
               "(raise solver.max_steps to go on)", file=sys.stderr)
         return 1
     m = result.measures
@@ -64,7 +65,8 @@ def _run(args) -> int:
           f"{m['volume_ratio'] or 0:.2f} of the rigid airway's, peak flow "
           f"{m['peak_flow_m3s'] * 1e3:.3f} L/s (rigid {m['rigid_peak_flow_m3s'] * 1e3:.3f} L/s), "
           f"NED {m['negative_effort_dependence'] or 0:.2f}; {result.run.stats.accepted} steps in "
-          f"{result.run.wall_time_s:.2f} s; wrote {args.out}")
+          f"{result.run.wall_time_s:.2f} s; wrote {args.out}", flush=True)
+    print_warnings(run_warnings(result))
     return 0
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 #: Up to this many edges every edge is numbered; beyond it every ``LABEL_STRIDE``-th one and
 #: the first and last of each marked group, so that the numbers stay legible.
-LABEL_ALL_UP_TO = 40
+LABEL_ALL_UP_TO = 60
 LABEL_STRIDE = 5
 
 
@@ -48,7 +48,12 @@ def draw_outline(geometry, out: Path, title: str = "") -> Path:
     normal = np.column_stack([tangent[:, 1], -tangent[:, 0]])  # outward for counter-clockwise
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-30)
     size = float(np.ptp(outline, axis=0).max())
-    fig, ax = plt.subplots(figsize=(9, 5), layout="constrained")
+    margin = 0.15 * size
+    x_lim = (outline[:, 0].min() - margin, outline[:, 0].max() + margin)
+    y_lim = (min(outline[:, 1].min(), wall[:, 1].min()) - margin,
+             outline[:, 1].max() + margin)
+    aspect = (y_lim[1] - y_lim[0]) / (x_lim[1] - x_lim[0])
+    fig, ax = plt.subplots(figsize=(10, max(3.0, 7.5 * aspect + 1.2)), layout="constrained")
     closed = np.vstack([outline, outline[:1]])
     ax.plot(closed[:, 0], closed[:, 1], color="0.6", lw=1, label="outline")
     for edges, style, label in ((geometry.attached_edges, dict(color="k", lw=4),
@@ -62,16 +67,18 @@ def draw_outline(geometry, out: Path, title: str = "") -> Path:
     ax.plot(wall[:, 0], wall[:, 1], color="saddlebrown", lw=2, label="rigid wall")
     for e in labelled_edges(n, (geometry.attached_edges, geometry.airway_edges)):
         x, y = mids[e] + normal[e] * 0.035 * size
-        ax.annotate(str(e), (mids[e, 0], mids[e, 1]), (x, y), fontsize=7, ha="center",
+        ax.annotate(str(e), (mids[e, 0], mids[e, 1]), (x, y), fontsize=6, ha="center",
                     va="center", color="0.2",
                     arrowprops=dict(arrowstyle="-", color="0.7", lw=0.5))
     ax.set_aspect("equal")
+    ax.set_xlim(*x_lim)
+    ax.set_ylim(*y_lim)
     ax.set_xlabel("x along the airway (mm)")
     ax.set_ylabel("y across the airway (mm)")
     ax.set_title(title or "outline", fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
+    fig.savefig(out, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return out

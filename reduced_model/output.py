@@ -255,9 +255,36 @@ def _reduction_summary(system) -> dict:
             "reduction_from_cache": bool(system.from_cache)}
 
 
+#: The body's point data in a run's VTU: the solid's displacement and the tissue's own
+#: (mixed-form) pressure p = -lambda div u, which is not the airway's.
+TISSUE_PRESSURE_FIELD = "tissue_pressure_pa"
+#: Point data of the airway face's VTU: the flow's pressure p(x) on the face (p2 past
+#: separation) and the net load the face carries (p(x) - p_other, what the coupling applies).
+AIRWAY_PRESSURE_FIELD = "airway_pressure_pa"
+NET_LOAD_FIELD = "face_net_load_pa"
+
+
+def face_mesh(result, record):
+    """The deformed airway face of ``record`` as a polyline (meshio): the flow's pressure and
+    the net load at each face vertex."""
+    import meshio
+
+    model, flow = result.model, record.flow
+    face = model.face_position(record.dofs)
+    points = np.column_stack([face, np.zeros(len(face))])
+    lines = np.column_stack([np.arange(len(face) - 1), np.arange(1, len(face))])
+    p_air = np.asarray(flow.pressure_at(face[:, 0]), float)
+    net = p_air - model.fluid.other_faces_pressure(flow.dp_pa)
+    if flow.x_sep_m is not None and not model.fluid.load_past_separation:
+        net = np.where(flow.past_separation(face[:, 0]), 0.0, net)
+    return meshio.Mesh(points, [("line", lines)],
+                       point_data={AIRWAY_PRESSURE_FIELD: p_air, NET_LOAD_FIELD: net})
+
+
 def write_velum_series(result, folder: Path) -> None:
-    """One VTU per output time (displacement, pressure) and a PVD collection for ParaView,
-    named after the body (``velum``, ``ring``)."""
+    """One VTU per output time of the body (displacement, the tissue's pressure) and one of
+    its airway face (the airway's pressure, the net load), and a PVD collection of both parts
+    for ParaView, named after the body (``velum``, ``ring``)."""
     from reduced_model.fem import Solution
 
     folder.mkdir()
@@ -265,9 +292,13 @@ def write_velum_series(result, folder: Path) -> None:
     kind = result.model.geometry.kind
     times = set(np.round(result.output_times, 12))
     for k, r in enumerate(rec for rec in result.run.records if round(rec.t_s, 12) in times):
-        name = f"{kind}_{k:04d}.vtu"
-        Solution(result.model.body, r.dofs).to_meshio().write(folder / name)
+        name, face_name = f"{kind}_{k:04d}.vtu", f"airway_face_{k:04d}.vtu"
+        mesh = Solution(result.model.body, r.dofs).to_meshio()
+        mesh.point_data[TISSUE_PRESSURE_FIELD] = mesh.point_data.pop("pressure")
+        mesh.write(folder / name)
+        face_mesh(result, r).write(folder / face_name)
         entries.append(f'    <DataSet timestep="{r.t_s:.9g}" part="0" file="{name}"/>')
+        entries.append(f'    <DataSet timestep="{r.t_s:.9g}" part="1" file="{face_name}"/>')
     (folder / f"{kind}.pvd").write_text(
         '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
         + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")

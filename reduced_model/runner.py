@@ -155,7 +155,22 @@ class CaseResult:
     classification: str
 
     def column(self, name: str) -> np.ndarray:
-        return np.array([getattr(r, name) for r in self.run.records])
+        """The series of ``timeseries.csv``'s column ``name`` (one value per accepted step;
+        NaN where the CSV has an empty cell: no separation point, no cavity)."""
+        from reduced_model.output import TIMESERIES_COLUMNS, timeseries_rows
+
+        if name not in TIMESERIES_COLUMNS:
+            raise KeyError(f"no series {name!r}; the series are timeseries.csv's columns: "
+                           f"{', '.join(TIMESERIES_COLUMNS)}")
+        return np.array([np.nan if row[name] == "" else float(row[name])
+                         for row in timeseries_rows(self)])
+
+    @property
+    def warnings(self) -> list[str]:
+        """What a reader must know before trusting the run (summary.json's ``warnings``)."""
+        from reduced_model.output import run_warnings
+
+        return run_warnings(self)
 
 
 def output_times(case: Case) -> np.ndarray:

@@ -54,7 +54,8 @@ def test_run_writes_every_output(run_dir):
     assert np.all(upper[:, 1] >= lower[:, 1]) and np.all(np.diff(upper[:, 0]) >= 0)
     assert channel["reduced"]["flow_m3s"] >= 0
     pvd = (run_dir / "velum" / "velum.pvd").read_text()
-    assert pvd.count("<DataSet") == 3
+    # the body and its airway face at each of the 3 output times (0, 25, 50 ms)
+    assert pvd.count('part="0"') == 3 and pvd.count('part="1"') == 3
     for name in ("snapshots.png", "flow.png"):
         assert (run_dir / "figures" / name).read_bytes()[:4] == b"\x89PNG"
 

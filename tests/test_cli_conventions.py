@@ -6,6 +6,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -145,3 +146,19 @@ def test_a_resumed_sweep_says_what_it_skipped_and_rows_keep_warnings(tmp_path, c
     assert "small-strain" in rows[0]["warnings"]
     flagged = sum(bool(r["warnings"]) for r in rows)
     assert f"{flagged} of 2 runs have warnings" in first
+
+
+def test_the_vtu_names_the_tissue_and_the_airway_pressures_apart(tmp_path):
+    import meshio
+
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), "--quiet", "--no-figures",
+                 "--set", "drive.duration_s=0.025"]) == 0
+    body = meshio.read(out / "velum" / "velum_0001.vtu")
+    assert "tissue_pressure_pa" in body.point_data and "pressure" not in body.point_data
+    face = meshio.read(out / "velum" / "airway_face_0001.vtu")
+    p_air = face.point_data["airway_pressure_pa"]
+    # at t = 25 ms dp = 800 sin(pi/10) = 247 Pa: the airway's pressure lies between the
+    # outlet's 0 and the Bernoulli suction below it, never above the inlet's 247 Pa
+    assert p_air.max() <= 800 * np.sin(np.pi / 10) + 1e-6
+    assert "face_net_load_pa" in face.point_data

@@ -62,3 +62,60 @@ rule verify_table:
         with steps.logged(log[0]):
             steps.verify_tables([Path(f) for f in input.comparisons], Path(output.csv),
                                 Path(output.md))
+
+
+def verdict_inputs(wildcards):
+    """What the verdict reads besides the verification table: every verified channel's file
+    and its summaries at the verification level and the next coarser one (the two-grid
+    uncertainty), and the studies named in config verdict_with."""
+    names = VERIFY
+    inputs = {"channels": [channel_file(type("W", (), {"name": n})) for n in names],
+              "level": expand("results/cfd/{name}/{level}/summary.json", name=names,
+                              level=LEVEL)}
+    if LEVEL != "small":
+        coarser = LEVELS[LEVELS.index(LEVEL) - 1]
+        inputs["coarser"] = expand("results/cfd/{name}/{level}/summary.json", name=names,
+                                   level=coarser)
+    for study, path in VERDICT_STUDIES.items():
+        if study in config["verdict_with"]:
+            inputs[study] = path
+    return inputs
+
+
+VERDICT_STUDIES = {"convergence": "results/convergence/gci.csv",
+                   "model_form": "results/model_form/errors.csv",
+                   "coupled": "results/coupled/collapse.csv",
+                   "envelope": "results/envelope/envelope.csv"}
+
+
+rule verdict:
+    """The verdict: each flow model's errors against the aims (config aims), the reference's
+    uncertainty beside each, and a generated "which model where" summary."""
+    input:
+        unpack(verdict_inputs),
+        errors="results/verify/errors.csv",
+        code=TABLE_CODE + code("pipeline/verdict.py", "pipeline/compare.py",
+                               "pipeline/coupled.py")
+             + (REDUCED_CODE if "coupled" in config["verdict_with"] else []),
+    output:
+        md=report("results/verify/verdict.md", caption="../report/verdict.rst",
+                  category="Error tables", labels={"table": "verdict"}),
+        csv="results/verify/verdict.csv",
+    params:
+        settings={k: config[k] for k in ("aims", "verdict_groups", "verdict_with", "gci",
+                                          "verify_level", "coupled")},
+    log:
+        "results/logs/verdict.log",
+    run:
+        from pipeline.verdict import verdict_step
+
+        with steps.logged(log[0]):
+            names = VERIFY
+            coarser = dict(zip(names, map(Path, input.get("coarser", []))))
+            verdict_step(Path(input.errors), dict(zip(names, map(Path, input.channels))),
+                         dict(zip(names, map(Path, input.level))), coarser, params.settings,
+                         Path(output.md), Path(output.csv),
+                         gci_csv=first(input.get("convergence", [])),
+                         model_form_csv=first(input.get("model_form", [])),
+                         collapse_csv=first(input.get("coupled", [])),
+                         envelope_csv=first(input.get("envelope", [])))

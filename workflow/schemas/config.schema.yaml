@@ -6,6 +6,41 @@ description: >
 type: object
 additionalProperties: false
 properties:
+  aims:
+    description: >
+      the verdict's aims (results/verify/verdict.md): per use of the reduced model, the error
+      it may have (percent; the separation point in minimum gaps) and what the use is called
+    type: object
+    additionalProperties: false
+    default:
+      flow_rate: {limit: 10, meaning: Flow rate}
+      wall_pressure: {limit: 10, meaning: Wall pressure up to separation}
+      separation: {limit: 0.5, meaning: Separation point}
+      velum_response: {limit: 10, meaning: Velum response}
+    properties:
+      flow_rate: {$ref: "#/$defs/aim"}
+      wall_pressure: {$ref: "#/$defs/aim"}
+      separation: {$ref: "#/$defs/aim"}
+      velum_response: {$ref: "#/$defs/aim"}
+  verdict_groups:
+    description: the verdict's groups of channels, each summarised on its own (fnmatch patterns)
+    type: array
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, channels]
+      properties:
+        name: {type: string}
+        channels: {type: array, minItems: 1, items: {type: string}}
+    default: []
+  verdict_with:
+    description: >
+      studies the verdict also reads (and so runs): convergence (three-grid uncertainty),
+      model_form (the two references' spread), coupled (the collapse effort), envelope
+    type: array
+    items: {enum: [convergence, model_form, coupled, envelope]}
+    uniqueItems: true
+    default: []
   threads_per_case:
     description: threads of one OpenFOAM run (decomposePar + mpirun when > 1)
     type: integer
@@ -412,3 +447,11 @@ properties:
         type: number
         minimum: 1
         default: 3.0
+$defs:
+  aim:
+    type: object
+    additionalProperties: false
+    required: [limit, meaning]
+    properties:
+      limit: {type: number, exclusiveMinimum: 0}
+      meaning: {type: string}

@@ -1,0 +1,220 @@
+"""The documentation's generated pages: the case keys and the pipeline's settings (from their
+schemas and defaults), the Verification page (assembled from what the workflow wrote under
+results/), the Performance page (from the benchmarks' JSON) and the changelog.
+
+``docs/hooks.py`` calls :func:`write_generated` before every ``mkdocs build``, so each page
+holds what the last run produced; a result that is not there yet is named with the command
+that makes it, never left blank. Every number on these pages comes from a file a rule or a
+benchmark wrote.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+import shutil
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The pages this module writes, relative to the docs folder (kept out of git).
+GENERATED = ("guide/keys.md", "verification.md", "performance.md", "changelog.md",
+             "generated")
+
+
+def _cell(value) -> str:
+    text = "–" if value is None else repr(value) if isinstance(value, str) else str(value)
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def keys_markdown() -> str:
+    """The case keys table (reduced_model.case.key_table) and the CFD pipeline's settings
+    (workflow/schemas/config.schema.yaml)."""
+    from reduced_model.case import key_table
+    from pipeline.settings import schema
+
+    lines = ["# Case keys and pipeline settings", "",
+             "This page is generated from the case schema and the production defaults "
+             "(`reduced_model/case.py`, `reduced_model/defaults.py`); `reduced-model keys "
+             "[PREFIX]` prints the same. A case file holds only what it changes; `--set "
+             "KEY=VALUE` overrides any key by its dotted name.", "",
+             "## Case keys (`reduced-model run`)", "",
+             "| key | default | allowed | meaning and source |", "|---|---|---|---|"]
+    for row in key_table():
+        lines.append(f"| `{row['key']}` | {_cell(row['default'])} | {_cell(row['allowed'])} | "
+                     f"{_cell(row['meaning'])} |")
+    lines += ["", "## CFD pipeline settings (`config/config.yaml`)", "",
+              "From `workflow/schemas/config.schema.yaml`; override with `--config KEY=VALUE` "
+              "or `--configfile FILE`.", "",
+              "| setting | default | meaning |", "|---|---|---|"]
+    for name, prop in schema()["properties"].items():
+        default = prop.get("default")
+        shown = json.dumps(default) if default is not None else "–"
+        if len(shown) > 60:
+            shown = shown[:57] + "..."
+        meaning = " ".join(str(prop.get("description", "")).split())
+        lines.append(f"| `{name}` | `{shown}` | {_cell(meaning) if meaning else ''} |")
+    return "\n".join(lines) + "\n"
+
+
+def _demoted(markdown: str, levels: int = 2) -> str:
+    """Markdown with every heading ``levels`` deeper (a result's own page as a section)."""
+    return re.sub(r"^(#+) ", lambda m: "#" * (len(m.group(1)) + levels) + " ", markdown,
+                  flags=re.M)
+
+
+def _csv_table(path: Path) -> str:
+    with open(path) as handle:
+        rows = list(csv.reader(handle))
+    if not rows:
+        return ""
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    for row in rows[1:]:
+        cells = []
+        for value in row:
+            try:
+                cells.append(f"{float(value):.4g}")
+            except ValueError:
+                cells.append(value)
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+#: The Verification page's sections: title, the command that makes them, what they show
+#: (results-relative paths: Markdown included, CSV as a table, PNG as a figure).
+VERIFICATION_SECTIONS = (
+    ("The verdict", "snakemake verify", ["verify/verdict.md"]),
+    ("Every error, every model", "snakemake verify",
+     ["verify/errors.md"]),
+    ("Grid convergence of the reference", "snakemake convergence",
+     ["convergence/gci.md"]),
+    ("The two CFD references", "snakemake model_form", ["model_form/errors.md"]),
+    ("Validation: the laminar backward-facing step", "snakemake bfs",
+     ["benchmarks/bfs.md"]),
+    ("The elastic body against closed forms", "make verify",
+     ["fem/closed_form_errors.csv", "fem/convergence.png"]),
+    ("The paper's figures side by side", "snakemake paper",
+     ["paper/figure4.png", "paper/figure5.png", "paper/assumptions.md"]),
+    ("Small against finite strain", "snakemake materials",
+     ["materials/comparison.md", "materials/snapshots.png"]),
+    ("The in-vitro set-up", "snakemake invitro",
+     ["invitro/invitro.md", "invitro/figure7.png"]),
+    ("The collapse, CFD-coupled against reduced-coupled", "snakemake coupled",
+     ["coupled/collapse.md", "coupled/collapse.png"]),
+    ("Where the reduced model holds: the envelope", "snakemake envelope",
+     ["envelope/maps/best_model.png"]),
+    ("The calibrated flow model's fit", "snakemake calibration",
+     ["calibration/fit.png"]),
+)
+#: Long result tables are folded (Material's collapsible admonition).
+FOLDED = {"verify/errors.md", "model_form/errors.md"}
+
+
+def verification_markdown(results: Path, figures: Path, figures_link: str) -> str:
+    """The Verification page from ``results`` (the workflow's folder); figures are copied into
+    ``figures`` and linked as ``figures_link/NAME``."""
+    lines = ["# Verification", "",
+             "Assembled from the files the workflow wrote under `results/` when the site was "
+             "built: every number here is what the last run produced. A section not run yet "
+             "names the command that makes it.", ""]
+    for title, command, files in VERIFICATION_SECTIONS:
+        lines += [f"## {title}", ""]
+        present = [f for f in files if (results / f).is_file()]
+        if not present:
+            lines += [f"Not produced yet: `{command}` writes "
+                      + ", ".join(f"`results/{f}`" for f in files) + ".", ""]
+            continue
+        lines += [f"Made by `{command}`: " + ", ".join(f"`results/{f}`" for f in present) + ".",
+                  ""]
+        for f in present:
+            path = results / f
+            if path.suffix == ".png":
+                name = f.replace("/", "_")
+                figures.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(path, figures / name)
+                lines += [f"![{f}]({figures_link}/{name})", ""]
+            elif path.suffix == ".csv":
+                lines += [_csv_table(path), ""]
+            else:
+                text = _demoted(path.read_text())
+                if f in FOLDED:
+                    body = "\n".join("    " + ln if ln else "" for ln in text.splitlines())
+                    lines += [f'??? note "The full table (results/{f})"', "", body, ""]
+                else:
+                    lines += [text, ""]
+    return "\n".join(lines) + "\n"
+
+
+def _figure_value(figure: dict) -> tuple[str, str]:
+    value, unit = figure["value"], figure["unit"]
+    text = f"{value:.3g} {unit}"
+    if "bar" in figure:
+        sign = "≤" if figure.get("bar_kind", "max") == "max" else "≥"
+        mark = "met" if figure["met"] else "**not met**"
+        return text, f"{sign} {figure['bar']:g} {unit}: {mark}"
+    return text, ""
+
+
+def performance_markdown(output: Path) -> str:
+    """The Performance page from the benchmarks' JSON files in ``output``."""
+    lines = ["# Performance", "",
+             "Read from the JSON the benchmarks write (`benchmarks/*.py --json`, into "
+             "`benchmarks/output/`; `make bench` runs them all). Times are wall-clock on the "
+             "machine named, which varies by 10-40 % from day to day on shared machines: "
+             "compare figures of one run, not across runs.", ""]
+    files = sorted(output.glob("*.json")) if output.is_dir() else []
+    if not files:
+        return "\n".join(lines + ["No benchmark has written its figures yet: run `make bench`.",
+                                  ""]) + "\n"
+    for path in files:
+        try:
+            doc = json.loads(path.read_text())
+        except ValueError:
+            lines += [f"## {path.stem}", "", f"`{path.name}` is not valid JSON: rerun it.", ""]
+            continue
+        machine = doc.get("machine", {})
+        lines += [f"## {doc.get('title', path.stem)}", "",
+                  f"`{doc.get('command', '')}`, finished {doc.get('finished', '?')} on "
+                  f"{machine.get('cpus', '?')} CPUs ({machine.get('platform', '?')}, Python "
+                  f"{machine.get('python', '?')}).", "",
+                  "| figure | value | bar | note |", "|---|---|---|---|"]
+        for figure in doc.get("figures", []):
+            value, bar = _figure_value(figure)
+            lines.append(f"| {figure['name']} | {value} | {bar} | {figure.get('note', '')} |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def _outline_picture(case_file: Path, png: Path) -> None:
+    """The custom-outline tutorial's picture, drawn by ``reduced-model outline``'s code."""
+    from reduced_model.case import load_case
+    from reduced_model.outline_plot import draw_outline
+    from reduced_model.runner import build_geometry
+
+    draw_outline(build_geometry(load_case(case_file)), png,
+                 title="cases/examples/custom_outline/case.yaml")
+
+
+def write_generated(docs: Path, root: Path = ROOT) -> list[Path]:
+    """Write every generated page into ``docs`` from the repository at ``root``."""
+    written = []
+    generated = docs / "generated"
+    if generated.exists():
+        shutil.rmtree(generated)
+    pages = {
+        "guide/keys.md": keys_markdown(),
+        "verification.md": verification_markdown(root / "results", generated / "figures",
+                                                 "generated/figures"),
+        "performance.md": performance_markdown(root / "benchmarks" / "output"),
+        "changelog.md": (root / "CHANGELOG.md").read_text(),
+    }
+    _outline_picture(root / "cases" / "examples" / "custom_outline" / "case.yaml",
+                     generated / "custom_outline.png")
+    for name, text in pages.items():
+        path = docs / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+        written.append(path)
+    return written
