@@ -1,4 +1,5 @@
-# Two entry points: `make verify` (the main job) and `make test` (the test suite).
+# Two entry points: `make verify` (the main job) and `make test` (the test suite); `make docs`
+# builds the documentation site.
 # Each sets up whatever is missing first: Debian packages (OpenFOAM, the X/GL libraries
 # gmsh's wheel links against), then a virtual environment in .venv with pinned versions.
 
@@ -15,7 +16,7 @@ export WM_PROJECT_VERSION := v1912
 export TERM := dumb
 export VTK_DEFAULT_OPENGL_WINDOW := vtkEGLRenderWindow
 
-.PHONY: setup system venv test verify bench calibration clean
+.PHONY: setup system venv test verify docs bench calibration clean
 
 setup: system venv
 
@@ -46,11 +47,18 @@ verify: setup
 	$(PY) -m reduced_model run cases/paper/baseline.yaml --out results/baseline
 	$(PY) -m verification.fem_report --out results/fem
 	$(VENV)/bin/snakemake verify paper materials invitro --cores 2
+	@echo "== the verdict: results/verify/verdict.md (make docs puts it on the site's Verification page)"
+
+# The documentation site (MkDocs, strict: a broken link or a missing page fails) into site/;
+# its Verification and Performance pages are assembled from results/ and benchmarks/output/.
+docs: venv
+	$(VENV)/bin/mkdocs build --strict
+	@echo "== the site: site/index.html"
 
 bench: setup
-	$(PY) benchmarks/fem_static.py
-	$(PY) benchmarks/reduced_baseline.py
-	$(PY) benchmarks/flow_models.py
+	$(PY) benchmarks/fem_static.py --json
+	$(PY) benchmarks/reduced_baseline.py --json
+	$(PY) benchmarks/flow_models.py --json
 	$(PY) benchmarks/reduction_accuracy.py
 
 # The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file
@@ -60,4 +68,4 @@ calibration: setup
 	cp results/calibration/calibration.yaml reduced_model/flow/calibration.yaml
 
 clean:
-	rm -rf results .pytest_cache
+	rm -rf results .pytest_cache site

@@ -191,7 +191,10 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
         internal = result.pop("internal")
         summary.update(result)
         write_wall_csv(profiles, walls_csv)
-        plots.velocity_picture(internal, channel, velocity_png)
+        reynolds = summary.get("reynolds")
+        plots.velocity_picture(internal, channel, velocity_png, title=", ".join(
+            [str(report["status"]), str(summary.get("model") or setup.get("model", ""))]
+            + ([f"Re = q/ν = {reynolds:.0f}"] if reynolds else [])))
     else:
         summary.update({"flow_rate_m3s": None, "pressure_drop_pa": None, "reynolds": None,
                         "walls": None})

@@ -55,8 +55,12 @@ class Aim:
         if value is None:
             return "–"
         if self.in_gaps:
-            return f"{value:+.2f} gaps" if signed else f"{value:.2f} gaps"
-        return f"{100 * value:+.1f} %" if signed else f"{100 * value:.1f} %"
+            text = f"{value:+.2f} gaps" if signed else f"{value:.2f} gaps"
+        else:
+            digits = 2 if abs(value) < 0.001 else 1
+            text = (f"{100 * value:+.{digits}f} %" if signed
+                    else f"{100 * value:.{digits}f} %")
+        return text.replace("-", "−")
 
     @property
     def bar(self) -> str:
@@ -67,7 +71,7 @@ class Aim:
 AIM_COLUMNS = {"flow_rate": "flow_rate_error", "wall_pressure": "pressure_rms_error",
                "separation": "separation_error_gaps", "velum_response": "velum_response_error"}
 #: Which reference uncertainty goes with which aim.
-UNCERTAINTY_OF = {"flow_rate": "flow_rate", "wall_pressure": "pressure_drop",
+UNCERTAINTY_OF = {"flow_rate": "flow_rate", "wall_pressure": "wall_pressure",
                   "separation": "separation", "velum_response": None}
 
 
@@ -107,25 +111,65 @@ def two_grid_uncertainty(fine: float | None, coarse: float | None, scale: float 
     return error / abs(fine) if fine else None
 
 
+def wall_pressure_difference(channel, level_walls: dict, coarser_walls: dict, dp_pa: float,
+                             x_end: float | None) -> float | None:
+    """RMS over both walls, from the channel's inlet to ``x_end`` (the CFD's separation point,
+    else the outlet), of the level's wall pressure minus the coarser level's (interpolated to
+    the level's face centres), over dp: the grid's own share of a wall-pressure error."""
+    import numpy as np
+
+    end = channel.x_outlet if x_end is None else x_end
+    differences = []
+    for wall, fine in level_walls.items():
+        coarse = coarser_walls.get(wall)
+        if coarse is None or not len(fine.get("x_m", [])):
+            continue
+        inside = (fine["x_m"] >= channel.x_inlet) & (fine["x_m"] <= end)
+        order = np.argsort(coarse["x_m"])
+        p_coarse = np.interp(fine["x_m"][inside], coarse["x_m"][order], coarse["p_pa"][order])
+        differences.append(fine["p_pa"][inside] - p_coarse)
+    if not differences or not dp_pa:
+        return None
+    d = np.concatenate(differences)
+    return float(np.sqrt(np.mean(d ** 2))) / abs(dp_pa) if d.size else None
+
+
 def grid_uncertainties(channel, level_summary: dict, coarser_summary: dict,
-                       safety_factor: float) -> dict:
-    """The two-grid uncertainty of a channel's flow rate, pressure drop and first separation
-    point past the throat at its level, from the level's and the next coarser level's
-    summary.json; None where either run did not converge."""
+                       safety_factor: float, level_walls: dict | None = None,
+                       coarser_walls: dict | None = None) -> dict:
+    """The two-grid uncertainty of a channel's flow rate, wall pressure (over dp) and first
+    separation point past the throat at its level, from the level's and the next coarser
+    level's summary.json (and walls.csv); None where either run did not converge.
+
+    Where the channel prescribes the flow rate, the CFD's flow is exact and the reduced
+    model's is evaluated at the CFD's pressure drop: its reference uncertainty is that of the
+    pressure drop times d ln Q / d ln dp, at most 1 (Poiseuille; 1/2 for Bernoulli), so the
+    pressure drop's is taken."""
     if not (level_summary.get("converged") and coarser_summary.get("converged")):
-        return {"flow_rate": None, "pressure_drop": None, "separation": None,
+        return {"flow_rate": None, "wall_pressure": None, "separation": None,
                 "source": "coarser level not converged"}
     out = {}
-    for key, metric in (("flow_rate", "flow_rate_m3s"), ("pressure_drop", "pressure_drop_pa")):
-        out[key] = two_grid_uncertainty(_number(level_summary.get(metric)),
-                                        _number(coarser_summary.get(metric)),
-                                        safety_factor=safety_factor)
+    flow = two_grid_uncertainty(_number(level_summary.get("flow_rate_m3s")),
+                                _number(coarser_summary.get("flow_rate_m3s")),
+                                safety_factor=safety_factor)
+    drop = two_grid_uncertainty(_number(level_summary.get("pressure_drop_pa")),
+                                _number(coarser_summary.get("pressure_drop_pa")),
+                                safety_factor=safety_factor)
+    out["flow_rate"] = drop if channel.flow_rate_m3s is not None else flow
     x_fine = first_separation_after(level_summary, channel.x_throat_m) \
         if level_summary.get("walls") else None
     x_coarse = first_separation_after(coarser_summary, channel.x_throat_m) \
         if coarser_summary.get("walls") else None
     out["separation"] = two_grid_uncertainty(x_fine, x_coarse, scale=channel.min_gap_m,
                                              safety_factor=safety_factor)
+    wall = None
+    if level_walls and coarser_walls:
+        difference = wall_pressure_difference(channel, level_walls, coarser_walls,
+                                              _number(level_summary.get("pressure_drop_pa")),
+                                              x_fine)
+        if difference is not None:
+            wall = safety_factor * difference / (REFINEMENT_RATIO ** FORMAL_ORDER - 1.0)
+    out["wall_pressure"] = wall
     out["source"] = "two-grid"
     return out
 
@@ -133,7 +177,7 @@ def grid_uncertainties(channel, level_summary: dict, coarser_summary: dict,
 def three_grid_uncertainties(gci_rows: list[dict], level: str) -> dict[str, dict]:
     """Per channel, the three-grid study's uncertainty at ``level`` (results/convergence/
     gci.csv) where every level converged."""
-    names = {"flow_rate_m3s": "flow_rate", "pressure_drop_pa": "pressure_drop",
+    names = {"flow_rate_m3s": "flow_rate", "pressure_drop_pa": "wall_pressure",
              "x_sep_m": "separation"}
     out: dict[str, dict] = {}
     for row in gci_rows:
@@ -419,22 +463,28 @@ def read_csv(path: Path) -> list[dict]:
 
 def verdict_step(errors_csv: Path, channel_files: dict[str, Path],
                  level_summaries: dict[str, Path], coarser_summaries: dict[str, Path],
-                 config: dict, out_md: Path, out_csv: Path, gci_csv: Path | None = None,
+                 config: dict, out_md: Path, out_csv: Path,
+                 level_walls: dict[str, Path] | None = None,
+                 coarser_walls: dict[str, Path] | None = None, gci_csv: Path | None = None,
                  model_form_csv: Path | None = None, collapse_csv: Path | None = None,
                  envelope_csv: Path | None = None) -> None:
     """results/verify/verdict.md and verdict.csv from the verification table and what the
     config's ``verdict_with`` adds (grid study, model-form spread, collapse, envelope)."""
     from channel_format import load_channel
+    from pipeline.post import read_wall_csv
 
+    level_walls, coarser_walls = level_walls or {}, coarser_walls or {}
     rows = read_csv(errors_csv)
     aims = aims_from_config(config)
     safety = float(config["gci"]["fallback_safety_factor"])
     uncertainty = {}
     for name, channel_file in channel_files.items():
         if name in level_summaries and name in coarser_summaries:
+            walls = [read_wall_csv(Path(w[name])) if name in w else None
+                     for w in (level_walls, coarser_walls)]
             uncertainty[name] = grid_uncertainties(
                 load_channel(channel_file), json.loads(Path(level_summaries[name]).read_text()),
-                json.loads(Path(coarser_summaries[name]).read_text()), safety)
+                json.loads(Path(coarser_summaries[name]).read_text()), safety, *walls)
     if gci_csv:
         uncertainty.update(three_grid_uncertainties(read_csv(gci_csv), config["verify_level"]))
     spread = model_form_spreads(read_csv(model_form_csv)) if model_form_csv else {}

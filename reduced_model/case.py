@@ -284,6 +284,8 @@ def _allowed(schema: dict) -> str:
         return "a list of [x, y] points" if schema is _POINTS else "a list"
     if schema is _EDGES or kind == ["array", "null"]:
         return "null or a list of edge indices (integers >= 0)"
+    if kind == "null":
+        return "null"
     return "true or false" if kind == "boolean" else "a " + str(kind)
 
 

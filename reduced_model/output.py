@@ -304,20 +304,47 @@ def write_velum_series(result, folder: Path) -> None:
         + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
 
 
-#: Fixed margins of the run's two figures (figure fractions), a little wider than what
-#: matplotlib's tight_layout finds for the baseline and the in-vitro ring (snapshots: left
-#: 0.067-0.078, bottom 0.098-0.117, top 0.927-0.958; flow: left 0.054-0.076, bottom 0.154,
-#: top 0.876, wspace 0.27-0.34), which costs a third of the figures' time (0.2 s a run) to
-#: find the same thing again.
-SNAPSHOT_MARGINS = dict(left=0.085, right=0.985, bottom=0.125, top=0.925)
-FLOW_MARGINS = dict(left=0.085, right=0.985, bottom=0.16, top=0.87, wspace=0.36)
+#: At most this many snapshot panels (the paper's Figure 4 shows six); more output times are
+#: thinned evenly, the first and the last kept.
+MAX_SNAPSHOTS = 12
+#: A face vertex closer to the wall than this is drawn as in contact (the exact contact holds
+#: active points at zero gap; the closure gap of the flow is 1 um).
+CONTACT_DRAW_GAP_M = 2e-6
+
+
+def snapshot_records(result) -> list:
+    """The records of the output times, thinned to MAX_SNAPSHOTS."""
+    times = set(np.round(result.output_times, 12))
+    shown = [r for r in result.run.records if round(r.t_s, 12) in times]
+    if len(shown) <= MAX_SNAPSHOTS:
+        return shown
+    pick = np.unique(np.round(np.linspace(0, len(shown) - 1, MAX_SNAPSHOTS)).astype(int))
+    return [shown[i] for i in pick]
+
+
+def loop_arrows(ax, x, y, count: int = 4, color="b") -> None:
+    """Arrows along a curve in the direction of its points (a loop's sense of travel)."""
+    n = len(x)
+    if n < 3:
+        return
+    for fraction in np.linspace(0.15, 0.85, count):
+        i = int(fraction * (n - 2))
+        j = min(i + max(1, n // 50), n - 1)
+        if (x[j], y[j]) != (x[i], y[i]):
+            ax.annotate("", xy=(x[j], y[j]), xytext=(x[i], y[i]),
+                        arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2,
+                                        mutation_scale=12))
 
 
 def write_figures(result, folder: Path) -> None:
+    """snapshots.png (the body at the output times, one panel each: its rest outline, the wall,
+    the face's contact with it and the separation point) and flow.png (flow and dp against
+    time; flow against dp, arrows giving the breath's sense)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     folder.mkdir()
     model, records = result.model, result.run.records
@@ -325,31 +352,66 @@ def write_figures(result, folder: Path) -> None:
     kind = model.geometry.kind
     loops = [body.outline, *body.holes]
     probes = [body.probe_matrix(body.displacement_basis, loop) for loop in loops]
-    times = set(np.round(result.output_times, 12))
-    shown = [r for r in records if round(r.t_s, 12) in times]
-    fig, ax = plt.subplots(figsize=(8, 3.6) if kind == "velum" else (8, 5))
-    colours = plt.cm.viridis(np.linspace(0, 1, max(len(shown), 2)))
-    for colour, r in zip(colours, shown):
+    shown = snapshot_records(result)
+    cols = min(4, len(shown))
+    rows = int(np.ceil(len(shown) / cols))
+    wall = model.wall.points * 1e3
+    outline_mm = body.outline * 1e3
+    if kind == "ring":
+        x_lim = (wall[0, 0] / 2, wall[1, 0] / 2.5)
+    else:
+        span = np.ptp(outline_mm[:, 0])
+        x_lim = (outline_mm[:, 0].min() - 0.05 * span, outline_mm[:, 0].max() + 0.25 * span)
+    y_lim = (min(wall[:, 1].min(), outline_mm[:, 1].min()) - 1.0,
+             outline_mm[:, 1].max() + 1.0)
+    aspect = (y_lim[1] - y_lim[0]) / (x_lim[1] - x_lim[0])
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.2 * cols * aspect * rows / cols
+                                                   + 0.9 + 0.35 * rows),
+                             squeeze=False, sharex=True, sharey=True, layout="constrained")
+    attached = outline_mm[list(model.geometry.attached_edges)]
+    for ax, r in zip(axes.ravel(), shown):
         for k, (loop, probe) in enumerate(zip(loops, probes)):
+            rest = np.vstack([loop, loop[:1]]) * 1e3
+            ax.plot(rest[:, 0], rest[:, 1], color="0.75", lw=0.8)
             u = (probe @ r.dofs[: body.n_u]).reshape(2, -1).T
             closed = np.vstack([loop + u, loop[:1] + u[:1]]) * 1e3
-            ax.plot(closed[:, 0], closed[:, 1], color=colour, lw=1.2 if k == 0 else 0.6,
-                    label=f"t = {r.t_s:.3f} s" if k == 0 else None)
-    wall = model.wall.points * 1e3
-    ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.5,
-            label="pharyngeal wall" if kind == "velum" else "rigid wall")
-    outline = body.outline
-    attached = outline[list(model.geometry.attached_edges)] * 1e3
-    ax.plot(attached[:, 0], attached[:, 1], "rs", ms=4 if kind == "velum" else 1.5,
-            label="attachment")
-    if kind == "ring":
-        ax.set_xlim(wall[0, 0] / 2, wall[1, 0] / 2.5)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x along the airway (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.set_title(f"{kind.capitalize()} snapshots ({result.classification})")
-    ax.legend(fontsize=7, ncol=2, loc="upper right")
-    fig.subplots_adjust(**SNAPSHOT_MARGINS)
+            ax.plot(closed[:, 0], closed[:, 1], color="tab:blue", lw=1.3 if k == 0 else 0.7)
+        ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.0)
+        ax.plot(attached[:, 0], attached[:, 1], "s", color="tab:red", ms=3)
+        face = model.face_position(r.dofs)
+        gap, _ = model.wall.gap_and_slope(face)
+        touching = face[gap <= CONTACT_DRAW_GAP_M] * 1e3
+        if len(touching):
+            ax.plot(touching[:, 0], touching[:, 1], "o", color="tab:orange", ms=3)
+        if r.flow.x_sep_m is not None and not r.flow.closed:
+            x_sep = r.flow.x_sep_m
+            y_sep = float(np.interp(x_sep, *face[np.argsort(face[:, 0])].T))
+            ax.plot([x_sep * 1e3], [y_sep * 1e3], "v", color="tab:green", ms=6)
+        ax.set_title(f"t = {r.t_s * 1e3:.0f} ms, Δp = {r.dp_pa:.0f} Pa"
+                     + (", closed" if r.flow.closed else ""), fontsize=8)
+        ax.set_aspect("equal")
+        ax.set_xlim(*x_lim)
+        ax.set_ylim(*y_lim)
+        ax.tick_params(labelsize=7)
+    for ax in axes.ravel()[len(shown):]:
+        ax.set_visible(False)
+    for c in range(cols):  # the lowest panel shown in each column carries the x axis
+        lowest = axes[(len(shown) - 1 - c) // cols, c]
+        lowest.xaxis.set_tick_params(labelbottom=True)
+        lowest.set_xlabel("x along the airway (mm)", fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("y (mm)", fontsize=8)
+    handles = [Line2D([], [], color="0.75", lw=0.8, label="at rest"),
+               Line2D([], [], color="tab:blue", lw=1.3, label=kind),
+               Line2D([], [], color="k", lw=2.0,
+                      label="pharyngeal wall" if kind == "velum" else "rigid wall"),
+               Line2D([], [], ls="", marker="s", color="tab:red", ms=3, label="attachment"),
+               Line2D([], [], ls="", marker="o", color="tab:orange", ms=3, label="contact"),
+               Line2D([], [], ls="", marker="v", color="tab:green", ms=6,
+                      label="separation point")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=6, fontsize=8, frameon=False)
+    fig.suptitle(f"{result.case.config['name']}: {kind} at the output times "
+                 f"({result.classification})", fontsize=10)
     fig.savefig(folder / "snapshots.png", dpi=130)
     plt.close(fig)
 
@@ -357,24 +419,26 @@ def write_figures(result, folder: Path) -> None:
     dp = np.array([r.dp_pa for r in records])
     q = np.array([r.flow.flow_m3s for r in records]) * 1e3
     qr = np.array([r.rigid_flow_m3s for r in records]) * 1e3
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
-    a1.plot(t, q, "b-", label=f"Φ (deforming {kind})")
-    a1.plot(t, qr, "b:", label="Φ (rigid, undeformed)")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
+    a1.plot(t, q, "b-", label=f"Φ, deforming {kind}")
+    a1.plot(t, qr, "b:", label="Φ, rigid (undeformed) airway")
     a1.set_xlabel("t (s)")
     a1.set_ylabel("flow Φ (L/s)", color="b")
     a1b = a1.twinx()
-    a1b.plot(t, dp, "r-", lw=0.8)
+    a1b.plot(t, dp, "r-", lw=0.8, label="Δp (right axis)")
     a1b.set_ylabel("Δp (Pa)", color="r")
-    a1.legend(fontsize=8, loc="upper left")
-    a2.plot(dp, q, "b-", label="deforming")
-    a2.plot(dp, qr, "b:", label="rigid")
+    a2.plot(dp, q, "b-")
+    a2.plot(dp, qr, "b:")
+    loop_arrows(a2, dp, q)
     a2.set_xlabel("Δp (Pa)")
-    a2.set_ylabel("Φ (L/s)")
-    a2.legend(fontsize=8)
+    a2.set_ylabel("flow Φ (L/s)")
+    a2.set_title("flow against effort (arrows: time)", fontsize=9)
+    handles = a1.get_lines() + a1b.get_lines()
+    fig.legend(handles=handles, labels=[h.get_label() for h in handles],
+               loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     fig.suptitle(f"{result.case.config['name']}: {result.classification}, "
                  f"NED {result.measures['negative_effort_dependence'] or 0:.2f}, "
-                 f"airflow left {result.measures['volume_ratio'] or 0:.2f}")
-    fig.subplots_adjust(**FLOW_MARGINS)
+                 f"airflow left {result.measures['volume_ratio'] or 0:.2f}", fontsize=10)
     fig.savefig(folder / "flow.png", dpi=130)
     plt.close(fig)
 

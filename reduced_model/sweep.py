@@ -46,6 +46,7 @@ from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import CLASSES
 from reduced_model.output import run_warnings, timeseries_rows
 from reduced_model.runner import run_case
+from reduced_model.sweep_plots import MAX_DRAWN_SERIES
 
 SWEEP_KEYS = {"name", "base", "vary", "sample", "set"}
 SAMPLE_KEYS = {"method", "n", "seed", "ranges"}
@@ -61,8 +62,6 @@ MEASURES = ("peak_flow_m3s", "rigid_peak_flow_m3s", "flow_ratio", "volume_ratio"
 SERIES = ("t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "min_gap_m")
 #: Between a run's warnings in sweep.csv's ``warnings`` column.
 WARNING_SEPARATOR = " | "
-#: Runs whose flow against time is drawn in flow.png (beyond it the picture is unreadable).
-MAX_DRAWN_SERIES = 30
 
 
 @dataclass
@@ -430,149 +429,21 @@ def chunk_runs(n_runs: int, chunk: int, chunks: int) -> list[int]:
     return list(range(edges[chunk], edges[chunk + 1]))
 
 
-def _label(plan, combo):
-    return ", ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, (int, float)) else f"{k}={v}"
-                     for k, v in zip(plan.keys, combo))
-
-
-#: Colour of each verdict in the pictures.
-CLASS_COLOURS = {"normal": "tab:green", "flow-limited": "tab:olive", "hypopnea": "tab:orange",
-                 "apnea": "tab:red", "stopped": "tab:gray", "failed": "black"}
-
-
-def _number(text):
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return np.nan
-
-
-def _parameter_values(texts: list[str]) -> tuple[np.ndarray, list[str] | None]:
-    """A swept key's values as numbers; for a key that is not numeric (``flow.model``) the
-    index of each value among its distinct ones (in order of appearance) and those names."""
-    numbers = np.array([_number(t) for t in texts])
-    if np.isfinite(numbers).all():
-        return numbers, None
-    index = {name: i for i, name in enumerate(dict.fromkeys(texts))}
-    return np.array([index[t] for t in texts], dtype=float), list(index)
-
-
 def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The sweep's pictures (reduced_model.sweep_plots)."""
+    from reduced_model import sweep_plots
 
     verdict = [r["classification"] if r["status"] == "ok" else "failed" for r in rows]
-    values, categories = {}, {}
-    for key in plan.keys:
-        values[key], names = _parameter_values([r[key] for r in rows])
-        if names:
-            categories[key] = names
     if len(rows) <= MAX_DRAWN_SERIES:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-        colours = plt.cm.plasma(np.linspace(0, 0.9, max(len(rows), 2)))
-        first = None
-        for colour, row in zip(colours, rows):
+        series = {}
+        for row in rows:
             path = out / "runs" / f"run_{int(row['run']):04d}.csv"
-            if row["status"] != "ok" or not path.exists():
-                continue
-            s = read_series(path)
-            first = first or s
-            q = s["flow_m3s"] * 1e3
-            label = _label(plan, plan.combinations[int(row["run"])])
-            a1.plot(s["t_s"], q, color=colour, label=f"{label} ({row['classification']})")
-            a2.plot(s["dp_pa"], q, color=colour)
-        if first is not None:
-            a1.plot(first["t_s"], first["rigid_flow_m3s"] * 1e3, "k:", label="rigid channel")
-        a1.set_xlabel("t (s)")
-        a1.set_ylabel("flow Φ (L/s)")
-        if first is not None:
-            a1.legend(fontsize=7)
-        a2.set_xlabel("Δp (Pa)")
-        a2.set_ylabel("Φ (L/s)")
-        fig.suptitle(plan.name)
-        fig.tight_layout()
-        fig.savefig(out / "flow.png", dpi=130)
-        plt.close(fig)
+            if row["status"] == "ok" and path.exists():
+                series[int(row["run"])] = read_series(path)
+        sweep_plots.flow_figure(plan, rows, series, out / "flow.png")
     if len(plan.keys) == 1 and not plan.sampled:
-        x = values[plan.keys[0]]
-        ok = np.array([r["status"] == "ok" for r in rows])
-        fig, ax = plt.subplots(figsize=(5.5, 4))
-        for name, label, marker in (("flow_ratio", "peak flow / rigid peak flow", "o-"),
-                                    ("negative_effort_dependence", "negative effort dependence",
-                                     "s-")):
-            y = np.array([_number(r[name]) for r in rows])
-            ax.plot(x[ok], np.nan_to_num(y[ok]), marker, label=label)
-        _axis(ax, plan, plan.keys[0], "x", categories.get(plan.keys[0]))
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "measures.png", dpi=130)
-        plt.close(fig)
+        sweep_plots.measures_figure(plan, rows, out / "measures.png")
     if len(plan.keys) >= 2:
-        _classification_maps(plan, values, verdict, out, plt, categories)
+        sweep_plots.classification_figure(plan, rows, verdict, out / "classification_maps.png")
     if plan.sampled or len(plan.keys) >= 2:
-        _volume_ratio(plan, values, verdict, rows, out, plt, categories)
-
-
-def _axis(ax, plan, key, which, names=None):
-    """Scale and label of a key's axis: log where the plan says so, the names of a
-    non-numeric key's values at their indices."""
-    from matplotlib.ticker import NullFormatter
-
-    getattr(ax, f"set_{which}label")(key)
-    if names:
-        getattr(ax, f"set_{which}ticks")(range(len(names)), names, fontsize=7)
-        return
-    log = plan.scales.get(key) == "log"
-    getattr(ax, f"set_{which}scale")("log" if log else "linear")
-    if log:  # the minor ticks' labels of a range under two decades overlap
-        getattr(ax, f"{which}axis").set_minor_formatter(NullFormatter())
-
-
-def _classification_maps(plan, values, verdict, out, plt, categories) -> None:
-    """The verdict of every run over each pair of parameters."""
-    pairs = list(itertools.combinations(plan.keys, 2))
-    cols = min(3, len(pairs))
-    rows_n = int(np.ceil(len(pairs) / cols))
-    fig, axes = plt.subplots(rows_n, cols, figsize=(4.6 * cols, 4.0 * rows_n), squeeze=False)
-    marker_size = 40 if len(verdict) <= 100 else 9
-    for ax, (kx, ky) in zip(axes.ravel(), pairs):
-        for name, colour in CLASS_COLOURS.items():
-            pick = np.array([v == name for v in verdict])
-            if pick.any():
-                ax.scatter(values[kx][pick], values[ky][pick], s=marker_size, c=colour,
-                           label=f"{name} ({pick.sum()})", edgecolors="none")
-        _axis(ax, plan, kx, "x", categories.get(kx))
-        _axis(ax, plan, ky, "y", categories.get(ky))
-    for ax in axes.ravel()[len(pairs):]:
-        ax.axis("off")
-    axes.ravel()[0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"{plan.name}: verdict of each run over pairs of parameters", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "classification_maps.png", dpi=120)
-    plt.close(fig)
-
-
-def _volume_ratio(plan, values, verdict, rows, out, plt, categories) -> None:
-    """Airflow left (volume ratio) of every run against each parameter."""
-    ratio = np.array([_number(r["volume_ratio"]) for r in rows])
-    n = len(plan.keys)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), squeeze=False, sharey=True)
-    marker_size = 30 if len(rows) <= 100 else 7
-    for ax, key in zip(axes.ravel(), plan.keys):
-        for name, colour in CLASS_COLOURS.items():
-            pick = np.array([v == name for v in verdict]) & np.isfinite(ratio)
-            if pick.any():
-                ax.scatter(values[key][pick], ratio[pick], s=marker_size, c=colour, label=name,
-                           edgecolors="none")
-        _axis(ax, plan, key, "x", categories.get(key))
-        ax.axhline(0.5, color="k", lw=0.6, ls="--")
-        ax.axhline(0.1, color="k", lw=0.6, ls=":")
-    axes[0, 0].set_ylabel("volume ratio (airflow left)")
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"{plan.name}: airflow left against each parameter "
-                 "(dashed: hypopnea 0.5, dotted: apnea 0.1)")
-    fig.tight_layout()
-    fig.savefig(out / "volume_ratio.png", dpi=120)
-    plt.close(fig)
+        sweep_plots.volume_ratio_figure(plan, rows, verdict, out / "volume_ratio.png")

@@ -42,9 +42,9 @@ def test_a_runs_series_are_named_as_the_csv_columns(tmp_path):
 def test_the_keys_page_follows_the_defaults(monkeypatch):
     from reduced_model import case
 
-    assert "| `drive.pmax_pa` | 800.0 |" in docs_pages.keys_markdown()
+    assert "| `drive.pmax_pa` | `800.0` |" in docs_pages.keys_markdown()
     monkeypatch.setitem(case.DEFAULTS["drive"], "pmax_pa", 900.0)
-    assert "| `drive.pmax_pa` | 900.0 |" in docs_pages.keys_markdown()
+    assert "| `drive.pmax_pa` | `900.0` |" in docs_pages.keys_markdown()
 
 
 def test_the_performance_page_reads_the_benchmarks_json(tmp_path):

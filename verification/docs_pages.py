@@ -23,9 +23,15 @@ GENERATED = ("guide/keys.md", "verification.md", "performance.md", "changelog.md
              "generated")
 
 
-def _cell(value) -> str:
-    text = "–" if value is None else repr(value) if isinstance(value, str) else str(value)
-    return text.replace("|", "\\|").replace("\n", " ")
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _default(value) -> str:
+    """A default as it would stand in a case file (YAML)."""
+    if isinstance(value, str):
+        return f"`{value}`"
+    return f"`{json.dumps(value)}`"
 
 
 def keys_markdown() -> str:
@@ -42,8 +48,8 @@ def keys_markdown() -> str:
              "## Case keys (`reduced-model run`)", "",
              "| key | default | allowed | meaning and source |", "|---|---|---|---|"]
     for row in key_table():
-        lines.append(f"| `{row['key']}` | {_cell(row['default'])} | {_cell(row['allowed'])} | "
-                     f"{_cell(row['meaning'])} |")
+        lines.append(f"| `{row['key']}` | {_default(row['default'])} | "
+                     f"{_cell(row['allowed'])} | {_cell(row['meaning'])} |")
     lines += ["", "## CFD pipeline settings (`config/config.yaml`)", "",
               "From `workflow/schemas/config.schema.yaml`; override with `--config KEY=VALUE` "
               "or `--configfile FILE`.", "",

@@ -82,15 +82,38 @@ def cylinder_radial_error(case: ThickCylinder, solution: Solution, segments: int
     return worst
 
 
-def run(out: Path) -> list[dict]:
+def convergence_figure(sizes_mm, curves: dict, png: Path) -> None:
+    """The cantilever's relative L2 error against the element size for each Poisson ratio,
+    with the h^3 slope of P2 displacements; h in the cantilever's own length unit (it is 48
+    long and 12 deep, E = 1000 in the same units: the closed form has no physical scale)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
 
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    sizes = np.asarray(sizes_mm, float)
+    for nu, errors in curves.items():
+        ax.loglog(sizes, errors, "o-", label=f"ν = {nu}")
+    first = next(iter(curves.values()))
+    ax.loglog(sizes[[0, -1]], 0.5 * first[0] * (sizes[[0, -1]] / sizes[0]) ** 3, "k--",
+              label="slope h³")
+    ax.xaxis.set_major_locator(FixedLocator(sizes))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("element size h (length units of the beam: 48 long, 12 deep)")
+    ax.set_ylabel("relative L2 displacement error")
+    ax.set_title("Timoshenko cantilever, Taylor–Hood P2–P1", fontsize=10)
+    fig.legend(loc="outside right upper", fontsize=8, frameon=False)
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def run(out: Path) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    fig, ax = plt.subplots(figsize=(5, 4))
+    rows, curves = [], {}
     for nu in POISSON_RATIOS:
         case = cantilever(nu)
         sizes, errors = [6.0, 3.0, 1.5, 0.75], []
@@ -104,21 +127,14 @@ def run(out: Path) -> list[dict]:
                   f"tip error {rows[-1]['point_error']:.2e}", flush=True)
             if nu == 0.4999 and h == 1.5:
                 solution.to_meshio().write(out / "cantilever.vtu")
-        ax.loglog(sizes, errors, "o-", label=f"ν = {nu}")
+        curves[nu] = errors
         ccase = thick_cylinder(nu)
         for h in [0.2, 0.1]:
             body, solution = solve_thick_cylinder(ccase, h)
             rows.append({"case": "thick_cylinder", "poisson_ratio": nu, "mesh_size": h,
                          "unknowns": body.n_dofs, "l2_error": "",
                          "point_error": cylinder_radial_error(ccase, solution)})
-    h_ref = np.array([6.0, 0.75])
-    ax.loglog(h_ref, 0.5 * errors[0] * (h_ref / 6.0) ** 3, "k--", label="h³")
-    ax.set_xlabel("mesh size h (beam depth 12)")
-    ax.set_ylabel("relative L2 displacement error")
-    ax.set_title("Timoshenko cantilever, Taylor–Hood P2–P1")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=120)
+    convergence_figure(sizes, curves, out / "convergence.png")
     with open(out / "closed_form_errors.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()

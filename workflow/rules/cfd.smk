@@ -5,6 +5,7 @@
 # mesh (the reference's model-form uncertainty where the flow is transitional).
 
 rule mesh:
+    """A channel's gmsh mesh at a level, imported into OpenFOAM."""
     input:
         channel=channel_file,
         code=MESH_CODE,
@@ -24,6 +25,7 @@ rule mesh:
 
 
 rule solve:
+    """A channel's OpenFOAM run at a level (steady, or transient time-averaged where no steady solution converges), judged from its log."""
     input:
         channel=channel_file,
         msh="results/cfd/{name}/{level}/mesh.msh",
@@ -52,6 +54,7 @@ rule solve:
 
 
 rule post:
+    """A channel's wall pressure, shear, separation points and flow rate (pyvista)."""
     input:
         channel=channel_file,
         case="results/cfd/{name}/{level}/case",

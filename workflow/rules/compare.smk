@@ -3,6 +3,7 @@
 # tables, never a mesh or a solve of a channel file.
 
 rule compare:
+    """Every reduced flow model against one CFD result (errors.csv, comparison.json, wall_pressure.png)."""
     input:
         channel=channel_file,
         summary="results/cfd/{name}/{level}/summary.json",
@@ -48,6 +49,7 @@ use rule compare as compare_laminar with:
 
 
 rule verify_table:
+    """The verification error tables (results/verify/errors.csv, errors.md)."""
     input:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
                            level=LEVEL),
@@ -71,11 +73,15 @@ def verdict_inputs(wildcards):
     names = VERIFY
     inputs = {"channels": [channel_file(type("W", (), {"name": n})) for n in names],
               "level": expand("results/cfd/{name}/{level}/summary.json", name=names,
-                              level=LEVEL)}
+                              level=LEVEL),
+              "level_walls": expand("results/cfd/{name}/{level}/walls.csv", name=names,
+                                    level=LEVEL)}
     if LEVEL != "small":
         coarser = LEVELS[LEVELS.index(LEVEL) - 1]
         inputs["coarser"] = expand("results/cfd/{name}/{level}/summary.json", name=names,
                                    level=coarser)
+        inputs["coarser_walls"] = expand("results/cfd/{name}/{level}/walls.csv", name=names,
+                                         level=coarser)
     for study, path in VERDICT_STUDIES.items():
         if study in config["verdict_with"]:
             inputs[study] = path
@@ -95,7 +101,7 @@ rule verdict:
         unpack(verdict_inputs),
         errors="results/verify/errors.csv",
         code=TABLE_CODE + code("pipeline/verdict.py", "pipeline/compare.py",
-                               "pipeline/coupled.py")
+                               "pipeline/coupled.py", "pipeline/post.py")
              + (REDUCED_CODE if "coupled" in config["verdict_with"] else []),
     output:
         md=report("results/verify/verdict.md", caption="../report/verdict.rst",
@@ -115,6 +121,9 @@ rule verdict:
             verdict_step(Path(input.errors), dict(zip(names, map(Path, input.channels))),
                          dict(zip(names, map(Path, input.level))), coarser, params.settings,
                          Path(output.md), Path(output.csv),
+                         level_walls=dict(zip(names, map(Path, input.level_walls))),
+                         coarser_walls=dict(zip(names, map(Path, input.get("coarser_walls",
+                                                                           [])))),
                          gci_csv=first(input.get("convergence", [])),
                          model_form_csv=first(input.get("model_form", [])),
                          collapse_csv=first(input.get("coupled", [])),

@@ -2,6 +2,7 @@
 # against the second (laminar, time-averaged) reference of the reduced solver's shapes.
 
 rule gci_table:
+    """The grid-convergence table (results/convergence/gci.csv, gci.md)."""
     input:
         channels=[str(channel_path(n)) for n in CONVERGENCE],
         summaries=expand("results/cfd/{name}/{level}/summary.json", name=CONVERGENCE,
@@ -24,6 +25,7 @@ rule gci_table:
 
 
 rule uncertainty_table:
+    """The verification table set against the CFD's grid uncertainty (results/convergence/errors.*)."""
     input:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
                            level=LEVEL),
@@ -43,6 +45,7 @@ rule uncertainty_table:
 
 
 rule model_form_table:
+    """The verification table against both CFD references (results/model_form/errors.*)."""
     input:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
                            level=MODEL_FORM_LEVEL),
@@ -65,6 +68,7 @@ rule model_form_table:
 
 
 rule bfs_table:
+    """The backward-facing steps' reattachment against Erturk (2008) (results/benchmarks/bfs.*)."""
     input:
         channels=[str(channel_path(n)) for n in config["bfs_channels"]],
         summaries=expand("results/cfd/{name}/{level}/summary.json",

@@ -9,6 +9,7 @@ COUPLED_CODE = sorted(set(REDUCED_CODE + MESH_CODE + SOLVE_CODE + POST_CODE
 
 
 rule coupled_point:
+    """One imposed pressure drop of the static collapse: the CFD-coupled fixed point."""
     input:
         case=COUPLED["case"],
         code=COUPLED_CODE,
@@ -34,6 +35,7 @@ rule coupled_point:
 
 
 rule coupled_collapse:
+    """The static collapse curves and table (results/coupled/collapse.*)."""
     input:
         points=expand("results/coupled/points/dp_{dp}/point.json", dp=COUPLED_POINTS),
         case=COUPLED["case"],

@@ -1,6 +1,7 @@
 # Where the reduced model holds: error maps over the envelope's constrictions.
 
 rule envelope_maps:
+    """The envelope's error maps (results/envelope/)."""
     input:
         comparisons=expand("results/cfd/{name}/small/comparison.json", name=ENVELOPE),
         code=TABLE_CODE,
@@ -21,6 +22,7 @@ rule envelope_maps:
 # The calibrated flow model's fit to the CFD of the calibration bumps (pipeline/calibrate.py);
 # `make calibration` installs results/calibration/calibration.yaml as the model's file.
 rule calibration_fit:
+    """The calibrated flow model's fit (results/calibration/calibration.yaml, fit.png)."""
     input:
         channels=expand("results/channels/{name}.yaml", name=CALIBRATION),
         summaries=expand("results/cfd/{name}/{level}/summary.json", name=CALIBRATION,

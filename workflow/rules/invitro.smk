@@ -4,6 +4,7 @@
 # ring_tT of `snakemake verify` (rules/reduced.smk).
 
 rule invitro_figures:
+    """The in-vitro set-up's figures and table (results/invitro/)."""
     input:
         cases=["cases/invitro/latex_cylinder.yaml", "cases/invitro/pressure_gap_sweep.yaml"],
         code=REDUCED_CODE + code("verification/invitro.py"),

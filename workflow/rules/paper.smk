@@ -6,6 +6,7 @@ PAPER_CASES = [f"cases/paper/{n}.yaml" for n in
                ("baseline", "stiffness_sweep", "constriction_sweep", "assumptions_sweep")]
 
 rule paper_figures:
+    """The seed paper's figures and the assumptions table (results/paper/)."""
     input:
         cases=PAPER_CASES,
         code=REDUCED_CODE + code("verification/paper_figures.py"),
@@ -30,6 +31,7 @@ rule paper_figures:
 # What the finite-strain velum changes (verification/materials.py): the baseline, the
 # stiffness and the gap sweeps under both materials; `snakemake materials`, run by make verify.
 rule materials_comparison:
+    """Small against finite strain on the paper's runs (results/materials/)."""
     input:
         cases=[f"cases/paper/{n}.yaml" for n in
                ("baseline", "stiffness_sweep", "constriction_sweep")],
@@ -52,6 +54,7 @@ rule materials_comparison:
 #   snakemake study -n                                   # the plan
 #   snakemake study --profile profiles/slurm --configfile my_study.yaml
 rule study_chunk:
+    """One chunk of the sampled study."""
     input:
         sweep=STUDY["file"],
         base=study_base(STUDY["file"]),
@@ -69,6 +72,7 @@ rule study_chunk:
 
 
 rule study:
+    """A sampled study of the reduced solver (config study.file) run as chunks and merged (results/study/)."""
     input:
         chunks=expand("results/study/chunks/{chunk}", chunk=range(STUDY["chunks"])),
         sweep=STUDY["file"],

@@ -3,6 +3,7 @@
 # constrictions.
 
 checkpoint reduced_baseline:
+    """The paper's baseline by the reduced solver; its shapes become the channels baseline_tT."""
     input:
         case=BASE["case"],
         code=REDUCED_CODE + CHANNEL_CODE + SETTINGS_CODE,
@@ -24,6 +25,7 @@ checkpoint reduced_baseline:
 
 
 checkpoint reduced_ring:
+    """The in-vitro ring by the reduced solver; its shapes become the channels ring_tT."""
     input:
         case=RING["case"],
         code=REDUCED_CODE + CHANNEL_CODE + SETTINGS_CODE,
@@ -45,6 +47,7 @@ checkpoint reduced_ring:
 
 
 rule envelope_channel:
+    """A cosine-bump constriction of the envelope or the calibration as a channel file."""
     input:
         code=CHANNEL_CODE + code("pipeline/constrictions.py"),
     output:
