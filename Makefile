@@ -60,6 +60,7 @@ bench: setup
 	$(PY) benchmarks/reduced_baseline.py --json
 	$(PY) benchmarks/flow_models.py --json
 	$(PY) benchmarks/reduction_accuracy.py
+	$(PY) benchmarks/study_1000.py --json
 
 # The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file
 # the model reads (review the diff of reduced_model/flow/calibration.yaml before committing).

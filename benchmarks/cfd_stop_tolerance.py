@@ -9,7 +9,7 @@ omega residuals are below a tenth of the verdict's bounds (pipeline/foam/case.py
 channel and tolerance: status, iterations, solver time, and the looser run's change of flow
 rate, pressure drop (relative) and first separation point (the larger change of the two
 walls', in minimum gaps) against the configured one: the iterative error a looser rule would
-add, to set beside the grid uncertainty (README, grid convergence). Default channels:
+add, to set beside the grid uncertainty (docs/theory/cfd.md, grid convergence). Default channels:
 cosine_bump_re2000, cosine_bump_re100 and, when present, the baseline's shapes.
 """
 

@@ -1,6 +1,6 @@
-"""Wall time of the shipped 1000-run study (issue #12's bar: <= 5 minutes with --jobs 2), run
-as users run it, into a temporary folder; prints the time and the verdict counts.
-Run: .venv/bin/python benchmarks/study_1000.py
+"""Wall time of the shipped 1000-run study (the bar: <= 5 minutes with --jobs 2), run as users
+run it, into a temporary folder; prints the time and the verdict counts.
+Run: .venv/bin/python benchmarks/study_1000.py [--json [PATH]]
 """
 
 import json
@@ -10,10 +10,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from report import Report, arguments
+
 STUDY = Path(__file__).resolve().parents[1] / "cases" / "paper" / "study_1000.yaml"
 
 
 def main():
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("study_1000", "The 1000-run sampled study (cases/paper/study_1000.yaml)")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "study"
         start = time.perf_counter()
@@ -26,6 +30,10 @@ def main():
         print(f"study_1000, --jobs 2: {seconds:.0f} s ({seconds / 60:.1f} min), "
               f"{summary['completed']} runs, {summary['failed']} failed, "
               f"verdicts {summary['classification']}")
+        report.add("1000-run study, --jobs 2", seconds, "s", bar=300.0,
+                   note=f"{summary['completed']} runs, {summary['failed']} failed")
+        report.add("runs per core-second", summary["completed"] / (2 * seconds), "1/s")
+    report.write(args.json)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 # Override on the command line: snakemake verify --cores 2 --config threads_per_case=2
 
 # medium: the level whose own grid uncertainty is below 2 % in flow rate and pressure drop and
-# 0.5 minimum gaps in the separation point on the studied channels (README, grid convergence);
+# 0.5 minimum gaps in the separation point on the studied channels (docs/theory/cfd.md, grid convergence);
 # small is not there on the 1.1 mm shape (pressure drop 3.8 %).
 verify_level: medium
 verify_channels: [poiseuille, cosine_bump_re100, cosine_bump_re300, cosine_bump_re2000]

@@ -77,15 +77,33 @@ def _grid_figure(rows, title, cell, colour_label, cmap="magma", vmax=1.0, catego
         ax.set_title(f"L / H = {length:g}")
     if categories is None:
         fig.colorbar(image, ax=axes[0].tolist(), label=colour_label)
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize=9)
     return fig
 
 
-def write_maps(rows: list[dict], out_csv: Path, folder: Path) -> None:
+def _hatch_beyond(fig, rows, best, aim: float) -> None:
+    """Hatch the cells of best_model.png whose best model is beyond the aim."""
+    from matplotlib.patches import Rectangle
+
+    lengths = sorted({r["length_ratio"] for r in rows})
+    res = sorted({r["reynolds"] for r in rows})
+    gaps = sorted({r["gap_ratio"] for r in rows})
+    for ax, length in zip(fig.axes, lengths):
+        for i, gap in enumerate(gaps):
+            for j, re in enumerate(res):
+                found = best.get((re, gap, length))
+                if found and found[1] > aim:
+                    ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, hatch="///",
+                                           edgecolor="0.3", lw=0))
+
+
+def write_maps(rows: list[dict], out_csv: Path, folder: Path,
+               aim: float | None = None) -> None:
     """envelope.csv (a row per constriction and flow model, with the cell's best model), one
     map per flow model and metric (|error| over (Re, h0/H), a panel per L/H; runs that did not
     converge are crossed out, never coloured) and best_model.png, the "which model where"
-    map."""
+    map; with ``aim`` (a fraction: the verdict's flow-rate and wall-pressure aims, the larger)
+    each cell says whether its best model meets it (✓) or not (✗, hatched)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -129,11 +147,15 @@ def write_maps(rows: list[dict], out_csv: Path, folder: Path) -> None:
         if key not in best:
             return None, "×\nnot conv."
         model, score = best[key]
-        return colours[model] + 0.5, f"{model}\n{score:.2f}"
+        mark = "" if aim is None else (" ✓" if score <= aim else " ✗")
+        return colours[model] + 0.5, f"{model}\n{100 * score:.1f} %{mark}"
 
-    fig = _grid_figure(rows, "which model where: smallest max(|flow_rate_error|, "
-                       "|pressure_rms_error|)", best_cell, "", cmap="Set2", vmax=8,
-                       categories=models)
+    title = "which model where:\nsmallest max(|flow rate error|, |wall pressure error|)"
+    if aim is not None:
+        title += f"\n✓ within the aim of {100 * aim:g} %, ✗ (hatched) beyond it"
+    fig = _grid_figure(rows, title, best_cell, "", cmap="Set2", vmax=8, categories=models)
+    if aim is not None:
+        _hatch_beyond(fig, rows, best, aim)
     palette = plt.get_cmap("Set2")
     fig.legend(handles=[Patch(color=palette((colours[m] + 0.5) / 8), label=m) for m in models],
                loc="outside lower center", ncol=len(models), fontsize=8)

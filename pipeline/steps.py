@@ -345,3 +345,14 @@ def bfs_step(channel_files: list[Path], summary_files: list[Path], out_csv: Path
             cells[0] = f"**{cells[0]}**"
         lines.append("| " + " | ".join(cells) + " |")
     out_md.write_text("\n".join(lines) + "\n")
+
+
+def code_digest_step(files: list[Path], out: Path) -> None:
+    """One line ``SHA256  PATH`` per file, sorted by path: the digest that stands for a rule's
+    code (workflow/rules/common.smk, rule code_digest); the same files give the same bytes."""
+    import hashlib
+
+    lines = [f"{hashlib.sha256(Path(f).read_bytes()).hexdigest()}  {Path(f).as_posix()}"
+             for f in sorted(files, key=lambda f: Path(f).as_posix())]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")

@@ -55,7 +55,8 @@ class Aim:
         if value is None:
             return "–"
         if self.in_gaps:
-            text = f"{value:+.2f} gaps" if signed else f"{value:.2f} gaps"
+            digits = 3 if abs(value) < 0.01 else 2
+            text = f"{value:+.{digits}f} gaps" if signed else f"{value:.{digits}f} gaps"
         else:
             digits = 2 if abs(value) < 0.001 else 1
             text = (f"{100 * value:+.{digits}f} %" if signed
@@ -323,6 +324,8 @@ def metric_table(judged: list[Judged], aim: Aim, rows_meta: dict[str, dict],
              + " |", "|---|---|---|" + "---|" * len(models)]
     for channel in channels:
         mine = {j.model: j for j in cells if j.channel == channel}
+        if all(j.error is None for j in mine.values()):
+            continue  # no model answers this use here (a velum response without a velum)
         meta = rows_meta[channel]
         known = {m: abs(j.error) for m, j in mine.items()
                  if j.error is not None and j.verdict != "no reference"}

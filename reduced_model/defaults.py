@@ -20,18 +20,18 @@ TISSUE_DENSITY_KG_M3 = 1000.0
 #: (Fung, Biomechanics, 1993, ch. 7).
 DAMPING_RATIO = 0.1
 DAMPING_FREQUENCIES_HZ = (2.0, 40.0)
-#: FE element size; the baseline's outputs change < 0.1 % from 1.25 to 0.6 mm (README).
+#: FE element size; the baseline's outputs change < 0.1 % from 1.25 to 0.6 mm (docs/guide/keys.md, docs/theory/model.md).
 MESH_SIZE_M = 1.0e-3
-#: Pressure on the velum's non-airway faces (README, "The model").
+#: Pressure on the velum's non-airway faces (docs/theory/model.md).
 OTHER_FACES_PRESSURE = "upstream"
 #: Whether the airway face carries the flow's pressure past the separation point (p2 there,
 #: against the other faces' pressure) or only up to it. The seed paper integrates its eq. 4
 #: "up to the flow separation point" (sec. 4), where eq. 4 holds; past it its flow has p = p2
 #: ("the pressure recovery past the flow separation point is so small that it can in general
-#: be neglected"), which the face there still feels, as the CFD's wall pressure shows (README,
+#: be neglected"), which the face there still feels, as the CFD's wall pressure shows (docs/theory/model.md,
 #: "Why the paper says hypopnea").
 LOAD_PAST_SEPARATION = True
-#: Initial minimum gap of the default outline (README, "The paper's baseline").
+#: Initial minimum gap of the default outline (docs/theory/model.md).
 MIN_GAP_M = 5e-3
 #: Frontal width over which pressure forces are integrated: "a 30-mm value" (seed paper, sec. 3).
 DEPTH_M = 0.030
@@ -57,7 +57,7 @@ ATOL_M = 1e-6
 RHO_INF = 0.5
 #: The velum's model in time: ``craig_bampton`` (reduced_model.reduction: the face's unknowns
 #: plus the interior's fixed-interface modes up to REDUCTION_CUTOFF_HZ) or ``none`` (the full
-#: FE model). README, "The reduced-order velum", has the accuracy and the speed of each.
+#: FE model). docs/theory/reduced-order.md has the accuracy and the speed of each.
 REDUCTION = "craig_bampton"
 REDUCTION_CUTOFF_HZ = 300.0
 #: Steps (accepted and rejected) after which a run stops with status "stopped": the baseline

@@ -10,7 +10,7 @@ cutoff or of the reduction's code misses, and a run that finds one integrates th
 matrices it would have built (the series are the same bit for bit). What repeats a velum —
 a sweep over the drive (pmax, frequency, duration), a rerun with other outputs, the tests —
 skips the reduction's constraint-mode solves and eigenvalue problem, about 0.15 s of the
-baseline's 0.17 s build (README, "Speed").
+baseline's 0.17 s build (docs/theory/reduced-order.md).
 
 Where: ``$REDUCED_MODEL_CACHE`` (a directory; ``off`` switches the store off), else
 ``$XDG_CACHE_HOME/reduced_model``, else ``~/.cache/reduced_model``. Each entry is a

@@ -90,6 +90,17 @@ def _pyplot():
     return plt
 
 
+def rigid_airways_shared(series: list[dict]) -> bool:
+    """Whether runs share one rigid airway: their rigid flows the same at the same times (a
+    stiffness sweep's do; a gap sweep's do not)."""
+    if len(series) < 2:
+        return True
+    first = series[0]
+    return all(len(s["t_s"]) == len(first["t_s"]) and np.allclose(s["t_s"], first["t_s"])
+               and np.allclose(s["rigid_flow_m3s"], first["rigid_flow_m3s"], rtol=1e-9, atol=0)
+               for s in series[1:])
+
+
 def flow_figure(plan, rows: list[dict], series: dict[int, dict], path: Path) -> None:
     """flow.png: each run's flow (and its rigid airway's, dotted, where the runs' rigid airways
     differ; one black dotted curve where they are the same) against t and dp."""
@@ -97,9 +108,7 @@ def flow_figure(plan, rows: list[dict], series: dict[int, dict], path: Path) -> 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.2), layout="constrained")
     ok = [r for r in rows if r["status"] == "ok" and int(r["run"]) in series]
     colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(ok), 2)))
-    rigid = [series[int(r["run"])]["rigid_flow_m3s"] for r in ok]
-    shared = len(rigid) > 1 and all(
-        len(q) == len(rigid[0]) and np.allclose(q, rigid[0], rtol=1e-9, atol=0) for q in rigid)
+    shared = rigid_airways_shared([series[int(r["run"])] for r in ok])
     for colour, row in zip(colours, ok):
         s = series[int(row["run"])]
         q = s["flow_m3s"] * 1e3

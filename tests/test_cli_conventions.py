@@ -89,7 +89,7 @@ def test_outline_draws_the_numbered_edges(tmp_path, capsys):
 
 def test_a_runs_warnings_are_printed_at_its_end(tmp_path, capsys):
     # The baseline's velum swings onto the wall: its face moves far beyond small strain's 10 %
-    # of the length within the first 50 ms (README: 8.6 mm, 28 %).
+    # of the length within the first 50 ms (docs/theory/finite-strain.md: 8.6 mm, 28 %).
     out = tmp_path / "run"
     assert main(["run", str(BASELINE), "--out", str(out), "--quiet", "--no-figures",
                  "--set", "drive.duration_s=0.05"]) == 0

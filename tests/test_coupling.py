@@ -113,7 +113,7 @@ def test_contact_keeps_the_velum_out_of_the_wall(baseline):
 
 def test_a_much_stiffer_velum_removes_the_limitation():
     """A stiffer velum (the paper's Fig. 5 left, uvulopalatoplasty): here 100x E with a 10 mm
-    gap is needed; 10x E still closes the airway of this default outline (README)."""
+    gap is needed; 10x E still closes the airway of this default outline (docs/theory/model.md)."""
     result = run_case(case(**{"velum.youngs_modulus_pa": 1e6, "airway.min_gap_m": 0.01}))
     assert result.classification == "normal"
     assert result.measures["negative_effort_dependence"] < 0.1
@@ -185,7 +185,7 @@ def test_breath_measures_of_a_channel_that_closes_half_way():
 
 def test_a_solve_runs_on_one_blas_thread_unless_the_user_says_otherwise(monkeypatch):
     """reduced_model.coupling.solver_threads: one BLAS thread in a solve (a sweep's runs were
-    3.4x slower with OpenBLAS's default threads, README "Speed"), the user's setting kept."""
+    3.4x slower with OpenBLAS's default threads, docs/theory/reduced-order.md), the user's setting kept."""
     from threadpoolctl import threadpool_info
 
     from reduced_model.coupling import BLAS_THREAD_VARIABLES, solver_threads

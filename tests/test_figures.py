@@ -157,3 +157,70 @@ def test_the_velocity_figure_has_axes_a_scale_and_the_channel(tmp_path):
     fig = figures["velocity.png"]
     assert channel.name in fig.axes[0].get_title()
     assert any("m/s" in a.get_ylabel() or "m/s" in a.get_xlabel() for a in fig.axes[1:])
+
+
+def _fake_sweep(folder: Path, key: str, values, rigid_differs: bool):
+    """A finished sweep folder (sweep.csv and runs/) of synthetic series, for the figures that
+    read sweep folders."""
+    import csv
+
+    (folder / "runs").mkdir(parents=True)
+    t = np.linspace(0, 0.25, 60)
+    dp = 800 * np.sin(4 * np.pi * t)
+    with open(folder / "sweep.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["run", key, "status", "classification"])
+        writer.writeheader()
+        for k, value in enumerate(values):
+            writer.writerow({"run": k, key: value, "status": "ok", "classification": "apnea"})
+            scale = (k + 1) if rigid_differs else 1
+            rigid = 1e-3 * scale * np.sqrt(dp)
+            with open(folder / "runs" / f"run_{k:04d}.csv", "w") as series:
+                series.write("t_s,dp_pa,flow_m3s,rigid_flow_m3s,min_gap_m\n")
+                for ti, di, ri in zip(t, dp, rigid):
+                    series.write(f"{ti},{di},{0.5 * ri},{ri},0.004\n")
+
+
+def test_the_paper_figure_5_draws_each_gaps_own_rigid_airway(tmp_path):
+    from verification.paper_figures import figure_5
+
+    _fake_sweep(tmp_path / "stiff", "velum.youngs_modulus_pa", [1e4, 1e5], False)
+    _fake_sweep(tmp_path / "gap", "airway.min_gap_m", [0.002, 0.005, 0.01], True)
+    with capture_figures() as figures:
+        figure_5(tmp_path / "stiff", tmp_path / "gap", tmp_path / "figure5.png")
+    assert_clean(figures, ["figure5.png"])
+    left, right = figures["figure5.png"].axes[:2]
+    assert len([ln for ln in left.lines if ln.get_linestyle() == ":"]) == 1
+    assert len([ln for ln in right.lines if ln.get_linestyle() == ":"]) == 3
+
+
+def test_the_paper_figure_4(tmp_path):
+    from reduced_model import load_case, run_case
+    from verification.paper_figures import figure_4
+
+    result = run_case(load_case(BASELINE, overrides=[
+        "drive.duration_s=0.125", "output.shape_interval_s=0.025", "velum.mesh_size_m=0.002"]))
+    with capture_figures() as figures:
+        figure_4(result, tmp_path / "figure4.png", tmp_path / "figure4.csv")
+    assert_clean(figures, ["figure4.png"])
+
+
+def test_the_envelopes_best_model_map_draws_the_aim(tmp_path):
+    from pipeline.constrictions import envelope_name
+    from pipeline.envelope import write_maps
+
+    rows = []
+    for re, viscous_error in ((100.0, 0.05), (500.0, 0.15)):
+        for model, flow_error in (("paper", 0.5), ("viscous", viscous_error)):
+            rows.append({"channel": envelope_name(re, 0.2, 3.0), "reynolds": re,
+                         "gap_ratio": 0.2, "length_ratio": 3.0, "flow_model": model,
+                         "converged": True, "status": "steady", "flow_rate_error": flow_error,
+                         "pressure_rms_error": 0.01, "separation_error_gaps": 0.1,
+                         "velum_force_error": 0.01})
+    with capture_figures() as figures:
+        write_maps(rows, tmp_path / "envelope.csv", tmp_path / "maps", aim=0.10)
+    fig = figures["best_model.png"]
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    # Re 100: viscous 5 % within the 10 % aim; Re 500: viscous 15 % beyond it, hatched
+    assert "viscous\n5.0 % ✓" in texts and "viscous\n15.0 % ✗" in texts
+    assert [p for p in fig.axes[0].patches if p.get_hatch() == "///"]
+    assert_clean(figures, ["best_model.png"])

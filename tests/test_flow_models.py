@@ -290,3 +290,18 @@ def test_unknown_model_and_bad_parameters_are_refused():
 def test_settings_carry_the_fluid():
     assert FlowSettings(density_kg_m3=2.0, kinematic_viscosity_m2_s=3.0).dynamic_viscosity_pa_s \
         == 6.0
+
+
+def test_the_range_warning_names_only_what_is_outside_the_data():
+    from reduced_model.flow.calibrated import load_calibration
+
+    data = load_calibration()
+    inside_re = 0.5 * (data.reynolds_min + data.reynolds_max)
+    with pytest.warns(CalibrationRangeWarning) as caught:
+        data.ratio(inside_re, 0.5 * data.slope_min)  # the slope alone outside
+    text = str(caught[0].message)
+    assert "convergence slope" in text and "Re =" not in text
+    with pytest.warns(CalibrationRangeWarning) as caught:
+        data.ratio(2 * data.reynolds_max, 0.5 * (data.slope_min + data.slope_max))
+    text = str(caught[0].message)
+    assert "Re =" in text and "slope" not in text

@@ -1,6 +1,6 @@
 """The paper's figures and the assumptions table (verification/paper_figures.py), on short,
 coarse runs and a small assumptions grid: the bookkeeping and the drawing, not the physics
-(README has the full runs)."""
+(docs/theory/model.md has the full runs)."""
 
 import csv
 

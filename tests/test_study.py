@@ -190,11 +190,19 @@ def test_a_grid_over_a_named_key_draws_its_names(tmp_path):
              "volume_ratio": 0.1 * (1 + i % 6), "flow_ratio": 0.5,
              "negative_effort_dependence": 0.0, **{k: str(v) for k, v in zip(plan.keys, case)}}
             for i, case in enumerate(plan.combinations)]
-    sweep._plot(plan, rows, tmp_path)
+    from figure_checks import capture_figures
+
+    with capture_figures() as figures:
+        sweep._plot(plan, rows, tmp_path)
     for picture in ("classification_maps.png", "volume_ratio.png"):
         assert (tmp_path / picture).stat().st_size > 0
-    values, names = sweep._parameter_values([r["flow.model"] for r in rows])
-    assert names == ["paper", "consistent", "viscous", "boundary_layer", "calibrated"]
-    assert [names[int(v)] for v in values] == [r["flow.model"] for r in rows]
-    numbers, none = sweep._parameter_values([r["velum.youngs_modulus_pa"] for r in rows])
-    assert none is None and numbers.min() == 1e4
+    names = ["paper", "consistent", "viscous", "boundary_layer", "calibrated"]
+    # each model at its own tick, named, in the sweep's order; E's values as numbers, sorted
+    pair = figures["classification_maps.png"].axes[0]
+    ticks = {"x": [t.get_text() for t in pair.get_xticklabels()],
+             "y": [t.get_text() for t in pair.get_yticklabels()]}
+    model_axis = "x" if plan.keys.index("flow.model") == 0 else "y"
+    assert ticks[model_axis] == names
+    other = ticks["y" if model_axis == "x" else "x"]
+    assert [float(t) for t in other] == sorted(float(t) for t in other)
+    assert float(other[0]) == 1e4

@@ -111,7 +111,7 @@ def test_time_average_of_a_steady_flow_is_its_steady_solution(tmp_path):
     config = load_config()
     # Wall cells of 2 % of the gap instead of the wall-resolved default 0.3 %: the claim does
     # not depend on them, and on the default ones the Courant-limited step is ten times
-    # smaller (benchmarks/piso_wall_cells.py runs there: README, known limits).
+    # smaller (benchmarks/piso_wall_cells.py runs there: docs/theory/cfd.md, known limits).
     config["mesh"]["first_cell_fraction"] = 0.02
     summaries = {}
     for reference in ("auto", "laminar_transient"):
@@ -208,8 +208,8 @@ def test_an_unsettled_average_is_continued_on_a_doubled_window(tmp_path, monkeyp
 
 def test_the_second_reference_averages_longer_than_the_primary_fallback():
     """The second reference runs with model_form_transient over the transient section: up to
-    48 flow-through times (the 2.5 ms baseline shape settles there, README) with PISO (its
-    runs are pressure-driven: README, known limits), the rest of the section, and the primary
+    48 flow-through times (the 2.5 ms baseline shape settles there, docs/theory/cfd.md) with PISO (its
+    runs are pressure-driven: docs/theory/cfd.md, known limits), the rest of the section, and the primary
     references' 24 with 3 outer correctors, as configured; a key the transient section does
     not have is refused."""
     from pipeline.params import second_reference_transient
@@ -252,7 +252,7 @@ def test_outer_correctors_reach_the_pimple_dictionary(tmp_path):
 
 def test_wall_shear_stress_every_step_only_where_it_is_averaged(tmp_path):
     """A steady run computes the wall shear stress at its last iteration only (the same field,
-    bit for bit: README); a transient run's fieldAverage needs it at every step."""
+    bit for bit: docs/theory/cfd.md); a transient run's fieldAverage needs it at every step."""
     from pipeline.foam.case import write_case
     from pipeline.settings import solver_settings
 

@@ -153,3 +153,56 @@ def test_the_coupled_target_plans_one_job_per_pressure_drop(repo):
         plan = planned(snakemake(repo, "coupled", "-n", *extra))
         assert sorted(plan["coupled_point"]) == expected, plan
         assert "coupled_collapse" in plan
+
+
+def test_the_workflow_refuses_another_working_directory(tmp_path):
+    """Every path of the workflow is the repository's: `snakemake -d ELSEWHERE` stops before
+    reading any, naming the folder to run from."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "verify", "--snakefile",
+                           str(ROOT / "Snakefile"), "--directory", str(tmp_path)],
+                          cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode != 0
+    assert f"run the workflow from the repository's root, {ROOT}" in proc.stdout + proc.stderr
+
+
+def test_every_target_rule_explains_itself():
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--list-target-rules"], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if ln and not ln.startswith((" ", "Using"))]
+    bare = [ln for ln in lines if "(" not in ln]
+    assert lines and not bare, bare
+
+
+def test_a_code_digest_follows_the_files_content(tmp_path):
+    """The digest standing for a rule's code changes with any of its files' content, and only
+    with it (the same files in another order give the same bytes)."""
+    from pipeline.steps import code_digest_step
+
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("x = 1\n")
+    b.write_text("y = 2\n")
+    code_digest_step([a, b], tmp_path / "one.sha256")
+    code_digest_step([b, a], tmp_path / "two.sha256")
+    assert (tmp_path / "one.sha256").read_bytes() == (tmp_path / "two.sha256").read_bytes()
+    b.write_text("y = 3\n")
+    code_digest_step([a, b], tmp_path / "three.sha256")
+    assert (tmp_path / "three.sha256").read_text() != (tmp_path / "one.sha256").read_text()
+    assert str(b.as_posix()) in (tmp_path / "three.sha256").read_text()
+
+
+def test_the_dry_run_lists_each_rules_code_once():
+    """A job's inputs name its code's digest, not the code's files (the digest job lists them
+    once per rule)."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--nolock",
+                           "--forceall", "results/verify/errors.csv"], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    blocks = re.split(r"\n(?=(?:local)?(?:rule|checkpoint) )", proc.stdout + proc.stderr)
+    for block in blocks:
+        head = re.match(r"(?:local)?(?:rule|checkpoint) (\w+):", block)
+        if not head or head.group(1) == "code_digest":
+            continue
+        line = re.search(r"input: (.*)", block)
+        inputs = line.group(1).split(", ") if line else []
+        assert not [f for f in inputs if f.endswith(".py")], (head.group(1), inputs)

@@ -71,7 +71,7 @@ def write_figure7(runs: dict, png: Path, table: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(9.5, 5.2), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.6), sharex=True, layout="constrained")
     rows = []
     for col, key in enumerate(("low", "high")):
         result = runs[key]
@@ -100,12 +100,12 @@ def write_figure7(runs: dict, png: Path, table: Path) -> None:
                              **{name: float(x[k]) for name, x in v.items()}})
         axes[1, col].set_xlabel("t (s)")
         axes[1, col].set_ylabel("flow Φ (L/s)")
-        axes[1, col].legend(fontsize=7)
+        axes[1, col].legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2),
+                            ncol=2, frameon=False)
         for k in range(len(s["t_s"])):
             rows.append({"run": key, **{name: float(v[k]) for name, v in s.items()}})
     fig.suptitle("The in-vitro set-up, reduced model (cf. the seed paper's Fig. 7): "
                  "latex ring, water enclosed at 500 Pa, gap 0.25 mm", fontsize=9)
-    fig.tight_layout()
     fig.savefig(png, dpi=140)
     plt.close(fig)
     with open(table, "w", newline="") as handle:

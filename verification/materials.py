@@ -1,5 +1,5 @@
 """What the finite-strain velum changes: the paper's baseline, its stiffness sweep and its gap
-sweep under both materials (README, "The velum in its real regime").
+sweep under both materials (docs/theory/finite-strain.md).
 
     python -m verification.materials --out results/materials [--jobs 2]
 

@@ -1,5 +1,5 @@
 """The seed paper's Figures 4 and 5 made by this solver, and the table of the baseline's verdict
-over the assumptions the paper leaves open (README, "The paper's figures side by side").
+over the assumptions the paper leaves open (docs/theory/model.md).
 
     python -m verification.paper_figures --out results/paper [--jobs 2]
 
@@ -69,13 +69,12 @@ def draw_velum_row(axes, result: CaseResult, times=FIGURE_4_TIMES_S) -> list[dic
 def figure_4(result: CaseResult, png: Path, table: Path) -> None:
     """The deformed velum (its mesh) and the wall at FIGURE_4_TIMES_S, one panel each."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, len(FIGURE_4_TIMES_S), figsize=(2.3 * len(FIGURE_4_TIMES_S), 2.6),
-                             sharey=True)
+    fig, axes = plt.subplots(1, len(FIGURE_4_TIMES_S), figsize=(2.3 * len(FIGURE_4_TIMES_S), 2.9),
+                             sharey=True, layout="constrained")
     rows = draw_velum_row(axes, result)
     fig.suptitle(f"{result.case.config['name']}: the velum from its initial (left) to its final "
                  f"(right) position, as the seed paper's Figure 4 ({result.classification})",
                  fontsize=9)
-    fig.tight_layout()
     fig.savefig(png, dpi=150)
     plt.close(fig)
     with open(table, "w", newline="") as handle:
@@ -99,8 +98,10 @@ def _series(folder: Path) -> list[tuple[dict, dict]]:
 
 def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
     """Flow against time: the stiffness sweep (left), the constriction-size sweep (right)."""
+    from reduced_model.sweep_plots import rigid_airways_shared
+
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), sharey=True, layout="constrained")
     panels = ((stiffness, "velum.youngs_modulus_pa", lambda v: f"E = {v / 1e3:g} kPa",
                "influence of the velum's stiffness"),
               (constriction, "airway.min_gap_m", lambda v: f"gap = {v * 1e3:g} mm",
@@ -108,19 +109,22 @@ def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
     for ax, (folder, key, label, title) in zip(axes, panels):
         runs = _series(folder)
         colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(runs), 2)))
+        shared = rigid_airways_shared([s for _, s in runs])
         for colour, (row, s) in zip(colours, runs):
             ax.plot(s["t_s"], s["flow_m3s"] * 1e3, color=colour,
                     label=f"{label(float(row[key]))} ({row['classification']})")
-        if runs:
-            first = runs[0][0]
+            if not shared:
+                ax.plot(s["t_s"], s["rigid_flow_m3s"] * 1e3, ":", color=colour, lw=1)
+        if runs and shared:
             ax.plot(runs[0][1]["t_s"], runs[0][1]["rigid_flow_m3s"] * 1e3, "k:", lw=1,
-                    label=f"rigid channel of {label(float(first[key]))}")
-        ax.set_title(title, fontsize=10)
+                    label="rigid airway (every run's)")
+        ax.set_title(title + ("" if shared else "; dotted: each run's rigid airway"),
+                     fontsize=10)
         ax.set_xlabel("t (s)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
+                  frameon=False)
     axes[0].set_ylabel("volume flow Φ (L/s)")
     fig.suptitle("Simulated limitation of the volume flow, as the seed paper's Figure 5")
-    fig.tight_layout()
     fig.savefig(png, dpi=150)
     plt.close(fig)
 
@@ -140,6 +144,14 @@ def _ours() -> dict[str, str]:
 OURS = _ours()
 
 
+def same_value(written: str, ours: str) -> bool:
+    """Whether a sweep.csv cell holds our value: numbers as numbers ('0' is '0.0')."""
+    try:
+        return float(written) == float(ours)
+    except ValueError:
+        return str(written) == str(ours)
+
+
 def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dict]:
     """The verdict and airflow left of every combination, the hypopnea ones listed first."""
     with open(folder / "sweep.csv") as handle:
@@ -152,7 +164,7 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
     lines = ["| " + " | ".join(short[k] for k in keys) + " | verdict | airflow left | NED | "
              "first closure (ms) |", "|" + "---|" * (len(keys) + 4)]
     for row in rows:
-        ours = all(str(row[k]) == OURS[k] for k in keys)
+        ours = all(same_value(row[k], OURS[k]) for k in keys)
         closure = row.get("first_closure_s") or ""
         closure = f"{float(closure) * 1e3:.1f}" if closure else "never"
         ratio = row.get("volume_ratio") or ""
@@ -168,7 +180,10 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
     text = [f"# The baseline's verdict over the paper's open assumptions ({len(rows)} runs)", "",
             "Counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()) + ".", "",
             f"{len(hypopnea)} combination(s) give the paper's hypopnea at E = 10 kPa; the bold "
-            "verdict is this solver's baseline.", "", *lines, ""]
+            "verdict is this solver's baseline (its production defaults)." if any(
+                all(same_value(r[k], OURS[k]) for k in keys) for r in rows) else
+            f"{len(hypopnea)} combination(s) give the paper's hypopnea at E = 10 kPa; no "
+            "combination is this solver's baseline.", "", *lines, ""]
     table_md.write_text("\n".join(text))
     return rows
 

@@ -12,7 +12,7 @@ reproduces the CFD's flow rate at the CFD's pressure drop. The data ask for both
 ratio grows with Re (0.82-0.94 at Re 100, 0.92-1.29 at Re 10^4), and the more so the gentler
 the bump (the long bumps' turbulent jets stay attached to A/A0 = 1.2-1.3). The form was chosen
 over Re^-1/2 forms by leave-one-out cross-validation; the fit, its data and its residuals are in
-``calibration.yaml`` beside this module (README, "Flow models").
+``calibration.yaml`` beside this module (docs/theory/flow-models.md).
 
 Where s >= 1 the jet separates where the area reaches s A0, as in the paper. Where s < 1 (the
 CFD's flow is below even a jet of the throat's area with Poiseuille loss: entrance losses and
@@ -106,12 +106,18 @@ class Calibration:
                 "'paper', or extend the calibration (snakemake calibration)")
         re_held = min(max(reynolds, self.reynolds_min), self.reynolds_max)
         slope_held = min(max(slope, self.slope_min), self.slope_max)
-        if (re_held != reynolds and reynolds > 0) or slope_held != slope:
+        re_outside = re_held != reynolds and reynolds > 0
+        if re_outside or slope_held != slope:
+            outside = []
+            if re_outside:
+                outside.append(f"Re = {reynolds:.4g} outside its data's Re "
+                               f"{self.reynolds_min:g}-{self.reynolds_max:g}")
+            if slope_held != slope:
+                outside.append(f"convergence slope {slope:.3g} outside its data's "
+                               f"{self.slope_min:.3g}-{self.slope_max:.3g}")
             warnings.warn(CalibrationRangeWarning(
-                f"flow model 'calibrated' used at Re = {reynolds:.4g}, convergence slope "
-                f"{slope:.3g}, outside its data (Re {self.reynolds_min:g}-"
-                f"{self.reynolds_max:g}, slope {self.slope_min:.3g}-{self.slope_max:.3g}); "
-                "held at the range's end", reynolds, slope,
+                f"flow model 'calibrated' used with {' and '.join(outside)}; held at the "
+                "range's end", reynolds, slope,
                 (self.reynolds_min, self.reynolds_max), (self.slope_min, self.slope_max)),
                 stacklevel=3)
         return max(LOWEST_RATIO, form(re_held, slope_held, self.coefficients))

@@ -8,7 +8,7 @@ rule mesh:
     """A channel's gmsh mesh at a level, imported into OpenFOAM."""
     input:
         channel=channel_file,
-        code=MESH_CODE,
+        code=code_digest("mesh", MESH_CODE),
     output:
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
@@ -31,7 +31,7 @@ rule solve:
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
         initial=coarser_case(),
-        code=SOLVE_CODE,
+        code=code_digest("solve", SOLVE_CODE),
     output:
         case=directory("results/cfd/{name}/{level}/case"),
         report="results/cfd/{name}/{level}/solve.json",
@@ -60,7 +60,7 @@ rule post:
         case="results/cfd/{name}/{level}/case",
         report="results/cfd/{name}/{level}/solve.json",
         info="results/cfd/{name}/{level}/mesh.json",
-        code=POST_CODE,
+        code=code_digest("post", POST_CODE),
     output:
         summary="results/cfd/{name}/{level}/summary.json",
         walls="results/cfd/{name}/{level}/walls.csv",
@@ -86,7 +86,7 @@ use rule solve as solve_laminar with:
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
         initial=coarser_case("laminar/"),
-        code=SOLVE_CODE,
+        code=code_digest("solve", SOLVE_CODE),
     output:
         case=directory("results/cfd/{name}/{level}/laminar/case"),
         report="results/cfd/{name}/{level}/laminar/solve.json",
@@ -103,7 +103,7 @@ use rule post as post_laminar with:
         case="results/cfd/{name}/{level}/laminar/case",
         report="results/cfd/{name}/{level}/laminar/solve.json",
         info="results/cfd/{name}/{level}/mesh.json",
-        code=POST_CODE,
+        code=code_digest("post", POST_CODE),
     output:
         summary="results/cfd/{name}/{level}/laminar/summary.json",
         walls="results/cfd/{name}/{level}/laminar/walls.csv",

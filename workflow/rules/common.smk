@@ -66,6 +66,32 @@ TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py
 wildcard_constraints:
     level="small|medium|fine",
     name=r"[A-Za-z0-9_.\-]+",
+    group=r"[a-z_]+",
+
+#: Each rule's code, by name: the files a rule runs stand behind one digest file of their
+#: SHA-256 sums (rule code_digest), which is the rule's declared code input. A change to any of
+#: the files changes the digest and reruns what depends on it, as the files themselves would;
+#: the dry run lists a group's files once, at its digest job, not at every job of the rule.
+CODE_GROUPS = {}
+
+
+def code_digest(group, files):
+    """The digest file standing for ``files`` as a rule's code input."""
+    files = sorted(set(files))
+    if CODE_GROUPS.setdefault(group, files) != files:
+        raise ValueError(f"code group {group!r} declared twice with different files")
+    return f"results/code/{group}.sha256"
+
+
+rule code_digest:
+    """The SHA-256 of every file of a rule's code (results/code/GROUP.sha256)."""
+    input:
+        lambda wildcards: CODE_GROUPS[wildcards.group],
+    output:
+        "results/code/{group}.sha256",
+    localrule: True
+    run:
+        steps.code_digest_step([Path(f) for f in input], Path(output[0]))
 
 
 def channel_file(wildcards):

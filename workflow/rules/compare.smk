@@ -9,7 +9,7 @@ rule compare:
         summary="results/cfd/{name}/{level}/summary.json",
         walls="results/cfd/{name}/{level}/walls.csv",
         states=velum_states,
-        code=COMPARE_CODE,
+        code=code_digest("compare", COMPARE_CODE),
     output:
         comparison="results/cfd/{name}/{level}/comparison.json",
         errors="results/cfd/{name}/{level}/errors.csv",
@@ -35,7 +35,7 @@ use rule compare as compare_laminar with:
         summary="results/cfd/{name}/{level}/laminar/summary.json",
         walls="results/cfd/{name}/{level}/laminar/walls.csv",
         states=velum_states,
-        code=COMPARE_CODE,
+        code=code_digest("compare", COMPARE_CODE),
     output:
         comparison="results/cfd/{name}/{level}/laminar/comparison.json",
         errors="results/cfd/{name}/{level}/laminar/errors.csv",
@@ -53,7 +53,7 @@ rule verify_table:
     input:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
                            level=LEVEL),
-        code=TABLE_CODE,
+        code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/verify/errors.csv", caption="../report/errors.rst",
                    category="Error tables", labels={"table": "reduced vs CFD, level " + LEVEL}),
@@ -100,9 +100,9 @@ rule verdict:
     input:
         unpack(verdict_inputs),
         errors="results/verify/errors.csv",
-        code=TABLE_CODE + code("pipeline/verdict.py", "pipeline/compare.py",
-                               "pipeline/coupled.py", "pipeline/post.py")
-             + (REDUCED_CODE if "coupled" in config["verdict_with"] else []),
+        code=code_digest("verdict", TABLE_CODE + code(
+            "pipeline/verdict.py", "pipeline/compare.py", "pipeline/coupled.py",
+            "pipeline/post.py") + (REDUCED_CODE if "coupled" in config["verdict_with"] else [])),
     output:
         md=report("results/verify/verdict.md", caption="../report/verdict.rst",
                   category="Error tables", labels={"table": "verdict"}),

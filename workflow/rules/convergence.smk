@@ -7,7 +7,7 @@ rule gci_table:
         channels=[str(channel_path(n)) for n in CONVERGENCE],
         summaries=expand("results/cfd/{name}/{level}/summary.json", name=CONVERGENCE,
                          level=LEVELS),
-        code=TABLE_CODE,
+        code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/convergence/gci.csv", caption="../report/gci.rst",
                    category="Grid convergence", labels={"table": "GCI (Celik et al. 2008)"}),
@@ -30,7 +30,7 @@ rule uncertainty_table:
         comparisons=expand("results/cfd/{name}/{level}/comparison.json", name=VERIFY,
                            level=LEVEL),
         gci="results/convergence/gci.csv",
-        code=TABLE_CODE,
+        code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/convergence/errors.csv", caption="../report/errors_uncertainty.rst",
                    category="Error tables",
@@ -52,7 +52,7 @@ rule model_form_table:
         laminar=expand("results/cfd/{name}/{level}/laminar/comparison.json",
                        name=BASELINE_NAMES, level=MODEL_FORM_LEVEL),
         gci="results/convergence/gci.csv",
-        code=TABLE_CODE,
+        code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/model_form/errors.csv", caption="../report/errors_model_form.rst",
                    category="Error tables",
@@ -73,7 +73,7 @@ rule bfs_table:
         channels=[str(channel_path(n)) for n in config["bfs_channels"]],
         summaries=expand("results/cfd/{name}/{level}/summary.json",
                          name=config["bfs_channels"], level=config["bfs_level"]),
-        code=TABLE_CODE + code("pipeline/benchmarks.py"),
+        code=code_digest("bfs", TABLE_CODE + code("pipeline/benchmarks.py")),
     output:
         csv=report("results/benchmarks/bfs.csv", caption="../report/bfs.rst",
                    category="Validation", labels={"table": "backward-facing step vs Erturk"}),

@@ -12,7 +12,7 @@ rule coupled_point:
     """One imposed pressure drop of the static collapse: the CFD-coupled fixed point."""
     input:
         case=COUPLED["case"],
-        code=COUPLED_CODE,
+        code=code_digest("coupled", COUPLED_CODE),
     output:
         point="results/coupled/points/dp_{dp}/point.json",
         iterations="results/coupled/points/dp_{dp}/iterations.csv",
@@ -39,7 +39,7 @@ rule coupled_collapse:
     input:
         points=expand("results/coupled/points/dp_{dp}/point.json", dp=COUPLED_POINTS),
         case=COUPLED["case"],
-        code=COUPLED_CODE,
+        code=code_digest("coupled", COUPLED_CODE),
     output:
         csv="results/coupled/collapse.csv",
         md="results/coupled/collapse.md",

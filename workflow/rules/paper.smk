@@ -9,7 +9,7 @@ rule paper_figures:
     """The seed paper's figures and the assumptions table (results/paper/)."""
     input:
         cases=PAPER_CASES,
-        code=REDUCED_CODE + code("verification/paper_figures.py"),
+        code=code_digest("paper", REDUCED_CODE + code("verification/paper_figures.py")),
     output:
         figure4=report("results/paper/figure4.png", caption="../report/paper.rst",
                        category="The paper's figures", labels={"figure": "Figure 4"}),
@@ -35,7 +35,8 @@ rule materials_comparison:
     input:
         cases=[f"cases/paper/{n}.yaml" for n in
                ("baseline", "stiffness_sweep", "constriction_sweep")],
-        code=REDUCED_CODE + code("verification/materials.py", "verification/paper_figures.py"),
+        code=code_digest("materials", REDUCED_CODE + code("verification/materials.py",
+                                                           "verification/paper_figures.py")),
     output:
         table="results/materials/comparison.md",
         table_csv="results/materials/comparison.csv",
@@ -58,7 +59,7 @@ rule study_chunk:
     input:
         sweep=STUDY["file"],
         base=study_base(STUDY["file"]),
-        code=REDUCED_CODE,
+        code=code_digest("reduced", REDUCED_CODE),
     output:
         directory("results/study/chunks/{chunk}"),
     params:
@@ -77,7 +78,7 @@ rule study:
         chunks=expand("results/study/chunks/{chunk}", chunk=range(STUDY["chunks"])),
         sweep=STUDY["file"],
         base=study_base(STUDY["file"]),
-        code=REDUCED_CODE,
+        code=code_digest("reduced", REDUCED_CODE),
     output:
         table="results/study/sweep.csv",
         summary="results/study/summary.json",

@@ -52,7 +52,7 @@ properties:
     description: >
       level of the second (transient laminar) reference of `snakemake model_form` and of the
       primary runs it is set beside: a transient run costs about 8 times more per level
-      (4 times the cells, half the time step), so small by default (README)
+      (4 times the cells, half the time step), so small by default (docs/theory/cfd.md)
     enum: [small, medium, fine]
     default: small
   model_form_transient:
@@ -61,10 +61,10 @@ properties:
       transient section's (its keys and ranges): its average is continued up to 48
       flow-through times, the primary references' fallback up to the transient section's 24.
       The 2.5 ms baseline shape's laminar flow wanders with a period of about 20 flow-through
-      times: its halves are 1.2 % apart on 24, 0.76 % on 48 (README). Its runs are
+      times: its halves are 1.2 % apart on 24, 0.76 % on 48 (docs/theory/cfd.md). Its runs are
       pressure-driven, where PISO (1 outer corrector) has no wall-cell artefact: 3 outer
       passes moved the 17.5 ms shape's mean flow by 0.09 % (its halves are 0.6 % apart) at
-      twice the run time, 1,211 s instead of 564 s (README)
+      twice the run time, 1,211 s instead of 564 s (docs/theory/cfd.md)
     type: object
     default: {max_average_flow_throughs: 48.0, outer_correctors: 1}
   bfs_channels:
@@ -118,7 +118,7 @@ properties:
         description: >-
           mesh settings of the ring's channels over the mesh section's (keys and ranges of the
           mesh section): its throat is a hundredth of its inlet, so its upstream cells follow
-          the local gap (README: the CFD verification pipeline)
+          the local gap (docs/theory/cfd.md)
         type: object
         default: {upstream_cap_min_gaps: null}
   coupled:
@@ -231,7 +231,7 @@ properties:
           y+ max 0.6-0.8 at small (reported per run; 0.02 gave about 5); the runs stop on
           their settled outputs and mass conservation (solver.stop_tolerance,
           solver.continuity_tolerance), not on the pressure residual, which stalls near 5e-3
-          on these meshes (README: the CFD verification pipeline)
+          on these meshes (docs/theory/cfd.md)
         type: number
         exclusiveMinimum: 0
         maximum: 0.25
@@ -324,7 +324,7 @@ properties:
           Patel & Head 1969, J. Fluid Mech. 38:181; q/nu of about 650-1000), so every run
           below it is laminar; where steady laminar does not converge the run is transient
           laminar and time-averaged (transient). Above it the flow is transitional and
-          kOmegaSST is the primary reference, transient laminar the second (README)
+          kOmegaSST is the primary reference, transient laminar the second (docs/theory/cfd.md)
         type: number
         exclusiveMinimum: 0
         default: 1000.0
@@ -420,7 +420,7 @@ properties:
         description: >
           PIMPLE outer correctors per time step (1: PISO; more: SIMPLEC-consistent outer
           passes). Measured 2026-12-15 at level small (wall cells 0.3 % of the gap;
-          benchmarks/piso_wall_cells.py; README: known limits of the reference): on the
+          benchmarks/piso_wall_cells.py; docs/theory/cfd.md: known limits of the reference): on the
           prescribed-flow cosine bump at Re 100, with 1 the inlet pressure fluctuates by 62 %
           of its mean and its mean is 17 % below the steady solution's, with 3 it is steady to
           0.03 % and 0.18 % from it, in half the run time; on the envelope's time-averaged
