@@ -54,9 +54,9 @@ def solver_threads():
     """One BLAS thread for a solve, unless one of BLAS_THREAD_VARIABLES is set: the solver's
     linear algebra is small dense products and sparse LU, which threads do not speed up, and
     runs go parallel as processes (``--jobs``, Snakemake's jobs), where each run's BLAS
-    threads only contend with the others' (docs/theory/reduced-order.md: a sweep's runs 3.4x slower with
-    OpenBLAS's default threads on a 2-core machine). threadpoolctl sets it on the loaded
-    library, whatever was imported first."""
+    threads only contend with the others' (docs/theory/reduced-order.md: a sweep's runs
+    3.4x slower with OpenBLAS's default threads on a 2-core machine). threadpoolctl sets it
+    on the loaded library, whatever was imported first."""
     if any(v in os.environ for v in BLAS_THREAD_VARIABLES):
         return contextlib.nullcontext()
     from threadpoolctl import threadpool_limits
@@ -325,9 +325,9 @@ class CoupledModel:
         """The Craig-Bampton model of the velum on every unknown of its airway face (vertices
         and mid-edges: all the face load touches), reduced_model.reduction. A boundary of the
         vertices alone is statically exact there too, but misses the mid-edges' dynamics:
-        1.7 % of the peak flow off the full model on the baseline, against 0.4 % (docs/theory/reduced-order.md, "The
-        reduced-order velum"). Read from the store of reductions when it holds the very same
-        computation (reduced_model.reduction_cache)."""
+        1.7 % of the peak flow off the full model on the baseline, against 0.4 %
+        (docs/theory/reduced-order.md). Read from the store of reductions when it holds the
+        very same computation (reduced_model.reduction_cache)."""
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
         return cached_craig_bampton(M, D, K, self.solid.face_operators().R, mask, cutoff_hz)
 

@@ -20,7 +20,8 @@ TISSUE_DENSITY_KG_M3 = 1000.0
 #: (Fung, Biomechanics, 1993, ch. 7).
 DAMPING_RATIO = 0.1
 DAMPING_FREQUENCIES_HZ = (2.0, 40.0)
-#: FE element size; the baseline's outputs change < 0.1 % from 1.25 to 0.6 mm (docs/guide/keys.md, docs/theory/model.md).
+#: FE element size; the baseline's outputs change < 0.1 % from 1.25 to 0.6 mm
+#: (docs/theory/model.md).
 MESH_SIZE_M = 1.0e-3
 #: Pressure on the velum's non-airway faces (docs/theory/model.md).
 OTHER_FACES_PRESSURE = "upstream"
@@ -28,8 +29,8 @@ OTHER_FACES_PRESSURE = "upstream"
 #: against the other faces' pressure) or only up to it. The seed paper integrates its eq. 4
 #: "up to the flow separation point" (sec. 4), where eq. 4 holds; past it its flow has p = p2
 #: ("the pressure recovery past the flow separation point is so small that it can in general
-#: be neglected"), which the face there still feels, as the CFD's wall pressure shows (docs/theory/model.md,
-#: "Why the paper says hypopnea").
+#: be neglected"), which the face there still feels, as the CFD's wall pressure shows
+#: (docs/theory/model.md, "Why the paper says hypopnea").
 LOAD_PAST_SEPARATION = True
 #: Initial minimum gap of the default outline (docs/theory/model.md).
 MIN_GAP_M = 5e-3

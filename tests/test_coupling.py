@@ -185,7 +185,8 @@ def test_breath_measures_of_a_channel_that_closes_half_way():
 
 def test_a_solve_runs_on_one_blas_thread_unless_the_user_says_otherwise(monkeypatch):
     """reduced_model.coupling.solver_threads: one BLAS thread in a solve (a sweep's runs were
-    3.4x slower with OpenBLAS's default threads, docs/theory/reduced-order.md), the user's setting kept."""
+    3.4x slower with OpenBLAS's default threads, docs/theory/reduced-order.md), the user's
+    setting kept."""
     from threadpoolctl import threadpool_info
 
     from reduced_model.coupling import BLAS_THREAD_VARIABLES, solver_threads

@@ -64,9 +64,9 @@ def baselines():
 
 def test_the_finite_strain_velum_keeps_its_length_and_area(baselines):
     """Under the baseline's large rotation the linear body appears to stretch: its face
-    reaches 33.8 mm along the airway from a 31 mm outline (9 % longer, docs/theory/finite-strain.md, "The velum in
-    its real regime"); the neo-Hookean one reaches 31.1 mm (within 1 %) and keeps its area
-    within 0.5 % (measured 0.13 %; nu = 0.49: volumetric strain ~ p / lambda)."""
+    reaches 33.8 mm along the airway from a 31 mm outline (9 % longer,
+    docs/theory/finite-strain.md); the neo-Hookean one reaches 31.1 mm (within 1 %) and keeps
+    its area within 0.5 % (measured 0.13 %; nu = 0.49: volumetric strain ~ p / lambda)."""
     extents = {}
     for material, result in baselines.items():
         model = result.model

@@ -208,8 +208,9 @@ def test_an_unsettled_average_is_continued_on_a_doubled_window(tmp_path, monkeyp
 
 def test_the_second_reference_averages_longer_than_the_primary_fallback():
     """The second reference runs with model_form_transient over the transient section: up to
-    48 flow-through times (the 2.5 ms baseline shape settles there, docs/theory/cfd.md) with PISO (its
-    runs are pressure-driven: docs/theory/cfd.md, known limits), the rest of the section, and the primary
+    48 flow-through times (the 2.5 ms baseline shape settles there, docs/theory/cfd.md)
+    with PISO (its runs are pressure-driven: docs/theory/cfd.md, known limits), the rest of
+    the section, and the primary
     references' 24 with 3 outer correctors, as configured; a key the transient section does
     not have is refused."""
     from pipeline.params import second_reference_transient
