@@ -36,8 +36,8 @@ def test_run_writes_every_output(run_dir):
                 "volume_ratio", "min_gap_m", "classification", "wall_time_s"):
         assert key in summary
     # The velum reaches the wall at t ~ 21 ms (docs/theory/model.md) and the airway stays
-    # shut for most of these 50 ms: measured volume ratio 0.20, closed 85 % of the driven time, so a hypopnea
-    # (0.1 < volume ratio <= 0.5) with full flow limitation.
+    # shut for most of these 50 ms: measured volume ratio 0.20, closed 85 % of the driven
+    # time, so a hypopnea (0.1 < volume ratio <= 0.5) with full flow limitation.
     assert summary["classification"] == "hypopnea"
     assert 0.1 < summary["volume_ratio"] <= 0.5 and summary["min_gap_m"] == 0.0
     assert summary["negative_effort_dependence"] == pytest.approx(1.0)
