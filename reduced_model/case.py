@@ -86,20 +86,21 @@ SCHEMA = {
         "name": _doc("name of the run, used in messages and the progress bar",
                      {"type": "string"}),
         "velum": {"type": "object", "additionalProperties": False, "properties": {
-            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9, doc=(
-                "Young's modulus E of the velum (Pa); seed paper sec. 3: 10 kPa")),
+            "youngs_modulus_pa": _number(minimum=100, maximum=1e9, doc=(
+                "Young's modulus E of the velum (Pa); seed paper sec. 3: 10 kPa; soft tissues "
+                "from about 100 Pa (brain) up")),
             "poisson_ratio": _number(minimum=0, exclusive_max=0.5, doc=(
                 "Poisson's ratio; seed paper sec. 3: 'close to 0.5' (0 runs: the mixed "
                 "form's lambda -> 0 limit)")),
             "material": _doc("small strain (linear, the seed paper's assumption) or finite "
                              "strain (neo_hookean; always the full FE model)",
                              {"enum": list(MATERIALS)}),
-            "density_kg_m3": _number(exclusive_min=0, maximum=1e5, doc=(
-                "tissue density (kg/m3): soft tissue, mostly water")),
+            "density_kg_m3": _number(minimum=100, maximum=1e4, doc=(
+                "tissue density (kg/m3): soft tissue, mostly water (1000-1100)")),
             "damping_ratio": _number(minimum=0, maximum=2, doc=(
                 "Rayleigh damping ratio at 2 and 40 Hz, spanning the velum's lowest modes; "
                 "soft-tissue loss factors 0.1-0.3 (Fung, Biomechanics, 1993, ch. 7)")),
-            "mesh_size_m": _number(exclusive_min=0, maximum=0.01, doc=(
+            "mesh_size_m": _number(minimum=1e-5, maximum=0.01, doc=(
                 "FE element size (m); the baseline's outputs change < 0.1 % from 1.25 to "
                 "0.6 mm")),
             "other_faces_pressure": _doc(
@@ -123,11 +124,11 @@ SCHEMA = {
                          "description": "the default outline's shape (our assumptions: the "
                                         "seed paper gives no coordinates)",
                          "properties": {
-                "length_m": _number(exclusive_min=0, maximum=0.2, doc=(
+                "length_m": _number(minimum=5e-3, maximum=0.2, doc=(
                     "velum length (m); seed paper sec. 3: 'of order of 30 mm'")),
-                "root_thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+                "root_thickness_m": _number(minimum=2e-4, maximum=0.05, doc=(
                     "thickness at the palate (m); with the tip's, the seed's 5 mm mean")),
-                "tip_thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+                "tip_thickness_m": _number(minimum=2e-4, maximum=0.05, doc=(
                     "thickness at the tip (m)")),
                 "throat_fraction": _number(exclusive_min=0, maximum=1, doc=(
                     "where the face's closest point to the wall lies, as a fraction of the "
@@ -144,17 +145,17 @@ SCHEMA = {
                               "outline's own, 5 mm for the default one); a custom outline is "
                               "shifted to reach it",
                               {"anyOf": [{"type": "null"},
-                                         _number(exclusive_min=0, maximum=0.05)]}),
-            "depth_m": _number(exclusive_min=0, maximum=0.2, doc=(
+                                         _number(minimum=1e-5, maximum=0.05)]}),
+            "depth_m": _number(minimum=1e-3, maximum=0.2, doc=(
                 "frontal width over which forces are integrated (m); seed paper sec. 3: "
                 "30 mm")),
             "wall": _doc("the rigid pharyngeal wall: flat (y = 0) or a polyline of [x, y] "
                          "points", {"anyOf": [{"enum": ["flat"]}, _POINTS]})}},
         "fluid": {"type": "object", "additionalProperties": False, "properties": {
-            "density_kg_m3": _number(exclusive_min=0, maximum=100, doc=(
-                "air density (kg/m3), room temperature")),
-            "kinematic_viscosity_m2_s": _number(exclusive_min=0, maximum=1, doc=(
-                "air kinematic viscosity (m2/s), room temperature"))}},
+            "density_kg_m3": _number(minimum=0.05, maximum=20, doc=(
+                "air density (kg/m3), room temperature: 1.2 (heliox 0.4)")),
+            "kinematic_viscosity_m2_s": _number(minimum=1e-7, maximum=1e-3, doc=(
+                "air kinematic viscosity (m2/s), room temperature: 1.5e-5 (heliox 1.2e-4)"))}},
         "flow": {"type": "object", "additionalProperties": False, "properties": {
             "model": _doc("the flow theory (reduced_model/flow/); paper: the seed's eqs. 3-4",
                           {"enum": list(FLOW_MODELS)}),
@@ -164,16 +165,18 @@ SCHEMA = {
                 "Thwaites' lambda at which boundary_layer separates (Thwaites 1949; White, "
                 "Viscous Fluid Flow, sec. 4-6.6)"))}},
         "drive": {"type": "object", "additionalProperties": False, "properties": {
-            "pmax_pa": _number(minimum=-1e4, maximum=1e4, doc=(
-                "peak of dp(t) = pmax sin(2 pi f t) (Pa); seed paper sec. 5: 800 Pa")),
+            "pmax_pa": _doc(
+                "peak of dp(t) = pmax sin(2 pi f t) (Pa), not 0; seed paper sec. 5: 800 Pa; "
+                "negative: an expiration, measured on the expiratory flow",
+                {**_number(minimum=-1e4, maximum=1e4), "not": {"const": 0}}),
             "frequency_hz": _number(exclusive_min=0, maximum=100, doc=(
                 "f of the drive (Hz); the seed's sin(4 pi t): 2 Hz")),
-            "duration_s": _number(exclusive_min=0, maximum=60, doc=(
+            "duration_s": _number(minimum=1e-3, maximum=60, doc=(
                 "simulated time (s); the seed's half period: 0.25 s"))}},
         "solver": {"type": "object", "additionalProperties": False, "properties": {
-            "rtol": _number(exclusive_min=0, maximum=0.1, doc=(
+            "rtol": _number(minimum=1e-8, maximum=0.1, doc=(
                 "local error tolerance of the adaptive time integration")),
-            "atol_m": _number(exclusive_min=0, maximum=1e-3, doc=(
+            "atol_m": _number(minimum=1e-12, maximum=1e-3, doc=(
                 "absolute displacement floor of the error estimate (m)")),
             "rho_inf": _number(minimum=0, maximum=1, doc=(
                 "generalized-alpha spectral radius at infinity (Chung & Hulbert 1993)")),
@@ -182,19 +185,19 @@ SCHEMA = {
                               {"type": "integer", "minimum": 10, "maximum": 10_000_000}),
             "reduction": _doc("the velum in time: craig_bampton (reduced-order model) or none "
                               "(the full FE model)", {"enum": list(REDUCTIONS)}),
-            "reduction_cutoff_hz": _number(exclusive_min=0, maximum=1e6, doc=(
+            "reduction_cutoff_hz": _number(minimum=1, maximum=1e6, doc=(
                 "fixed-interface modes kept by the reduction (Hz); more than 200 modes is "
                 "refused"))}},
         "output": {"type": "object", "additionalProperties": False, "properties": {
-            "shape_interval_s": _number(exclusive_min=0, maximum=60, doc=(
+            "shape_interval_s": _number(minimum=1e-4, maximum=60, doc=(
                 "interval of exported shapes, VTU files and snapshots (s)"))}},
         "ring": {"type": ["object", "null"], "additionalProperties": False,
                  "description": "the in-vitro set-up's latex ring instead of a velum "
                                 "(docs: the in-vitro set-up, sources of each default)",
                  "properties": {
-            "radius_m": _number(exclusive_min=0, maximum=0.2, doc=(
+            "radius_m": _number(minimum=1e-3, maximum=0.2, doc=(
                 "outer radius of the latex tube (m)")),
-            "thickness_m": _number(exclusive_min=0, maximum=0.05, doc=(
+            "thickness_m": _number(minimum=1e-5, maximum=0.05, doc=(
                 "latex wall thickness (m)")),
             "internal_pressure_pa": _number(minimum=-1e5, maximum=1e5, doc=(
                 "water pressure at rest (Pa); not published")),
@@ -202,17 +205,17 @@ SCHEMA = {
                           {"enum": list(WATER_MODELS)}),
             "attached_half_angle_deg": _number(exclusive_min=0, exclusive_max=90, doc=(
                 "half-angle of the clamped arc on the ring's top (deg); our assumption")),
-            "youngs_modulus_pa": _number(exclusive_min=0, maximum=1e9, doc=(
+            "youngs_modulus_pa": _number(minimum=1e3, maximum=1e9, doc=(
                 "latex Young's modulus (Pa)")),
             "poisson_ratio": _number(minimum=0, exclusive_max=0.5, doc=(
                 "latex Poisson's ratio; rubber is nearly incompressible")),
             "material": _doc("the ring's material (finite strain only)",
                              {"enum": ["neo_hookean"]}),
-            "density_kg_m3": _number(exclusive_min=0, maximum=1e5, doc=(
+            "density_kg_m3": _number(minimum=100, maximum=1e4, doc=(
                 "latex density (kg/m3); not published")),
             "damping_ratio": _number(minimum=0, maximum=2, doc=(
                 "Rayleigh damping ratio; the velum's, not published")),
-            "mesh_size_m": _number(exclusive_min=0, maximum=0.01, doc=(
+            "mesh_size_m": _number(minimum=1e-5, maximum=0.01, doc=(
                 "FE element size (m)"))}},
     },
 }
@@ -265,6 +268,9 @@ class CaseError(InputError):
 
 
 def _allowed(schema: dict) -> str:
+    if "not" in schema and "const" in schema["not"]:
+        rest = {k: v for k, v in schema.items() if k != "not"}
+        return f"{_allowed(rest)} other than {schema['not']['const']!r}"
     if "anyOf" in schema:
         return " or ".join(_allowed(s) for s in schema["anyOf"])
     if "enum" in schema:
@@ -422,13 +428,27 @@ def read_points_csv(path: Path, source: str) -> np.ndarray:
     if not path.is_file():
         raise CaseError(f"{source}: key 'velum.outline': no such file {path}")
     try:
-        lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
+        lines = [ln for ln in path.read_text(encoding="utf-8").splitlines() if ln.strip()]
+    except UnicodeDecodeError:
+        raise CaseError(f"{source}: key 'velum.outline': {path} is not UTF-8 text (a CSV of "
+                        "x, y in metres)") from None
+    try:
         start = 0 if lines and _is_number(lines[0].split(",")[0]) else 1
         points = np.array([[float(v) for v in ln.split(",")[:2]] for ln in lines[start:]])
     except ValueError as exc:
         raise CaseError(f"{source}: key 'velum.outline': {path} is not two numeric columns "
                         f"x, y ({exc})") from None
+    if len(points) < MIN_OUTLINE_POINTS or points.ndim != 2 or points.shape[1] != 2:
+        raise CaseError(f"{source}: key 'velum.outline': {path} holds {len(points)} point(s) "
+                        f"of x, y; an outline needs at least {MIN_OUTLINE_POINTS}")
+    if not np.all(np.isfinite(points)):
+        raise CaseError(f"{source}: key 'velum.outline': {path} holds a NaN or infinite "
+                        "coordinate")
     return points
+
+
+#: A polygon needs three vertices.
+MIN_OUTLINE_POINTS = 3
 
 
 def _is_number(text: str) -> bool:

@@ -43,8 +43,10 @@ def _run(args) -> int:
     from reduced_model.output import output_lock, run_warnings, write_run
     from reduced_model.runner import run_case
 
+    from reduced_model.output import resolved_destination
+
+    out = resolved_destination(args.out)
     case = load_case(args.case, overrides=args.set)
-    out = Path(args.out)
     duration = case.get("drive.duration_s")
     with output_lock(out):
         with tqdm(total=duration, desc=case.config["name"], unit="s sim", disable=args.quiet,
@@ -61,7 +63,8 @@ def _run(args) -> int:
               "(raise solver.max_steps to go on)", file=sys.stderr)
         return 1
     m = result.measures
-    print(f"{case.config['name']}: {result.classification}; airflow left "
+    breath = " (an expiration)" if m.get("breath") == "expiration" else ""
+    print(f"{case.config['name']}{breath}: {result.classification}; airflow left "
           f"{m['volume_ratio'] or 0:.2f} of the rigid airway's, peak flow "
           f"{m['peak_flow_m3s'] * 1e3:.3f} L/s (rigid {m['rigid_peak_flow_m3s'] * 1e3:.3f} L/s), "
           f"NED {m['negative_effort_dependence'] or 0:.2f}; {result.run.stats.accepted} steps in "
@@ -78,8 +81,10 @@ def _sweep(args) -> int:
 
     if args.jobs < 1:
         raise InputError(f"--jobs {args.jobs}: allowed: an integer >= 1")
+    from reduced_model.output import resolved_destination
+
     plan = load_sweep(Path(args.sweep))
-    out = Path(args.out)
+    out = resolved_destination(args.out)
     runs = None
     if args.chunk:
         try:
@@ -211,12 +216,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from reduced_model.processes import Terminated, terminate_as_interrupt
+
     args = build_parser().parse_args(argv)
+    if argv is None:  # the program itself, not a caller in Python: SIGTERM ends it as Ctrl-C
+        terminate_as_interrupt()
     try:
         return args.func(args)
     except (InputError, FileFormatError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("terminated: nothing was written", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("interrupted: nothing was written", file=sys.stderr)
         return 130

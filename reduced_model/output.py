@@ -27,13 +27,60 @@ TIMESERIES_COLUMNS = ["t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "a_min_m2", 
                       "cavity_pressure_pa"]
 
 
+#: The file that marks a folder as this program's result (a run's or a sweep's): only such a
+#: folder (or an empty one) is ever replaced or written into.
+RESULT_MARKER = ".reduced-model-result"
+#: What a result folder made before the marker existed holds (kept replaceable).
+LEGACY_RESULT_FILES = (("summary.json", "timeseries.csv"), ("plan.json", "sweep.csv"))
+#: Longest folder name most file systems take (bytes).
+MAX_NAME_BYTES = 255
+
+
+def mark_result_folder(folder: Path) -> None:
+    """Write the marker that makes ``folder`` replaceable by a later result."""
+    (Path(folder) / RESULT_MARKER).write_text(
+        "a result folder of reduced-model: a new result may replace it as a whole\n")
+
+
+def is_result_folder(folder: Path) -> bool:
+    """Whether ``folder`` is a result folder of this program (its marker, or the files of an
+    older one), which a new result may replace."""
+    folder = Path(folder)
+    if (folder / RESULT_MARKER).is_file():
+        return True
+    return any(all((folder / f).is_file() for f in files) for files in LEGACY_RESULT_FILES)
+
+
+def resolved_destination(out) -> Path:
+    """The output folder ``out`` names: a symbolic link is followed (its target is written,
+    the link kept); '', '.', '..' and names the file system refuses are refused."""
+    text = str(out)
+    path = Path(text)
+    if not text.strip() or path.name in ("", ".", "..") or text.rstrip("/") in (".", ".."):
+        raise InputError(f"--out {text!r}: name a folder of its own (not '', '.' or '..'): the "
+                         "results replace that folder as a whole")
+    if "\x00" in text:
+        raise InputError("--out: a name with a NUL character")
+    if len(path.name.encode()) > MAX_NAME_BYTES:
+        raise InputError(f"--out {text[:40]}...: a name of {len(path.name.encode())} bytes; "
+                         f"the file system allows {MAX_NAME_BYTES}")
+    if path.is_symlink():
+        path = path.resolve()
+    return path
+
+
 def check_destination(out: Path) -> None:
-    """Refuse, before any work, an output folder that cannot be one: an existing file, or a
+    """Refuse, before any work, an output folder that cannot be one: an existing file, a folder
+    that holds anything but an earlier result of this program (it is never replaced), or a
     place where no folder can be made or written."""
-    out = Path(out)
+    out = resolved_destination(out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: an existing file, not a folder; give a folder (an "
                          "existing result folder is replaced as a whole, a file never)")
+    if out.is_dir() and any(out.iterdir()) and not is_result_folder(out):
+        raise InputError(f"--out {out}: a folder that is not a result of reduced-model (no "
+                         f"{RESULT_MARKER}) and is not empty; its files are never replaced: "
+                         "give a new or an empty folder")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         probe = tempfile.mkdtemp(prefix=f".{out.name}.probe-", dir=out.parent)
@@ -42,12 +89,54 @@ def check_destination(out: Path) -> None:
         raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
 
 
+def process_start(pid: int) -> str | None:
+    """The start time of process ``pid`` (clock ticks since boot, /proc/PID/stat field 22):
+    with the PID, what tells a live lock holder from a later process that reuses its number."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rsplit(")", 1)[-1].split()[19]
+
+
+def lock_holder_alive(text: str) -> int | None:
+    """The PID of a lock's holder if that very process still runs (the same PID and start
+    time), else None."""
+    parts = text.split()
+    try:
+        pid = int(parts[0]) if parts else 0
+    except ValueError:
+        return None
+    if not pid or not _alive(pid):
+        return None
+    started = parts[1] if len(parts) > 1 else None
+    now = process_start(pid)
+    if started is not None and now is not None and started != now:
+        return None  # the PID now belongs to another process
+    return pid
+
+
+def remove_leftovers(out: Path) -> list[Path]:
+    """The partial, old and probe folders a killed run of ``out`` left beside it (only called
+    while this run holds the lock: no other run writes them)."""
+    gone = []
+    for pattern in (f".{out.name}.partial-*", f".{out.name}.old-*", f".{out.name}.probe-*"):
+        for leftover in out.parent.glob(pattern):
+            if leftover.is_symlink() or leftover.is_file():
+                leftover.unlink(missing_ok=True)
+            else:
+                shutil.rmtree(leftover, ignore_errors=True)
+            gone.append(leftover)
+    return gone
+
+
 @contextmanager
 def output_lock(out: Path):
     """Check the output place (:func:`check_destination`), then hold ``.NAME.lock`` beside it
-    for the whole run: a second run writing the same folder is refused (unless the first
-    one's process is gone: a stale lock)."""
-    out = Path(out)
+    for the whole run: a second run writing the same folder is refused, unless the first one's
+    process is gone (a stale lock: its PID dead, or reused by another process, told by its start
+    time); what a killed run left (a partial folder) is removed."""
+    out = resolved_destination(out)
     check_destination(out)
     lock = out.parent / f".{out.name}.lock"
     for _ in range(2):
@@ -56,18 +145,19 @@ def output_lock(out: Path):
             break
         except FileExistsError:
             try:
-                pid = int(lock.read_text().strip() or 0)
-            except (OSError, ValueError):
-                pid = 0
-            if pid and _alive(pid):
-                raise InputError(f"--out {out}: another run (process {pid}) is writing this "
+                holder = lock_holder_alive(lock.read_text())
+            except OSError:
+                holder = None
+            if holder:
+                raise InputError(f"--out {out}: another run (process {holder}) is writing this "
                                  f"folder; wait for it or choose another (lock {lock})") from None
             lock.unlink(missing_ok=True)
     else:
         raise InputError(f"--out {out}: cannot take the lock {lock}")
     with os.fdopen(fd, "w") as handle:
-        handle.write(str(os.getpid()))
+        handle.write(f"{os.getpid()} {process_start(os.getpid()) or ''}".strip())
     try:
+        remove_leftovers(out)
         yield
     finally:
         lock.unlink(missing_ok=True)
@@ -93,10 +183,11 @@ def _umask() -> int:
 def staged_directory(out: Path):
     """Yield a temporary folder that replaces ``out`` only if the block succeeds; it gets the
     user's usual permissions (0777 less the umask), not mkdtemp's 0700."""
-    out = Path(out)
+    out = resolved_destination(out)
     check_destination(out)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     os.chmod(stage, 0o777 & ~_umask())
+    mark_result_folder(stage)
     try:
         yield stage
     except BaseException:
@@ -467,4 +558,4 @@ def write_run(result, out: Path, figures: bool = True) -> Path:
         if figures:
             write_figures(result, stage / "figures")
         (stage / "summary.json").write_text(json.dumps(summary_document(result), indent=2))
-    return Path(out)
+    return resolved_destination(out)

@@ -286,10 +286,14 @@ def _run_case(case: Case, progress=None) -> CaseResult:
     except ReductionError as exc:
         raise CaseError(f"{case.source}: key 'solver.reduction_cutoff_hz': {exc}") from None
     records = run.records
-    measures = breath_measures([r.t_s for r in records], [r.dp_pa for r in records],
-                               [r.flow.flow_m3s for r in records],
-                               [r.rigid_flow_m3s for r in records],
+    # A negative drive is an expiration: its breath is measured on the expiratory flow, the
+    # signs of dp and of the flows turned, so that its measures mean what an inspiration's do.
+    sign = 1.0 if case.get("drive.pmax_pa") > 0 else -1.0
+    measures = breath_measures([r.t_s for r in records], [sign * r.dp_pa for r in records],
+                               [sign * r.flow.flow_m3s for r in records],
+                               [sign * r.rigid_flow_m3s for r in records],
                                [r.flow.closed for r in records])
+    measures["breath"] = "inspiration" if sign > 0 else "expiration"
     # A run stopped by its step budget covers only part of the drive: no verdict on it.
     classification = "stopped" if run.stats.stopped else classify(measures)
     return CaseResult(case=case, model=model, drive=drive, run=run, output_times=times,

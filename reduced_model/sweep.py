@@ -44,7 +44,8 @@ import numpy as np
 from reduced_model.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import CLASSES
-from reduced_model.output import run_warnings, timeseries_rows
+from reduced_model.output import mark_result_folder, run_warnings, timeseries_rows
+from reduced_model.processes import die_with_parent
 from reduced_model.runner import run_case
 from reduced_model.sweep_plots import MAX_DRAWN_SERIES
 
@@ -305,6 +306,7 @@ def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    mark_result_folder(out)
     plan_file = out / "plan.json"
     document = _plan_document(plan)
     if plan_file.exists():
@@ -348,7 +350,8 @@ def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
             bar.update()
 
         if jobs > 1 and len(todo) > 1:
-            with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            with multiprocessing.get_context("fork").Pool(jobs, initializer=die_with_parent) \
+                    as pool:
                 for item in pool.imap_unordered(_run_one, todo, chunksize=1):
                     finished(*item)
         else:
@@ -384,6 +387,7 @@ def merge(plan: SweepPlan, chunk_dirs: list[Path], out: Path) -> None:
 
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
+    mark_result_folder(out)
     done: dict[int, dict] = {}
     for chunk in chunk_dirs:
         chunk = Path(chunk)

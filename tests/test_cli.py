@@ -62,7 +62,7 @@ def test_run_writes_every_output(run_dir):
 
 @pytest.mark.parametrize("args, message", [
     (["--set", "velum.youngs_modulus=5"], "unknown key 'velum.youngs_modulus'"),
-    (["--set", "velum.youngs_modulus_pa=-5"], r"velum.youngs_modulus_pa.*\(0, 1e\+09\]"),
+    (["--set", "velum.youngs_modulus_pa=-5"], r"velum.youngs_modulus_pa.*\[100, 1e\+09\]"),
     (["--set", "velum.poisson_ratio=0.5"], r"velum.poisson_ratio.*\[0, 0.5\)"),
     (["--set", "drive.pmax_pa=lots"], "drive.pmax_pa"),
     (["--set", "airway.min_gap_m=0"], "airway.min_gap_m"),

@@ -41,13 +41,10 @@ def _die_with_parent() -> None:
     """In the child, before exec: its own session (so a kill of the group reaches every rank)
     and SIGKILL when the process that started it dies, however it dies (Linux prctl
     PR_SET_PDEATHSIG): a hard kill of the pipeline leaves no solver running."""
-    os.setsid()
-    try:
-        import ctypes
+    from reduced_model.processes import die_with_parent
 
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
+    os.setsid()
+    die_with_parent(signal.SIGKILL)
 
 
 def run_foam(args: list[str], case: Path, log_name: str, timeout_s: float = 3600,

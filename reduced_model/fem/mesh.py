@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import resource
+import signal
 import threading
 from contextlib import contextmanager
 
@@ -19,8 +20,10 @@ def gmsh_session():
     process's stack limit put back: gmsh.initialize lifts it to unlimited, which every program
     started from this process then inherits, and there glibc gives new threads small stacks,
     on which OpenBLAS's threaded LAPACK (numpy.linalg.inv of the reduced velum) crashed in the
-    Snakemake jobs a test started after meshing in-process."""
+    Snakemake jobs a test started after meshing in-process; and the signal handlers put back,
+    which gmsh resets."""
     stack_limit = resource.getrlimit(resource.RLIMIT_STACK)
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGINT)}
     gmsh.initialize(interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
@@ -28,6 +31,12 @@ def gmsh_session():
     finally:
         gmsh.finalize()
         resource.setrlimit(resource.RLIMIT_STACK, stack_limit)
+        # gmsh sets the process's SIGTERM disposition back to the default in C, behind
+        # Python's back (signal.getsignal still shows the handler): set them again
+        if threading.current_thread() is threading.main_thread():
+            for signum, handler in handlers.items():
+                if handler is not None:
+                    signal.signal(signum, handler)
 
 
 def edge_boundary_name(edge: int) -> str:

@@ -1,0 +1,203 @@
+"""Nothing lost, no nonsense called a result: the user's folders, refused inputs, kills."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from reduced_model.cli import main
+from reduced_model.output import RESULT_MARKER, lock_holder_alive, process_start
+
+BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"
+SHORT = ["--set", "drive.duration_s=0.02", "--set", "velum.mesh_size_m=0.002", "--quiet",
+         "--no-figures"]
+
+
+def test_a_folder_that_is_not_a_result_is_never_replaced(tmp_path, capsys):
+    thesis = tmp_path / "thesis"
+    thesis.mkdir()
+    (thesis / "thesis.tex").write_text("\\chapter{Three years}")
+    assert main(["run", str(BASELINE), "--out", str(thesis), *SHORT]) == 2
+    assert "not a result of reduced-model" in capsys.readouterr().err
+    assert (thesis / "thesis.tex").read_text() == "\\chapter{Three years}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis"]
+
+
+def test_a_result_folder_is_replaced_and_marked(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 0
+    assert (out / RESULT_MARKER).is_file()
+    (out / "stale.txt").write_text("from the run before")
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 0
+    assert not (out / "stale.txt").exists() and (out / "summary.json").is_file()
+
+
+def test_an_empty_folder_is_written(tmp_path):
+    out = tmp_path / "empty"
+    out.mkdir()
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 0
+    assert (out / "summary.json").is_file()
+
+
+def test_a_symlinked_out_is_followed_and_kept(tmp_path):
+    target = tmp_path / "target"
+    link = tmp_path / "link"
+    link.symlink_to(target, target_is_directory=True)
+    assert main(["run", str(BASELINE), "--out", str(link), *SHORT]) == 0
+    assert link.is_symlink() and (target / "summary.json").is_file()
+    assert main(["run", str(BASELINE), "--out", str(link), *SHORT]) == 0
+    assert link.is_symlink() and (target / "summary.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "target"]
+
+
+@pytest.mark.parametrize("name", ["", ".", "..", "x" * 300])
+def test_names_that_are_no_folder_of_their_own_are_refused_before_work(tmp_path, capsys,
+                                                                       monkeypatch, name):
+    monkeypatch.chdir(tmp_path)
+    start = time.perf_counter()
+    assert main(["run", str(BASELINE), "--out", name, *SHORT]) == 2
+    assert time.perf_counter() - start < 3.0, "the refusal came after the run"
+    assert "--out" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_killed_runs_lock_and_partial_folder_are_cleaned_by_the_next_run(tmp_path):
+    out = tmp_path / "run"
+    (tmp_path / ".run.lock").write_text("999999999 1")  # a dead process's lock
+    partial = tmp_path / ".run.partial-abc123"
+    partial.mkdir()
+    (partial / "timeseries.csv").write_text("t_s\n")
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_lock_is_judged_by_its_process_and_its_start_time():
+    me = os.getpid()
+    assert lock_holder_alive(f"{me} {process_start(me)}") == me
+    # the same PID with another start time: a later process reusing the number
+    assert lock_holder_alive(f"{me} 1") is None
+    assert lock_holder_alive("999999999 1") is None
+    assert lock_holder_alive("") is None and lock_holder_alive("junk") is None
+
+
+def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "reduced_model", "run", str(BASELINE),
+                             "--out", str(out), "--quiet", "--set", "drive.duration_s=2.0"],
+                            stderr=subprocess.PIPE, text=True)
+    lock = tmp_path / ".run.lock"
+    for _ in range(600):
+        if lock.exists() or proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    assert lock.exists(), "the run never started"
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines() == ["terminated: nothing was written"]
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_a_killed_sweeps_workers_end_with_it(tmp_path):
+    """SIGKILL of a sweep's main process: its pool workers die with it (PR_SET_PDEATHSIG)."""
+    import yaml
+
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(yaml.safe_dump({"name": "kill", "base": str(BASELINE),
+                                     "vary": {"velum.youngs_modulus_pa": [1e4, 2e4, 3e4, 4e4]},
+                                     "set": {"drive.duration_s": 1.0}}))
+    proc = subprocess.Popen([sys.executable, "-m", "reduced_model", "sweep", str(sweep),
+                             "--out", str(tmp_path / "out"), "--jobs", "2", "--quiet"])
+    children = []
+    for _ in range(300):
+        children = [int(p) for p in Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+                    .read_text().split()] if Path(f"/proc/{proc.pid}").exists() else []
+        if len(children) >= 2:
+            break
+        time.sleep(0.1)
+    assert len(children) >= 2, "the pool never started"
+    proc.kill()
+    proc.wait()
+    time.sleep(5)
+    alive = [c for c in children if Path(f"/proc/{c}").exists()
+             and "Z" not in Path(f"/proc/{c}/stat").read_text().rsplit(")", 1)[-1].split()[0]]
+    assert not alive, alive
+
+
+@pytest.mark.parametrize("text, message", [
+    ("velum:\n  youngs_modulus_pa: 1e4\n  youngs_modulus_pa: 2e4\n", "given twice"),
+    ("drive: {pmax_pa: 800}\ndrive: {pmax_pa: 900}\n", "given twice"),
+    ("", "empty"),
+    ("# nothing but a comment\n", "holds no YAML content"),
+])
+def test_case_files_that_cannot_mean_one_thing_are_refused(tmp_path, capsys, text, message):
+    case = tmp_path / "case.yaml"
+    case.write_text(text)
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert str(case) in err and message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("data, message", [
+    ("velum: {}\n".encode("utf-16"), "binary file"),
+    (b"\xff\xfe\x00\x01\x02", "binary file"),
+    ("name: café\n".encode("latin-1"), "not UTF-8 text"),
+])
+def test_binary_and_foreign_encodings_are_refused(tmp_path, capsys, data, message):
+    case = tmp_path / "case.yaml"
+    case.write_bytes(data)
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert str(case) in err and message in err
+
+
+@pytest.mark.parametrize("csv_text", ["", "x_m,y_m\n", "x_m,y_m\n0,0\n0.01,0\n"])
+def test_an_outline_with_too_few_points_is_refused(tmp_path, capsys, csv_text):
+    (tmp_path / "velum.csv").write_text(csv_text)
+    case = tmp_path / "case.yaml"
+    case.write_text("velum: {outline: velum.csv, attached_edges: [0], airway_edges: [1]}\n")
+    assert main(["run", str(case), "--out", str(tmp_path / "out"), *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert "velum.outline" in err and "at least 3" in err
+
+
+@pytest.mark.parametrize("override, key", [
+    ("velum.youngs_modulus_pa=1e-300", "velum.youngs_modulus_pa"),
+    ("velum.density_kg_m3=1e-300", "velum.density_kg_m3"),
+    ("velum.density_kg_m3=1e-9", "velum.density_kg_m3"),
+    ("output.shape_interval_s=1e-300", "output.shape_interval_s"),
+    ("airway.min_gap_m=1e-300", "airway.min_gap_m"),
+    ("airway.min_gap_m=1e-9", "airway.min_gap_m"),
+    ("airway.depth_m=1e-300", "airway.depth_m"),
+    ("fluid.density_kg_m3=1e-9", "fluid.density_kg_m3"),
+    ("fluid.density_kg_m3=1e-300", "fluid.density_kg_m3"),
+    ("fluid.kinematic_viscosity_m2_s=15", "fluid.kinematic_viscosity_m2_s"),
+    ("drive.pmax_pa=0", "drive.pmax_pa"),
+    ("drive.duration_s=1e-300", "drive.duration_s"),
+    ("drive.duration_s=1e-9", "drive.duration_s"),
+    ("velum.geometry.length_m=1e-300", "velum.geometry.length_m"),
+])
+def test_implausible_values_are_refused_naming_the_key_and_range(tmp_path, capsys, override,
+                                                                  key):
+    start = time.perf_counter()
+    assert main(["run", str(BASELINE), "--out", str(tmp_path / "o"), *SHORT, "--set",
+                 override]) == 2
+    assert time.perf_counter() - start < 3.0, "the refusal came after real work"
+    err = capsys.readouterr().err
+    assert f"'{key}'" in err and "allowed" in err and "Traceback" not in err
+
+
+def test_a_negative_effort_is_an_expiration_measured_on_its_own_flow(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), "--set", "drive.pmax_pa=-800",
+                 *SHORT]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["breath"] == "expiration"
+    assert summary["peak_flow_m3s"] > 0 and summary["rigid_peak_flow_m3s"] > 0
