@@ -34,11 +34,11 @@ SCHEMA = {
         "depth_m": {"type": "number", "exclusiveMinimum": 0, "maximum": 10},
         "fluid": {"type": "object", "additionalProperties": False,
                   "required": ["density_kg_m3", "kinematic_viscosity_m2_s"], "properties": {
-            "density_kg_m3": {"type": "number", "exclusiveMinimum": 0},
-            "kinematic_viscosity_m2_s": {"type": "number", "exclusiveMinimum": 0}}},
+            "density_kg_m3": {"type": "number", "minimum": 0.05, "maximum": 20},
+            "kinematic_viscosity_m2_s": {"type": "number", "minimum": 1e-7, "maximum": 1e-3}}},
         "inlet_profile": {"enum": ["uniform", "parabolic"]},
         "flow_rate_m3s": {"type": "number", "exclusiveMinimum": 0},
-        "pressure_drop_pa": {"type": "number", "exclusiveMinimum": 0},
+        "pressure_drop_pa": {"type": "number", "exclusiveMinimum": 0, "maximum": 1e5},
         "model": {"enum": ["laminar", "kOmegaSST", "auto"]},
         "reduced": {"type": "object"},
     },
@@ -162,6 +162,37 @@ def _check_walls(lower: np.ndarray, upper: np.ndarray, source: str) -> None:
                            f"{x[np.argmin(gap)]:.4g} m")
 
 
+#: Plausible scales of an airway channel, in metres: longer than MAX_LENGTH_M suggests a file
+#: written in millimetres; a gap below MIN_GAP_M (ten closure gaps of the reduced model) would
+#: need a mesh of cells far below a micron.
+MAX_LENGTH_M = 1.0
+MIN_GAP_M = 1e-5
+#: Re = q/nu beyond which a prescribed flow is no airway's (a few hundred to a few thousand).
+MAX_REYNOLDS = 1e6
+
+
+def _check_scales(lower: np.ndarray, upper: np.ndarray, raw: dict, source: str) -> None:
+    """Refuse a channel of implausible units: metres expected everywhere."""
+    length = float(max(lower[-1, 0], upper[-1, 0]) - min(lower[0, 0], upper[0, 0]))
+    if length > MAX_LENGTH_M:
+        raise ChannelError(f"{source}: key 'lower'/'upper': the channel is {length:.4g} m long "
+                           f"(more than {MAX_LENGTH_M:g} m): channel files are in metres; "
+                           "millimetres?")
+    x = np.union1d(lower[:, 0], upper[:, 0])
+    gap = np.interp(x, upper[:, 0], upper[:, 1]) - np.interp(x, lower[:, 0], lower[:, 1])
+    if gap.min() < MIN_GAP_M:
+        raise ChannelError(f"{source}: key 'lower'/'upper': a gap of {gap.min():.3g} m at x = "
+                           f"{x[np.argmin(gap)]:.4g} m, below the {MIN_GAP_M:g} m a mesh "
+                           "resolves; allowed: gaps of at least that")
+    flow = raw.get("flow_rate_m3s")
+    if flow is not None:
+        reynolds = flow / raw["depth_m"] / raw["fluid"]["kinematic_viscosity_m2_s"]
+        if reynolds > MAX_REYNOLDS:
+            raise ChannelError(f"{source}: key 'flow_rate_m3s': Re = q/nu = {reynolds:.3g} "
+                               f"(more than {MAX_REYNOLDS:g}): no airway's flow; check the "
+                               "units (m3/s over the whole depth)")
+
+
 def channel_from_dict(raw: dict, source: str, name: str | None = None) -> Channel:
     """Validate a channel mapping: finite numbers, schema, exactly one of flow rate and
     pressure drop, walls."""
@@ -184,6 +215,7 @@ def channel_from_dict(raw: dict, source: str, name: str | None = None) -> Channe
     lower = np.asarray(raw["lower"], dtype=float)
     upper = np.asarray(raw["upper"], dtype=float)
     _check_walls(lower, upper, source)
+    _check_scales(lower, upper, raw, source)
     fluid = raw["fluid"]
     return Channel(name=raw.get("name", name or Path(source).stem), lower=lower, upper=upper,
                    depth_m=float(raw["depth_m"]),

@@ -202,6 +202,7 @@ def post_step(channel_file: Path, case: Path, report_json: Path, info_json: Path
         plots.no_solution_picture(channel.name, report["status"], report["message"],
                                   velocity_png)
     summary["validity_warnings"] = validity_warnings(channel, summary.get("flow_rate_m3s"))
+    summary.update(judged_validity(channel, summary))
     summary["case_foam"] = str(case / "case.foam")
     summary_json.write_text(json.dumps(summary, indent=2, default=float))
 
@@ -230,6 +231,26 @@ def validity_warnings(channel: Channel, flow_rate_m3s: float | None) -> list[str
         out.append(f"Re = q/nu = {reynolds:.3g} (> {REYNOLDS_LIMIT:g}): far beyond the airway's "
                    "and the envelope's Reynolds numbers")
     return out
+
+
+def judged_validity(channel: Channel, summary: dict) -> dict:
+    """A solved run that is no reference whatever its residuals say: a pressure drop of the
+    wrong sign for its flow (flow driven forward by a pressure that rises along it), or a run
+    outside what the models claim (``validity_warnings``). Such a run gets the status
+    ``wrong_sign`` or ``outside_validity`` and ``converged`` false, its solver status kept in
+    ``solver_status``; every table then marks it and nothing uses it as a reference."""
+    if summary.get("status") not in ("steady", "time_averaged"):
+        return {}
+    q, dp = summary.get("flow_rate_m3s"), summary.get("pressure_drop_pa")
+    if q is not None and dp is not None and q * dp <= 0:
+        return {"solver_status": summary["status"], "status": "wrong_sign", "converged": False,
+                "status_message": f"pressure drop {dp:.4g} Pa for a flow of {q:.4g} m3/s: the "
+                "wrong sign (or zero) for a flow driven by it; not a result"}
+    if summary.get("validity_warnings"):
+        return {"solver_status": summary["status"], "status": "outside_validity",
+                "converged": False,
+                "status_message": "; ".join(summary["validity_warnings"])}
+    return {}
 
 
 def compare_step(channel_file: Path, summary_json: Path, walls_csv: Path, comparison_json: Path,

@@ -130,7 +130,7 @@ SCHEMA = {
                     "thickness at the palate (m); with the tip's, the seed's 5 mm mean")),
                 "tip_thickness_m": _number(minimum=2e-4, maximum=0.05, doc=(
                     "thickness at the tip (m)")),
-                "throat_fraction": _number(exclusive_min=0, maximum=1, doc=(
+                "throat_fraction": _number(minimum=0.05, maximum=1, doc=(
                     "where the face's closest point to the wall lies, as a fraction of the "
                     "length from the root")),
                 "root_extra_gap_m": _number(minimum=0, maximum=0.05, doc=(
@@ -169,8 +169,8 @@ SCHEMA = {
                 "peak of dp(t) = pmax sin(2 pi f t) (Pa), not 0; seed paper sec. 5: 800 Pa; "
                 "negative: an expiration, measured on the expiratory flow",
                 {**_number(minimum=-1e4, maximum=1e4), "not": {"const": 0}}),
-            "frequency_hz": _number(exclusive_min=0, maximum=100, doc=(
-                "f of the drive (Hz); the seed's sin(4 pi t): 2 Hz")),
+            "frequency_hz": _number(minimum=0.05, maximum=100, doc=(
+                "f of the drive (Hz); the seed's sin(4 pi t): 2 Hz; breaths last 1-20 s")),
             "duration_s": _number(minimum=1e-3, maximum=60, doc=(
                 "simulated time (s); the seed's half period: 0.25 s"))}},
         "solver": {"type": "object", "additionalProperties": False, "properties": {
@@ -203,7 +203,7 @@ SCHEMA = {
                 "water pressure at rest (Pa); not published")),
             "water": _doc("enclosed (sealed, incompressible) or reservoir (pressure held)",
                           {"enum": list(WATER_MODELS)}),
-            "attached_half_angle_deg": _number(exclusive_min=0, exclusive_max=90, doc=(
+            "attached_half_angle_deg": _number(minimum=1, exclusive_max=90, doc=(
                 "half-angle of the clamped arc on the ring's top (deg); our assumption")),
             "youngs_modulus_pa": _number(minimum=1e3, maximum=1e9, doc=(
                 "latex Young's modulus (Pa)")),

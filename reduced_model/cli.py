@@ -40,7 +40,7 @@ def _run(args) -> int:
 
     from reduced_model.case import load_case
     from reduced_model.flow.calibrated import CalibrationRangeWarning
-    from reduced_model.output import output_lock, run_warnings, write_run
+    from reduced_model.output import output_lock, run_warnings, validity_reasons, write_run
     from reduced_model.runner import run_case
 
     from reduced_model.output import resolved_destination
@@ -70,6 +70,9 @@ def _run(args) -> int:
           f"NED {m['negative_effort_dependence'] or 0:.2f}; {result.run.stats.accepted} steps in "
           f"{result.run.wall_time_s:.2f} s; wrote {args.out}", flush=True)
     print_warnings(run_warnings(result))
+    for reason in validity_reasons(result):
+        print(f"outside validity: {reason}; summary.json's status is 'outside_validity': "
+              "read no verdict from this run", file=sys.stderr)
     return 0
 
 
@@ -102,6 +105,11 @@ def _sweep(args) -> int:
         rows = run_sweep(plan, out, jobs=args.jobs, progress=not args.quiet, runs=runs)
     failed = [r for r in rows if r["status"] != "ok"]
     warned = [r for r in rows if r.get("warnings")]
+    outside = [r for r in rows if r.get("validity", "within") not in ("within", "")]
+    if outside:
+        print(f"warning: {len(outside)} of {len(rows)} runs lie outside the models' validity "
+              f"(column 'validity' of {args.out}/sweep.csv): read no verdict from them",
+              file=sys.stderr)
     if len(rows) <= 50:
         for row in rows:
             values = ", ".join(f"{k}={row[k]}" for k in plan.keys)

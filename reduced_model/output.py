@@ -281,6 +281,33 @@ def run_warnings(result) -> list[str]:
     return warnings
 
 
+#: The regime every flow model and the body claim, beyond which a run is no result: the flow
+#: incompressible (Mach at the narrowest section <= 0.3, the usual bound of incompressible
+#: flow; air's speed of sound at room temperature), the airway face moving less than the
+#: body's own length (past it the outline and its wall are a cartoon, whatever the material).
+MAX_MACH = 0.3
+SPEED_OF_SOUND_M_S = 343.0
+MAX_TRAVEL_FRACTION = 1.0
+
+
+def validity_reasons(result) -> list[str]:
+    """Why a run lies outside the regime its models claim (empty when it does not)."""
+    model, records = result.model, result.run.records
+    reasons = []
+    speeds = [abs(r.flow.flow_m3s) / r.flow.area_min_m2 for r in records
+              if not r.flow.closed and r.flow.area_min_m2 > 0]
+    if speeds and max(speeds) / SPEED_OF_SOUND_M_S > MAX_MACH:
+        reasons.append(f"Mach {max(speeds) / SPEED_OF_SOUND_M_S:.2f} at the narrowest section "
+                       f"(the flow models are incompressible: Mach <= {MAX_MACH})")
+    length = float(np.ptp(model.geometry.outline[:, 0]))
+    travel = max_face_displacement_m(result)
+    if travel > MAX_TRAVEL_FRACTION * length:
+        reasons.append(f"the face travels {travel * 1e3:.0f} mm, {travel / length:.0%} of the "
+                       f"body's length (more than {MAX_TRAVEL_FRACTION:.0%}: no model of this "
+                       "body holds there)")
+    return reasons
+
+
 def max_face_displacement_m(result) -> float:
     """The largest displacement of an airway-face unknown over the run (m)."""
     face = result.model.face_dofs
@@ -295,6 +322,7 @@ def summary_document(result) -> dict:
     stats = result.run.stats
     max_disp = max_face_displacement_m(result)
     warnings = run_warnings(result)
+    outside = validity_reasons(result)
     finite_strain = model.params.material == "neo_hookean"
     newton = {}
     if finite_strain:
@@ -315,7 +343,8 @@ def summary_document(result) -> dict:
                 "wall_height_m": float(model.wall.points[0, 1])}
     return {
         "case": result.case.config["name"], "version": __version__, **ring,
-        "status": "stopped" if stats.stopped else "completed",
+        "status": "stopped" if stats.stopped else "outside_validity" if outside else "completed",
+        "validity": "outside" if outside else "within", "validity_reasons": outside,
         "classification": result.classification,
         **result.measures,
         "initial_min_gap_m": float(gaps[0]), "min_gap_m": float(gaps.min()),

@@ -44,7 +44,8 @@ import numpy as np
 from reduced_model.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import CLASSES
-from reduced_model.output import mark_result_folder, run_warnings, timeseries_rows
+from reduced_model.output import (mark_result_folder, run_warnings, timeseries_rows,
+                                  validity_reasons)
 from reduced_model.processes import die_with_parent
 from reduced_model.runner import run_case
 from reduced_model.sweep_plots import MAX_DRAWN_SERIES
@@ -77,8 +78,8 @@ class SweepPlan:
 
     @property
     def columns(self) -> list[str]:
-        return ["run", *self.keys, "status", "classification", *MEASURES, "wall_time_s",
-                "warnings", "error"]
+        return ["run", *self.keys, "status", "validity", "classification", *MEASURES,
+                "wall_time_s", "warnings", "error"]
 
 
 def code_fingerprint() -> str:
@@ -233,7 +234,8 @@ def _run_one(args):
     series = {k: [row[k] for row in rows] for k in SERIES}
     return index, {"measures": result.measures, "classification": result.classification,
                    "wall_time_s": result.run.wall_time_s, "series": series,
-                   "warnings": WARNING_SEPARATOR.join(run_warnings(result))}, None
+                   "warnings": WARNING_SEPARATOR.join(run_warnings(result)),
+                   "validity": WARNING_SEPARATOR.join(validity_reasons(result)) or "within"}, None
 
 
 def _row(plan: SweepPlan, index: int, payload, error) -> dict:
@@ -243,7 +245,8 @@ def _row(plan: SweepPlan, index: int, payload, error) -> dict:
     else:
         row.update({"status": "ok", "classification": payload["classification"],
                     **{k: payload["measures"].get(k) for k in MEASURES},
-                    "wall_time_s": payload["wall_time_s"], "warnings": payload["warnings"]})
+                    "wall_time_s": payload["wall_time_s"], "warnings": payload["warnings"],
+                    "validity": payload["validity"]})
     return {k: ("" if row.get(k) is None else row.get(k)) for k in plan.columns}
 
 

@@ -37,6 +37,28 @@ DEFAULT_TIP_POINTS = 13
 DEFAULT_WALL_OVERHANG_M = 20e-3
 
 
+def wall_crossing(outline: np.ndarray, wall: np.ndarray) -> np.ndarray | None:
+    """A point where the wall polyline crosses or touches an outline edge, or where a wall
+    vertex lies inside the body (between the face's vertices, where their gaps do not see it),
+    or None."""
+    from matplotlib.path import Path
+
+    from channel_format.geometry import segments_cross
+
+    outline, wall = np.asarray(outline, float), np.asarray(wall, float)
+    scale = float(max(np.ptp(outline, axis=0).max(), np.ptp(wall, axis=0).max()))
+    inside = Path(outline).contains_points(wall)
+    if inside.any():
+        return wall[int(np.argmax(inside))]
+    a0, a1 = outline, np.roll(outline, -1, axis=0)
+    for w0, w1 in zip(wall[:-1], wall[1:]):
+        hit = segments_cross(a0, a1, w0[None, :], w1[None, :], tol=1e-12 * scale**2)
+        if hit.any():
+            k = int(np.argmax(hit))
+            return 0.5 * (a0[k] + a1[k])
+    return None
+
+
 @dataclass(frozen=True)
 class VelumGeometry:
     """An outline with its attached edges (clamped to the palate) and its airway-facing edges
@@ -104,8 +126,14 @@ class VelumGeometry:
             k = int(np.argmin(gap))
             raise InputError(
                 f"{source}: the velum crosses or touches the pharyngeal wall at t = 0 "
-                f"(gap {gap[k] * 1e3:.3g} mm at x = {face[k, 0] * 1e3:.3g} mm); "
-                "airway.min_gap_m must be > 0")
+                f"(gap {gap[k] * 1e3:.3g} mm at x = {face[k, 0] * 1e3:.3g} mm): key "
+                "'airway.min_gap_m' must be > 0 and key 'airway.wall' below the face")
+        crossing = wall_crossing(outline, wall)
+        if crossing is not None:
+            raise InputError(
+                f"{source}: the wall (airway.wall) crosses or touches the body at t = 0 near "
+                f"x = {crossing[0] * 1e3:.3g} mm, y = {crossing[1] * 1e3:.3g} mm; the wall "
+                "must stay below the airway face everywhere")
         return self
 
     def airway_points(self) -> np.ndarray:

@@ -201,3 +201,80 @@ def test_a_negative_effort_is_an_expiration_measured_on_its_own_flow(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["breath"] == "expiration"
     assert summary["peak_flow_m3s"] > 0 and summary["rigid_peak_flow_m3s"] > 0
+
+
+def test_a_polyline_wall_through_the_velum_is_refused(tmp_path, capsys):
+    # A wall with a spike 12 mm high at x = 15 mm, between face vertices of the default
+    # velum (its face is 5 mm above y = 0 there)
+    wall = "[[-0.02, 0.0], [0.01502, 0.0], [0.01504, 0.012], [0.01506, 0.0], [0.06, 0.0]]"
+    assert main(["run", str(BASELINE), "--out", str(tmp_path / "o"), "--set",
+                 f"airway.wall={wall}", *SHORT]) == 2
+    err = capsys.readouterr().err
+    assert "airway.wall" in err and "crosses or touches" in err
+
+
+@pytest.mark.parametrize("override, reason", [
+    # heliox-light air at the paper's 800 Pa: v = sqrt(2 dp / rho) = 179 m/s, Mach 0.52
+    ("fluid.density_kg_m3=0.05", "Mach"),
+    # 100 kPa on the velum's other faces pushes it far through the wall's line
+    ("velum.other_faces_pressure=1e5", "of the body's length"),
+])
+def test_a_run_outside_the_models_validity_is_marked_so(tmp_path, capsys, override, reason):
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT, "--set", override,
+                 "--set", "drive.duration_s=0.05"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "outside_validity" and summary["validity"] == "outside"
+    assert any(reason in r for r in summary["validity_reasons"])
+    assert "outside validity" in capsys.readouterr().err
+
+
+def test_the_baseline_is_within_the_models_validity(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["validity_reasons"] == []
+
+
+def _channel(**changes):
+    """A 30 mm x 10 mm straight channel; a change to None removes the key."""
+    from channel_format import channel_from_dict
+
+    raw = {"lower": [[0.0, 0.0], [0.03, 0.0]], "upper": [[0.0, 0.01], [0.03, 0.01]],
+           "depth_m": 0.03, "fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5},
+           "flow_rate_m3s": 1e-4}
+    raw.update(changes)
+    return channel_from_dict({k: v for k, v in raw.items() if v is not None}, "test.yaml")
+
+
+@pytest.mark.parametrize("changes, message", [
+    # the same 30 mm channel written in millimetres: 30 m long
+    ({"lower": [[0.0, 0.0], [30.0, 0.0]], "upper": [[0.0, 10.0], [30.0, 10.0]]}, "millimetres"),
+    ({"upper": [[0.0, 1e-7], [0.03, 1e-7]]}, "below the 1e-05 m"),
+    ({"fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 15.0}},
+     "kinematic_viscosity_m2_s"),
+    ({"fluid": {"density_kg_m3": 1e-9, "kinematic_viscosity_m2_s": 1.5e-5}}, "density_kg_m3"),
+    ({"flow_rate_m3s": None, "pressure_drop_pa": 1e9}, "pressure_drop_pa"),
+    # Re = q / nu = (Q / w) / nu = 1e7 for Q = 4.5 m3/s over 30 mm
+    ({"flow_rate_m3s": 4.5}, "Re = q/nu"),
+])
+def test_channel_files_of_implausible_units_are_refused_before_meshing(changes, message):
+    from channel_format import ChannelError
+
+    with pytest.raises(ChannelError, match=message):
+        _channel(**changes)
+
+
+def test_a_cfd_result_of_the_wrong_sign_or_outside_validity_is_no_reference():
+    from pipeline.steps import judged_validity
+
+    channel = _channel()
+    steady = {"status": "steady", "converged": True, "flow_rate_m3s": 1e-4}
+    wrong = judged_validity(channel, {**steady, "pressure_drop_pa": -9.2e8})
+    assert wrong["status"] == "wrong_sign" and wrong["converged"] is False
+    assert wrong["solver_status"] == "steady"
+    outside = judged_validity(channel, {**steady, "pressure_drop_pa": 5.0,
+                                        "validity_warnings": ["Mach 0.5 at the throat"]})
+    assert outside["status"] == "outside_validity" and outside["converged"] is False
+    assert judged_validity(channel, {**steady, "pressure_drop_pa": 5.0,
+                                     "validity_warnings": []}) == {}
