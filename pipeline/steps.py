@@ -25,10 +25,27 @@ from pipeline.settings import gci_settings, mesh_settings, solver_settings, tran
 from pipeline.uncertainty import grid_convergence, level_uncertainties
 
 
+_WATCHING = []
+
+
+def die_with_the_workflow() -> None:
+    """In a Snakemake job process (``--target-jobs`` on its command line): die as soon as the
+    main ``snakemake`` process is gone, however it died (a SIGKILL, the OOM killer), so that
+    no job, nor the solver it runs, goes on after it (reduced_model.processes)."""
+    import sys
+
+    from reduced_model.processes import die_with_ancestor
+
+    if "--target-jobs" in sys.argv and not _WATCHING:
+        _WATCHING.append(die_with_ancestor())
+
+
 @contextlib.contextmanager
 def logged(path: str | Path):
     """Send what a step prints (stdout, stderr) to its log file, with its start, end and any
-    traceback."""
+    traceback; in a Snakemake job, tie the job's life to the workflow's
+    (:func:`die_with_the_workflow`)."""
+    die_with_the_workflow()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

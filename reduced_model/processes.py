@@ -32,3 +32,63 @@ def terminate_as_interrupt() -> None:
         raise Terminated()
 
     signal.signal(signal.SIGTERM, handler)
+
+
+def process_parent(pid: int) -> int | None:
+    """The parent PID of process ``pid`` (/proc/PID/stat field 4), or None."""
+    try:
+        stat = open(f"/proc/{pid}/stat").read()
+    except OSError:
+        return None
+    return int(stat.rsplit(")", 1)[-1].split()[1])
+
+
+def process_name(pid: int) -> str:
+    try:
+        return open(f"/proc/{pid}/comm").read().strip()
+    except OSError:
+        return ""
+
+
+SHELLS = ("sh", "bash", "dash")
+
+
+def watched_ancestor() -> int | None:
+    """The process this one should die with: its parent, or the parent's parent when a shell
+    stands between (Snakemake starts each job as ``sh -c "python -m snakemake ..."``, and a
+    shell outlives its parent)."""
+    parent = os.getppid()
+    if process_name(parent) in SHELLS:
+        return process_parent(parent)
+    return parent
+
+
+def die_with_ancestor(pid: int | None = None, interval_s: float = 0.5):
+    """Watch ``pid`` (default :func:`watched_ancestor`) from a daemon thread and SIGKILL this
+    process as soon as it is gone; its own children started with :func:`die_with_parent`
+    follow. Returns the thread (None when there is nothing to watch)."""
+    import threading
+    import time
+
+    pid = watched_ancestor() if pid is None else pid
+    if not pid or pid <= 1:
+        return None
+    start = _start_time(pid)
+
+    def watch():
+        while True:
+            time.sleep(interval_s)
+            now = _start_time(pid)
+            if now is None or now != start:
+                os.kill(os.getpid(), signal.SIGKILL)
+
+    thread = threading.Thread(target=watch, name="die-with-ancestor", daemon=True)
+    thread.start()
+    return thread
+
+
+def _start_time(pid: int) -> str | None:
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[-1].split()[19]
+    except OSError:
+        return None

@@ -278,3 +278,39 @@ def test_a_cfd_result_of_the_wrong_sign_or_outside_validity_is_no_reference():
     assert outside["status"] == "outside_validity" and outside["converged"] is False
     assert judged_validity(channel, {**steady, "pressure_drop_pa": 5.0,
                                      "validity_warnings": []}) == {}
+
+
+def test_a_job_dies_with_the_workflow_even_behind_a_shell(tmp_path):
+    """A fake workflow (python) starts `sh -c "python child"` as Snakemake starts its jobs; the
+    child watches the workflow; SIGKILL of the workflow ends the child within a second."""
+    child = tmp_path / "child.py"
+    child.write_text("import time\nfrom reduced_model.processes import die_with_ancestor\n"
+                     "die_with_ancestor(interval_s=0.1)\n"
+                     "open(__file__ + '.started', 'w').close()\ntime.sleep(60)\n")
+    parent = tmp_path / "parent.py"
+    parent.write_text("import subprocess, sys, time\n"
+                      f"subprocess.Popen(['/bin/sh', '-c', sys.executable + ' {child}; true'])\n"
+                      "time.sleep(60)\n")
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    workflow = subprocess.Popen([sys.executable, str(parent)], env=env)
+    for _ in range(100):
+        if Path(f"{child}.started").exists():
+            break
+        time.sleep(0.1)
+    assert Path(f"{child}.started").exists(), "the job never started"
+    pids = subprocess.run(["pgrep", "-f", str(child)], capture_output=True, text=True)
+    job = [int(p) for p in pids.stdout.split() if process_name_of(int(p)) == "python"
+           or "python" in process_name_of(int(p))]
+    workflow.kill()
+    workflow.wait()
+    time.sleep(2)
+    alive = [p for p in job if Path(f"/proc/{p}").exists()
+             and "Z" not in Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[-1].split()[0]]
+    assert job and not alive, (job, alive)
+
+
+def process_name_of(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/comm").read_text().strip()
+    except OSError:
+        return ""

@@ -155,6 +155,47 @@ def test_the_coupled_target_plans_one_job_per_pressure_drop(repo):
         assert "coupled_collapse" in plan
 
 
+@needs_openfoam
+@pytest.mark.slow
+def test_a_killed_workflow_leaves_no_job_and_no_solver_running(repo):
+    """SIGKILL of the main snakemake process alone (the OOM killer's way) during a solve: 5 s
+    later no job process and no simpleFoam of it is alive; the next run, after the unlock
+    Snakemake asks for, redoes the solve."""
+    import signal
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(repo)}
+    main = subprocess.Popen([sys.executable, "-m", "snakemake",
+                             "results/cfd/poiseuille/small/summary.json", "--forcerun", "solve",
+                             "--cores", "1"], cwd=repo, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+    def ours(pattern):
+        found = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True)
+        pids = []
+        for pid in map(int, found.stdout.split()):
+            try:
+                if Path(f"/proc/{pid}/cwd").resolve().is_relative_to(repo):
+                    pids.append(pid)
+            except OSError:
+                continue
+        return pids
+
+    for _ in range(600):
+        if ours("simpleFoam"):
+            break
+        time.sleep(0.1)
+    assert ours("simpleFoam"), "the solve never started"
+    os.kill(main.pid, signal.SIGKILL)
+    main.wait()
+    time.sleep(5)
+    assert not ours("simpleFoam") and not ours("--target-jobs"), (
+        ours("simpleFoam"), ours("--target-jobs"))
+    snakemake(repo, "--unlock")
+    ran = planned(snakemake(repo, "results/cfd/poiseuille/small/summary.json"))
+    assert "solve" in ran, ran
+
+
 def test_the_workflow_refuses_another_working_directory(tmp_path):
     """Every path of the workflow is the repository's: `snakemake -d ELSEWHERE` stops before
     reading any, naming the folder to run from."""
