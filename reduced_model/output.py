@@ -424,6 +424,9 @@ def write_velum_series(result, folder: Path) -> None:
         + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
 
 
+#: Fixed margins of flow.png (figure fractions; constrained layout would draw it twice): room
+#: for the twin axis's label between the panels and for the legend below them.
+FLOW_MARGINS = dict(left=0.075, right=0.985, bottom=0.24, top=0.87, wspace=0.38)
 #: At most this many snapshot panels (the paper's Figure 4 shows six); more output times are
 #: thinned evenly, the first and the last kept.
 MAX_SNAPSHOTS = 12
@@ -485,9 +488,14 @@ def write_figures(result, folder: Path) -> None:
     y_lim = (min(wall[:, 1].min(), outline_mm[:, 1].min()) - 1.0,
              outline_mm[:, 1].max() + 1.0)
     aspect = (y_lim[1] - y_lim[0]) / (x_lim[1] - x_lim[0])
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.2 * cols * aspect * rows / cols
-                                                   + 0.9 + 0.35 * rows),
-                             squeeze=False, sharex=True, sharey=True, layout="constrained")
+    height = 3.2 * aspect * rows + 0.9 + 0.35 * rows
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, height), squeeze=False,
+                             sharex=True, sharey=True)
+    # fixed margins (in inches, as fractions of this figure): constrained layout would draw
+    # the eleven panels' text once more to find about the same
+    fig.subplots_adjust(left=0.6 / (3.2 * cols), right=1 - 0.1 / (3.2 * cols),
+                        bottom=0.75 / height, top=1 - 0.5 / height, wspace=0.12,
+                        hspace=0.5 / max(1.0, 3.2 * aspect))
     attached = outline_mm[list(model.geometry.attached_edges)]
     for ax, r in zip(axes.ravel(), shown):
         for k, (loop, probe) in enumerate(zip(loops, probes)):
@@ -515,6 +523,10 @@ def write_figures(result, folder: Path) -> None:
         ax.tick_params(labelsize=7)
     for ax in axes.ravel()[len(shown):]:
         ax.set_visible(False)
+    from matplotlib.ticker import MaxNLocator
+
+    axes[0, 0].xaxis.set_major_locator(MaxNLocator(4))  # shared by every panel; fewer tick
+    axes[0, 0].yaxis.set_major_locator(MaxNLocator(3))  # objects are most of the drawing time
     for c in range(cols):  # the lowest panel shown in each column carries the x axis
         lowest = axes[(len(shown) - 1 - c) // cols, c]
         lowest.xaxis.set_tick_params(labelbottom=True)
@@ -529,17 +541,19 @@ def write_figures(result, folder: Path) -> None:
                Line2D([], [], ls="", marker="o", color="tab:orange", ms=3, label="contact"),
                Line2D([], [], ls="", marker="v", color="tab:green", ms=6,
                       label="separation point")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=6, fontsize=8, frameon=False)
+    fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(f"{result.case.config['name']}: {kind} at the output times "
-                 f"({result.classification})", fontsize=10)
-    fig.savefig(folder / "snapshots.png", dpi=130)
+                 f"({result.classification})", fontsize=10, y=1 - 0.12 / height)
+    fig.savefig(folder / "snapshots.png", dpi=110)
     plt.close(fig)
 
     t = np.array([r.t_s for r in records])
     dp = np.array([r.dp_pa for r in records])
     q = np.array([r.flow.flow_m3s for r in records]) * 1e3
     qr = np.array([r.rigid_flow_m3s for r in records]) * 1e3
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig.subplots_adjust(**FLOW_MARGINS)
     a1.plot(t, q, "b-", label=f"Φ, deforming {kind}")
     a1.plot(t, qr, "b:", label="Φ, rigid (undeformed) airway")
     a1.set_xlabel("t (s)")
@@ -555,7 +569,7 @@ def write_figures(result, folder: Path) -> None:
     a2.set_title("flow against effort (arrows: time)", fontsize=9)
     handles = a1.get_lines() + a1b.get_lines()
     fig.legend(handles=handles, labels=[h.get_label() for h in handles],
-               loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+               loc="lower center", ncol=3, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(f"{result.case.config['name']}: {result.classification}, "
                  f"NED {result.measures['negative_effort_dependence'] or 0:.2f}, "
                  f"airflow left {result.measures['volume_ratio'] or 0:.2f}", fontsize=10)
