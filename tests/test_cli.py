@@ -188,8 +188,13 @@ def test_a_second_writer_of_the_same_folder_is_refused_and_a_stale_lock_is_not(t
     assert out.is_dir() and not lock.exists()
 
 
-def test_ctrl_c_stops_with_one_line_exit_130_and_writes_nothing(tmp_path):
-    """SIGINT during the run: exit status 130, a one-line message, no folder, no partial."""
+@pytest.mark.parametrize("signum, status, line", [
+    ("SIGINT", 130, "interrupted: nothing was written"),
+    ("SIGTERM", 143, "terminated: nothing was written")])
+def test_ctrl_c_or_sigterm_stops_with_one_line_and_writes_nothing(tmp_path, signum, status,
+                                                                 line):
+    """SIGINT (Ctrl-C) or SIGTERM (a scheduler, kill) during the run: exit status 130 or 143,
+    a one-line message, no folder, no partial."""
     import signal
     import subprocess
     import sys
@@ -209,10 +214,10 @@ def test_ctrl_c_stops_with_one_line_exit_130_and_writes_nothing(tmp_path):
         time.sleep(0.1)
     assert lock.exists(), "the run never started"
     time.sleep(0.5)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(getattr(signal, signum))
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert err.strip().splitlines() == ["interrupted: nothing was written"]
+    assert proc.returncode == status, err
+    assert err.strip().splitlines() == [line]
     assert list(tmp_path.iterdir()) == []
 
 

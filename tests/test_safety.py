@@ -2,7 +2,6 @@
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -83,25 +82,6 @@ def test_a_lock_is_judged_by_its_process_and_its_start_time():
     assert lock_holder_alive(f"{me} 1") is None
     assert lock_holder_alive("999999999 1") is None
     assert lock_holder_alive("") is None and lock_holder_alive("junk") is None
-
-
-def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
-    out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "reduced_model", "run", str(BASELINE),
-                             "--out", str(out), "--quiet", "--set", "drive.duration_s=2.0"],
-                            stderr=subprocess.PIPE, text=True)
-    lock = tmp_path / ".run.lock"
-    for _ in range(600):
-        if lock.exists() or proc.poll() is not None:
-            break
-        time.sleep(0.1)
-    assert lock.exists(), "the run never started"
-    time.sleep(0.5)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143, err
-    assert err.strip().splitlines() == ["terminated: nothing was written"]
-    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.slow
