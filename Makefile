@@ -60,6 +60,7 @@ bench: setup
 	$(PY) benchmarks/reduced_baseline.py --json
 	$(PY) benchmarks/flow_models.py --json
 	$(PY) benchmarks/reduction_accuracy.py
+	$(PY) benchmarks/finite_strain.py --json
 	$(PY) benchmarks/study_1000.py --json
 
 # The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file

@@ -1,4 +1,4 @@
-"""The finite-strain (neo-Hookean) velum: its verification errors and its speed (issue #13).
+"""The finite-strain (neo-Hookean) velum: its verification errors and its speed.
 
 Prints, one core:
 - the cantilever elastica under a dead end load (Bisshopp & Drucker 1945; exact by shooting)
@@ -8,7 +8,7 @@ Prints, one core:
 - the paper's baseline with velum.material=neo_hookean, best of 3: solver time (bar <= 10 s),
   steps, Newton iterations per step, Jacobian factorizations; and the linear baseline's time
   in the same process (its own bar lives in benchmarks/reduced_baseline.py).
-Run: .venv/bin/python benchmarks/finite_strain.py
+Run: .venv/bin/python benchmarks/finite_strain.py [--json [PATH]]
 """
 
 import os
@@ -29,8 +29,11 @@ from reduced_model.case import load_case  # noqa: E402
 from reduced_model.fem import Clamped, ElasticBody, Traction  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from report import Report, arguments  # noqa: E402
 
-def elastica():
+
+def elastica(report):
     print("cantilever elastica, L = 1, h = 0.02, nu = 0.3, plane strain (errors of the tip "
           "deflection v and shortening u against the exact elastica):")
     for alpha in (1, 2, 5, 10):
@@ -40,11 +43,14 @@ def elastica():
             v, u = cantilever_tip(alpha, mesh)
             cells.append(f"h {mesh:g}: v {(v - v_exact) / v_exact:+.2%} "
                          f"u {(u - u_exact) / u_exact:+.2%}")
+            report.add(f"elastica PL²/EI = {alpha}, element {mesh:g}: tip deflection error",
+                       100 * abs(v - v_exact) / v_exact, "%", bar=1.0,
+                       note="Bisshopp & Drucker 1945, exact by shooting")
         print(f"  PL^2/EI = {alpha:2d} (v/L = {v_exact:.5f}, u/L = {u_exact:.5f}): "
               + "; ".join(cells))
 
 
-def small_and_volume():
+def small_and_volume(report):
     outline = [[0, 0], [1, 0], [1, 0.1], [0, 0.1]]
     for nu in (0.3, 0.4999):
         load = 5 * 1e6 / (1 - nu**2) * 0.1**3 / 12
@@ -55,12 +61,15 @@ def small_and_volume():
         d_lin = lin.solve_static(small).displacement([[1, 0.05]])[0, 1]
         big = nh.solve_static({3: Clamped(), 1: Traction(0.0, -load / 0.1)}, load_steps=10)
         change = nh.volume(big.dofs) / nh.volume() - 1
+        report.add(f"ν = {nu}: small load, neo-Hookean against linear",
+                   100 * abs(d_nh - d_lin) / abs(d_lin), "%", bar=0.1)
+        report.add(f"ν = {nu}: area change at PL²/EI = 5", 100 * abs(change), "%", bar=0.5)
         print(f"  nu = {nu}: small load neo-Hookean vs linear {(d_nh - d_lin) / d_lin:+.1e}; "
               f"area change at PL^2/EI = 5: {change:+.1e}; Newton its per load step "
               f"{big.newton_iterations}")
 
 
-def baseline():
+def baseline(report):
     best = None
     for _ in range(3):
         result = run_case(load_case(ROOT / "cases/paper/baseline.yaml",
@@ -73,6 +82,8 @@ def baseline():
           f"{s.accepted} + {s.rejected} steps, {s.newton_iterations} Newton iterations "
           f"({s.newton_iterations / steps:.2f} per step), {s.jacobians} Jacobian "
           f"factorizations, {best.classification}")
+    report.add("baseline, neo-Hookean: solver wall_time_s", best.run.wall_time_s, "s", bar=10.0,
+               note=f"best of 3; {s.newton_iterations / steps:.2f} Newton iterations a step")
     linear = min((run_case(load_case(ROOT / "cases/paper/baseline.yaml"))
                   for _ in range(3)), key=lambda r: r.run.wall_time_s)
     print(f"baseline, linear (craig_bampton): solver {linear.run.wall_time_s:.2f} s, "
@@ -80,9 +91,12 @@ def baseline():
 
 
 if __name__ == "__main__":
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("finite_strain", "The finite-strain velum: verification and speed")
     start = time.perf_counter()
-    elastica()
+    elastica(report)
     print("small loads and incompressibility (cantilever L = 1, h = 0.1):")
-    small_and_volume()
-    baseline()
+    small_and_volume(report)
+    baseline(report)
     print(f"({time.perf_counter() - start:.0f} s)")
+    report.write(args.json)
