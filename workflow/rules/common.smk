@@ -94,14 +94,19 @@ rule code_digest:
         steps.code_digest_step([Path(f) for f in input], Path(output[0]))
 
 
-def channel_file(wildcards):
-    """The channel's file; the baseline's (and the ring's) shapes come out of the
+def channel_file_named(name):
+    """The file of channel ``name``; the baseline's (and the ring's) shapes come out of the
     reduced_baseline (reduced_ring) checkpoint."""
-    if wildcards.name.startswith("baseline_t"):
+    if name.startswith("baseline_t"):
         checkpoints.reduced_baseline.get()
-    if wildcards.name.startswith("ring_t"):
+    if name.startswith("ring_t"):
         checkpoints.reduced_ring.get()
-    return str(channel_path(wildcards.name))
+    return str(channel_path(name))
+
+
+def channel_file(wildcards):
+    """The input function of a rule on one channel: :func:`channel_file_named`."""
+    return channel_file_named(wildcards.name)
 
 
 def velum_states(wildcards):

@@ -71,7 +71,7 @@ def verdict_inputs(wildcards):
     and its summaries at the verification level and the next coarser one (the two-grid
     uncertainty), and the studies named in config verdict_with."""
     names = VERIFY
-    inputs = {"channels": [channel_file(type("W", (), {"name": n})) for n in names],
+    inputs = {"channels": [channel_file_named(n) for n in names],
               "level": expand("results/cfd/{name}/{level}/summary.json", name=names,
                               level=LEVEL),
               "level_walls": expand("results/cfd/{name}/{level}/walls.csv", name=names,
