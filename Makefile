@@ -59,7 +59,7 @@ bench: setup
 	$(PY) benchmarks/fem_static.py --json
 	$(PY) benchmarks/reduced_baseline.py --json
 	$(PY) benchmarks/flow_models.py --json
-	$(PY) benchmarks/reduction_accuracy.py
+	$(PY) benchmarks/reduction_accuracy.py --json
 	$(PY) benchmarks/finite_strain.py --json
 	$(PY) benchmarks/study_1000.py --json
 

@@ -1,4 +1,4 @@
-"""The reduced-order velum against the full FE one (issue #12's accuracy table).
+"""The reduced-order velum against the full FE one (its accuracy table).
 
 For the baseline and every run of cases/paper/stiffness_sweep.yaml, prints the largest
 difference of the flow and of the tip displacement between solver.reduction=craig_bampton and
@@ -6,7 +6,7 @@ none, over 1 ms samples both solvers step on, relative to the full model's peaks
 (where the full model is within 0.3 % of its time-converged answer: the reduction's own error)
 and at the production rtol 1e-3 (the reduction's plus both solvers' time errors), with each
 model's verdict at the production settings.
-Run: .venv/bin/python benchmarks/reduction_accuracy.py
+Run: .venv/bin/python benchmarks/reduction_accuracy.py [--json [PATH]]
 """
 
 import os
@@ -23,6 +23,8 @@ from reduced_model.case import load_case  # noqa: E402
 from reduced_model.coupling import CoupledModel, Drive  # noqa: E402
 from reduced_model.runner import build_geometry, build_parameters, run_case  # noqa: E402
 from reduced_model.sweep import load_sweep  # noqa: E402
+
+from report import Report, arguments  # noqa: E402
 
 CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
 SAMPLES = np.round(np.arange(1, 250) * 1e-3, 12)
@@ -46,6 +48,8 @@ def differences(model, drive, rtol):
 
 
 def main():
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("reduction_accuracy", "The reduced-order velum against the full FE model")
     plan = load_sweep(CASES / "stiffness_sweep.yaml")
     print(f"{'E_Pa':>9} {'flow_1e-4':>9} {'tip_1e-4':>9} {'flow_1e-3':>9} {'tip_1e-3':>9} "
           f"{'verdict_full':>13} {'verdict_reduced':>15}")
@@ -58,6 +62,13 @@ def main():
                     for name in ("none", "craig_bampton")]
         print(f"{case.get('velum.youngs_modulus_pa'):9.3g} {fine[0]:9.2%} {fine[1]:9.2%} "
               f"{production[0]:9.2%} {production[1]:9.2%} {verdicts[0]:>13} {verdicts[1]:>15}")
+        e = f"E = {case.get('velum.youngs_modulus_pa'):g} Pa"
+        report.add(f"{e}: flow difference, rtol 1e-4", 100 * fine[0], "%",
+                   note="of the full model's peak, 1 ms samples both step on")
+        report.add(f"{e}: tip difference, rtol 1e-4", 100 * fine[1], "%")
+        report.add(f"{e}: flow difference, production rtol", 100 * production[0], "%",
+                   note=f"verdicts: full {verdicts[0]}, reduced {verdicts[1]}")
+    report.write(args.json)
 
 
 def _with(case, reduction):
