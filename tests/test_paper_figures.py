@@ -56,3 +56,21 @@ def test_the_materials_step_tabulates_both_materials_and_draws_them(tmp_path):
     assert (out / "snapshots.png").stat().st_size > 10_000
     with open(out / "comparison.csv") as handle:
         assert len(list(csv.DictReader(handle))) == 6
+
+
+def test_the_assumptions_table_says_what_each_verdict_needs():
+    from verification.paper_figures import shared_by, verdicts_by_value
+
+    keys = ["velum.other_faces_pressure", "velum.geometry.throat_fraction"]
+    rows = [{"velum.other_faces_pressure": p, "velum.geometry.throat_fraction": t,
+             "classification": c} for p, t, c in (
+                 ("upstream", "0.3", "hypopnea"), ("upstream", "0.3", "hypopnea"),
+                 ("upstream", "0.6", "apnea"), ("downstream", "0.3", "normal"),
+                 ("downstream", "0.6", "normal"))]
+    assert shared_by(rows, keys, "hypopnea") == {"velum.other_faces_pressure": "upstream",
+                                                 "velum.geometry.throat_fraction": "0.3"}
+    assert shared_by(rows, keys, "normal") == {"velum.other_faces_pressure": "downstream"}
+    assert shared_by(rows, keys, "flow-limited") == {}
+    table = verdicts_by_value(rows, keys)
+    assert "| other_faces_pressure | upstream (ours) | 1 | 2 | 0 | 0 |" in table
+    assert "| throat_fraction | 0.6 (ours) | 1 | 0 | 0 | 1 |" in table

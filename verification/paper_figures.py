@@ -152,6 +152,34 @@ def same_value(written: str, ours: str) -> bool:
         return str(written) == str(ours)
 
 
+def shared_by(rows: list[dict], keys: list[str], verdict: str) -> dict[str, str]:
+    """The assumptions every run of ``verdict`` has in common (key -> value), when some other
+    run differs in them: what that verdict needs."""
+    mine = [r for r in rows if r.get("classification") == verdict]
+    if not mine:
+        return {}
+    out = {}
+    for key in keys:
+        values = {str(r[key]) for r in mine}
+        if len(values) == 1 and len({str(r[key]) for r in rows}) > 1:
+            out[key] = values.pop()
+    return out
+
+
+def verdicts_by_value(rows: list[dict], keys: list[str]) -> list[str]:
+    """A Markdown table: for each assumption and value, how many runs end in each verdict."""
+    classes = ["apnea", "hypopnea", "flow-limited", "normal"]
+    lines = ["| assumption | value | " + " | ".join(classes) + " |",
+             "|---|---|" + "---|" * len(classes)]
+    for key in keys:
+        for value in dict.fromkeys(str(r[key]) for r in rows):
+            here = [r for r in rows if str(r[key]) == value]
+            counts = [str(sum(r.get("classification") == c for r in here)) for c in classes]
+            mark = " (ours)" if same_value(value, OURS.get(key, "")) else ""
+            lines.append(f"| {key.split('.')[-1]} | {value}{mark} | " + " | ".join(counts) + " |")
+    return lines
+
+
 def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dict]:
     """The verdict and airflow left of every combination, the hypopnea ones listed first."""
     with open(folder / "sweep.csv") as handle:
@@ -183,7 +211,14 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
             "verdict is this solver's baseline (its production defaults)." if any(
                 all(same_value(r[k], OURS[k]) for k in keys) for r in rows) else
             f"{len(hypopnea)} combination(s) give the paper's hypopnea at E = 10 kPa; no "
-            "combination is this solver's baseline.", "", *lines, ""]
+            "combination is this solver's baseline.", ""]
+    for verdict in ("hypopnea", "apnea"):
+        needs = shared_by(rows, keys, verdict)
+        if needs:
+            text.append(f"Every {verdict} has " + ", ".join(
+                f"{k.split('.')[-1]} = {v}" for k, v in needs.items()) + ".")
+    text += ["", "## The verdicts per assumption", "", *verdicts_by_value(rows, keys), "",
+             "## Every combination", "", *lines, ""]
     table_md.write_text("\n".join(text))
     return rows
 
