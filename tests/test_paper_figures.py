@@ -29,7 +29,8 @@ def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_pa
         rows = list(csv.DictReader(handle))
     assert len(rows) == 4
     text = (out / "assumptions.md").read_text()
-    assert text.count("\n| ") == len(rows) + 1  # the header and one line per run
+    combinations = text.split("## Every combination")[1]
+    assert combinations.count("\n| ") == len(rows) + 1  # the header and one line per run
     # the production defaults' verdict, and only it, in bold
     assert text.count("**") == 2
     assert sum(all(r.get(k, v) == v for k, v in OURS.items()) for r in rows) == 1
