@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.compare import first_separation_after
+from pipeline.tables import read_csv
 
 #: Refinement ratio between levels, and the formal order assumed by the two-grid estimate.
 REFINEMENT_RATIO = 2.0
@@ -457,11 +458,6 @@ def verdict_rows(judged: list[Judged]) -> list[dict]:
 
 VERDICT_COLUMNS = ["channel", "flow_model", "use", "error", "aim", "reference_uncertainty",
                    "verdict"]
-
-
-def read_csv(path: Path) -> list[dict]:
-    with open(path) as handle:
-        return list(csv.DictReader(handle))
 
 
 def verdict_step(errors_csv: Path, channel_files: dict[str, Path],

@@ -21,6 +21,7 @@ from channel_format import Channel, write_channel
 from reduced_model import __version__
 from reduced_model.errors import InputError
 from reduced_model.flow.calibrated import CalibrationRangeWarning
+from reduced_model.processes import process_start
 
 TIMESERIES_COLUMNS = ["t_s", "dp_pa", "flow_m3s", "rigid_flow_m3s", "a_min_m2", "min_gap_m",
                       "x_min_m", "x_sep_m", "contact", "closed", "tip_ux_m", "tip_uy_m",
@@ -87,16 +88,6 @@ def check_destination(out: Path) -> None:
         os.rmdir(probe)
     except OSError as exc:
         raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
-
-
-def process_start(pid: int) -> str | None:
-    """The start time of process ``pid`` (clock ticks since boot, /proc/PID/stat field 22):
-    with the PID, what tells a live lock holder from a later process that reuses its number."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return stat.rsplit(")", 1)[-1].split()[19]
 
 
 def lock_holder_alive(text: str) -> int | None:

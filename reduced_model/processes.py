@@ -73,12 +73,12 @@ def die_with_ancestor(pid: int | None = None, interval_s: float = 0.5):
     pid = watched_ancestor() if pid is None else pid
     if not pid or pid <= 1:
         return None
-    start = _start_time(pid)
+    start = process_start(pid)
 
     def watch():
         while True:
             time.sleep(interval_s)
-            now = _start_time(pid)
+            now = process_start(pid)
             if now is None or now != start:
                 os.kill(os.getpid(), signal.SIGKILL)
 
@@ -87,7 +87,9 @@ def die_with_ancestor(pid: int | None = None, interval_s: float = 0.5):
     return thread
 
 
-def _start_time(pid: int) -> str | None:
+def process_start(pid: int) -> str | None:
+    """The start time of process ``pid`` (clock ticks since boot, /proc/PID/stat field 22):
+    with the PID, what tells a live process from a later one that reuses its number."""
     try:
         return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[-1].split()[19]
     except OSError:
