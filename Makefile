@@ -62,6 +62,8 @@ bench: setup
 	$(PY) benchmarks/reduction_accuracy.py --json
 	$(PY) benchmarks/finite_strain.py --json
 	$(PY) benchmarks/study_1000.py --json
+	$(PY) benchmarks/invitro.py --json
+	$(PY) benchmarks/piso_wall_cells.py --json
 
 # The calibrated flow model's fit from the CFD of the calibration bumps, installed as the file
 # the model reads (review the diff of reduced_model/flow/calibration.yaml before committing).

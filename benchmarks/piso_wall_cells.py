@@ -1,7 +1,7 @@
 """A prescribed-flow transient run on wall-resolved cells: PISO (1 outer corrector) against
 SIMPLEC-consistent PIMPLE outer passes (transient.outer_correctors), and the steady solution.
 
-    .venv/bin/python benchmarks/piso_wall_cells.py [CHANNEL] [FLOW_THROUGHS]
+    .venv/bin/python benchmarks/piso_wall_cells.py [CHANNEL] [FLOW_THROUGHS] [--json [PATH]]
 
 CHANNEL: a cases/channels/ file with a prescribed flow rate (default cosine_bump_re100, Re 100,
 whose steady laminar solution exists); FLOW_THROUGHS: simulated time in flow-through times
@@ -14,6 +14,7 @@ after the other.
 
 from __future__ import annotations
 
+import argparse
 import json
 import re
 import sys
@@ -30,6 +31,9 @@ from pipeline.channels import channel_path  # noqa: E402
 from pipeline.foam.judge import monitored_series, window_statistics  # noqa: E402
 from pipeline.foam.run import run_foam  # noqa: E402
 from pipeline.settings import complete, load_config  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from report import Report  # noqa: E402
 
 
 def transient_run(channel_file: Path, work: Path, config: dict, outer: int,
@@ -54,7 +58,10 @@ def transient_run(channel_file: Path, work: Path, config: dict, outer: int,
             "run_s": elapsed}
 
 
-def main(name: str = "cosine_bump_re100", flow_throughs: float = 2.0) -> None:
+def main(name: str = "cosine_bump_re100", flow_throughs: float = 2.0,
+         json_path: str | None = None) -> None:
+    report = Report("piso_wall_cells", "Transient CFD on wall-resolved cells: PISO against "
+                    "PIMPLE outer passes")
     config = load_config()
     channel_file = channel_path(name, ROOT)
     channel = load_channel(channel_file)
@@ -75,7 +82,21 @@ def main(name: str = "cosine_bump_re100", flow_throughs: float = 2.0) -> None:
                   f"mean) over flow-through {flow_throughs - 1:g}-{flow_throughs:g}; last dt "
                   f"{r['dt']:.3g} s, throat wall-cell diffusion number {diffusion:.3g}; "
                   f"{r['run_s']:.0f} s", flush=True)
+            label = "PISO" if outer == 1 else f"{outer} outer passes"
+            report.add(f"{label}: mean inlet pressure from steady ({name})",
+                       100 * (r["mean"] / steady - 1), "%")
+            report.add(f"{label}: inlet-pressure RMS over its mean", 100 * r["rms"] / abs(r["mean"]),
+                       "%")
+            report.add(f"{label}: throat wall-cell diffusion number", diffusion, "")
+            report.add(f"{label}: run time (one core)", r["run_s"], "s")
+    report.write(json_path)
 
 
 if __name__ == "__main__":
-    main(*(sys.argv[1:2] or []), *(float(a) for a in sys.argv[2:3]))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("channel", nargs="?", default="cosine_bump_re100")
+    parser.add_argument("flow_throughs", nargs="?", type=float, default=2.0)
+    parser.add_argument("--json", nargs="?", const="", default=None, metavar="PATH",
+                        help="also write the figures as JSON for the Performance page")
+    args = parser.parse_args()
+    main(args.channel, args.flow_throughs, args.json)

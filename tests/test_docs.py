@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from reduced_model.output import TIMESERIES_COLUMNS
 from verification import docs_pages
@@ -77,3 +78,14 @@ def test_the_site_builds_strictly(tmp_path):
     for page in ("index.html", "guide/keys/index.html", "verification/index.html",
                  "performance/index.html", "api/index.html", "changelog/index.html"):
         assert (tmp_path / "site" / page).is_file(), page
+
+
+def test_the_verification_page_shows_the_installed_calibrated_fit(tmp_path):
+    fit = yaml.safe_load(docs_pages.CALIBRATION.read_text())
+    page = docs_pages.verification_markdown(tmp_path / "results", tmp_path / "fig", "g")
+    section = page.split("## The calibrated flow model's fit")[1]
+    assert f"{fit['fit']['s0']:.6g}" in section
+    assert f"{fit['residual']['leave_one_out_rms']:.4g}" in section
+    left_out = [d["channel"] for d in fit["data"] if d["status"] == "not_converged"]
+    assert all(f"`{name}`" in section for name in left_out)
+    assert "Not produced yet: `snakemake calibration`" in section

@@ -19,8 +19,15 @@ def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_pa
                     "velum.geometry.throat_fraction": [0.3, 0.6]}
     small = tmp_path / "assumptions.yaml"
     small.write_text(yaml.safe_dump(grid))
+    models = yaml.safe_load(SWEEPS["flow_model_sweep"].read_text())
+    models["base"] = str(SWEEPS["flow_model_sweep"].parent / models["base"])
+    models["vary"] = {"flow.model": ["paper", "viscous"],
+                      "velum.youngs_modulus_pa": [1.0e4, 3.0e6]}
+    few_models = tmp_path / "flow_models.yaml"
+    few_models.write_text(yaml.safe_dump(models))
     out = tmp_path / "paper"
-    paper_step(out, jobs=2, base_overrides=QUICK, sweeps={"assumptions_sweep": small})
+    paper_step(out, jobs=2, base_overrides=QUICK,
+               sweeps={"assumptions_sweep": small, "flow_model_sweep": few_models})
     for name in ("figure4.png", "figure5.png"):
         assert (out / name).stat().st_size > 10_000
     with open(out / "figure4.csv") as handle:
@@ -34,6 +41,16 @@ def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_pa
     # the production defaults' verdict, and only it, in bold
     assert text.count("**") == 2
     assert sum(all(r.get(k, v) == v for k, v in OURS.items()) for r in rows) == 1
+    # one line per stiffness, one column per model, each cell the run's own verdict
+    table = (out / "flow_models.md").read_text()
+    assert "| E (kPa) | `paper` | `viscous` |" in table
+    with open(out / "flow_models.csv") as handle:
+        runs = list(csv.DictReader(handle))
+    for run in runs:
+        line = next(ln for ln in table.splitlines()
+                    if ln.startswith(f"| {float(run['velum.youngs_modulus_pa']) / 1e3:g} |"))
+        column = 1 + ["paper", "viscous"].index(run["flow.model"])
+        assert line.split(" | ")[column].startswith(run["classification"])
 
 
 def test_the_materials_step_tabulates_both_materials_and_draws_them(tmp_path):

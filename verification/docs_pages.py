@@ -16,6 +16,8 @@ import re
 import shutil
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: The pages this module writes, relative to the docs folder (kept out of git).
@@ -102,6 +104,7 @@ VERIFICATION_SECTIONS = (
      ["fem/closed_form_errors.csv", "fem/convergence.png"]),
     ("The paper's figures side by side", "snakemake paper",
      ["paper/figure4.png", "paper/figure5.png", "paper/assumptions.md"]),
+    ("What the verdict owes to the flow theory", "snakemake paper", ["paper/flow_models.md"]),
     ("Small against finite strain", "snakemake materials",
      ["materials/comparison.md", "materials/snapshots.png"]),
     ("The in-vitro set-up", "snakemake invitro",
@@ -113,13 +116,17 @@ VERIFICATION_SECTIONS = (
     ("The calibrated flow model's fit", "snakemake calibration",
      ["calibration/fit.png"]),
 )
+#: The calibrated flow model's installed fit, shown in its section.
+CALIBRATION = ROOT / "reduced_model" / "flow" / "calibration.yaml"
 #: Long result tables are folded (Material's collapsible admonition).
 FOLDED = {"verify/errors.md", "model_form/errors.md"}
 
 
-def verification_markdown(results: Path, figures: Path, figures_link: str) -> str:
+def verification_markdown(results: Path, figures: Path, figures_link: str,
+                          calibration: Path = CALIBRATION) -> str:
     """The Verification page from ``results`` (the workflow's folder); figures are copied into
-    ``figures`` and linked as ``figures_link/NAME``."""
+    ``figures`` and linked as ``figures_link/NAME``; the calibration section also shows the
+    installed fit ``calibration``."""
     lines = ["# Verification", "",
              "Assembled from the files the workflow wrote under `results/` when the site was "
              "built: every number here is what the last run produced. A section not run yet "
@@ -127,6 +134,8 @@ def verification_markdown(results: Path, figures: Path, figures_link: str) -> st
     for title, command, files in VERIFICATION_SECTIONS:
         lines += [f"## {title}", ""]
         present = [f for f in files if (results / f).is_file()]
+        if title == "The calibrated flow model's fit" and calibration.is_file():
+            lines += [calibration_markdown(calibration), ""]
         if not present:
             lines += [f"Not produced yet: `{command}` writes "
                       + ", ".join(f"`results/{f}`" for f in files) + ".", ""]
@@ -149,6 +158,39 @@ def verification_markdown(results: Path, figures: Path, figures_link: str) -> st
                     lines += [f'??? note "The full table (results/{f})"', "", body, ""]
                 else:
                     lines += [text, ""]
+    return "\n".join(lines) + "\n"
+
+
+def calibration_markdown(calibration: Path) -> str:
+    """The calibrated flow model's installed fit (``make calibration`` writes the file): its
+    coefficients, the data's ranges, the residuals and the runs left out."""
+    doc = yaml.safe_load(calibration.read_text())
+    fit, residual, source = doc["fit"], doc["residual"], doc.get("source", {})
+    lines = ["### The installed fit", "",
+             f"From `{calibration.name}`, written by `{source.get('command', 'make calibration')}`"
+             f" from the CFD at level `{source.get('cfd_level', '?')}` "
+             f"({source.get('channels', '')}).", "",
+             f"Form: {' '.join(str(doc['form']).split())}.", "",
+             "| coefficient | value |", "|---|---|"]
+    lines += [f"| `{name}` | {value:.6g} |" for name, value in fit.items()]
+    lo_re, hi_re = doc["reynolds_range"]
+    lo_b, hi_b = doc["slope_range"]
+    lines += ["", f"Data: Re {lo_re:.4g}–{hi_re:.4g}, β {lo_b:.3g}–{hi_b:.3g}; outside them the "
+              f"ratio is held at the range's end with a warning, and above "
+              f"{doc['far_factor']:g} × the top Re the model refuses.", "",
+              "| residual of the jet-area ratio | with the slope terms | without them |",
+              "|---|---|---|",
+              f"| RMS over {residual['points']} runs | {residual['rms']:.4g} | "
+              f"{residual.get('rms_without_the_slope_terms', float('nan')):.4g} |",
+              f"| leave-one-out RMS | {residual['leave_one_out_rms']:.4g} | "
+              f"{residual.get('leave_one_out_rms_without_the_slope_terms', float('nan')):.4g} |",
+              f"| largest | {residual['max']:.4g} | |",
+              f"| leave-one-out largest | {residual['leave_one_out_max']:.4g} | |"]
+    left_out = [d for d in doc.get("left_out", [])] or [
+        d for d in doc.get("data", []) if d.get("status") not in ("steady", "time_averaged")]
+    if left_out:
+        lines += ["", "Left out (not converged): " + ", ".join(
+            f"`{d['channel']}` ({d.get('status', '?')})" for d in left_out) + "."]
     return "\n".join(lines) + "\n"
 
 
@@ -210,8 +252,9 @@ def write_generated(docs: Path, root: Path = ROOT) -> list[Path]:
         shutil.rmtree(generated)
     pages = {
         "guide/keys.md": keys_markdown(),
-        "verification.md": verification_markdown(root / "results", generated / "figures",
-                                                 "generated/figures"),
+        "verification.md": verification_markdown(
+            root / "results", generated / "figures", "generated/figures",
+            root / "reduced_model" / "flow" / "calibration.yaml"),
         "performance.md": performance_markdown(root / "benchmarks" / "output"),
         "changelog.md": (root / "CHANGELOG.md").read_text(),
     }

@@ -7,7 +7,9 @@ writes ``figure4.png`` (the velum at t = 0, 0.025, ..., 0.125 s, one panel each,
 right, as the paper's Figure 4), ``figure4.csv`` (the face's outline at those times),
 ``figure5.png`` (flow against time for the stiffness sweep, left, and the constriction-size
 sweep, right), ``assumptions.csv`` and ``assumptions.md`` (the baseline's verdict over the
-switches of cases/paper/assumptions_sweep.yaml), and the sweeps' own folders.
+switches of cases/paper/assumptions_sweep.yaml), ``flow_models.csv`` and ``flow_models.md``
+(the stiffness sweep under every flow model, cases/paper/flow_model_sweep.yaml), and the
+sweeps' own folders.
 """
 
 from __future__ import annotations
@@ -223,8 +225,48 @@ def assumptions_table(folder: Path, table_csv: Path, table_md: Path) -> list[dic
     return rows
 
 
+def flow_model_table(folder: Path, table_csv: Path, table_md: Path) -> list[dict]:
+    """The stiffness sweep under every flow model: per E (rows) and model (columns) the
+    verdict, the airflow left of the same model's rigid airway, NED and the first closure."""
+    with open(folder / "sweep.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    shutil.copyfile(folder / "sweep.csv", table_csv)
+    models = list(dict.fromkeys(r["flow.model"] for r in rows))
+    stiffnesses = sorted({float(r["velum.youngs_modulus_pa"]) for r in rows})
+    cell = {(float(r["velum.youngs_modulus_pa"]), r["flow.model"]): r for r in rows}
+
+    def text(row: dict | None) -> str:
+        if row is None:
+            return "not run"
+        if row["status"] != "ok":
+            return f"**{row['status']}**"
+        parts = [row["classification"], f"{float(row['volume_ratio']):.3f}",
+                 f"NED {float(row['negative_effort_dependence'] or 0):.2f}"]
+        if row.get("first_closure_s"):
+            parts.append(f"closes at {float(row['first_closure_s']) * 1e3:.1f} ms")
+        return ", ".join(parts)
+
+    lines = ["# What the verdict owes to the flow theory", "",
+             "The paper's stiffness sweep (`cases/paper/flow_model_sweep.yaml`) under every flow "
+             "model: the verdict, the airflow left of the same model's rigid airway, the negative "
+             "effort dependence and the first closure.", "",
+             "| E (kPa) | " + " | ".join(f"`{m}`" for m in models) + " |",
+             "|---|" + "---|" * len(models)]
+    for stiffness in stiffnesses:
+        lines.append(f"| {stiffness / 1e3:g} | "
+                     + " | ".join(text(cell.get((stiffness, m))) for m in models) + " |")
+    split = [s for s in stiffnesses
+             if len({(cell.get((s, m)) or {}).get("classification") for m in models}) > 1]
+    lines += ["", "The models disagree on the verdict at E = "
+              + ", ".join(f"{s / 1e3:g} kPa" for s in split) + "." if split else
+              "Every model gives the same verdict at every stiffness.", ""]
+    table_md.write_text("\n".join(lines))
+    return rows
+
+
 SWEEPS = {name: CASES / f"{name}.yaml"
-          for name in ("stiffness_sweep", "constriction_sweep", "assumptions_sweep")}
+          for name in ("stiffness_sweep", "constriction_sweep", "assumptions_sweep",
+                       "flow_model_sweep")}
 
 
 def paper_step(out: Path, jobs: int = 2, base_overrides=(), sweeps=None) -> None:
@@ -244,6 +286,7 @@ def paper_step(out: Path, jobs: int = 2, base_overrides=(), sweeps=None) -> None
     figure_5(folders["stiffness_sweep"], folders["constriction_sweep"], out / "figure5.png")
     assumptions_table(folders["assumptions_sweep"], out / "assumptions.csv",
                       out / "assumptions.md")
+    flow_model_table(folders["flow_model_sweep"], out / "flow_models.csv", out / "flow_models.md")
 
 
 def main(argv=None) -> int:
@@ -252,7 +295,7 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args(argv)
     paper_step(Path(args.out), jobs=args.jobs)
-    print(f"wrote {args.out}/figure4.png, figure5.png, assumptions.md")
+    print(f"wrote {args.out}/figure4.png, figure5.png, assumptions.md, flow_models.md")
     return 0
 
 

@@ -1,5 +1,6 @@
 # What the clinical verdict owes to the flow theory: the paper's stiffness sweep (its Figure 5,
-# left) under every flow model of reduced_model/flow (README, "Flow models": the table).
+# left) under every flow model of reduced_model/flow; `snakemake paper` tabulates it
+# (results/paper/flow_models.md).
 name: flow_model_sweep
 base: baseline.yaml
 vary:

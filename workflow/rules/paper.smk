@@ -3,10 +3,11 @@
 # `make verify` runs after `snakemake verify`.
 
 PAPER_CASES = [f"cases/paper/{n}.yaml" for n in
-               ("baseline", "stiffness_sweep", "constriction_sweep", "assumptions_sweep")]
+               ("baseline", "stiffness_sweep", "constriction_sweep", "assumptions_sweep",
+                "flow_model_sweep")]
 
 rule paper_figures:
-    """The seed paper's figures and the assumptions table (results/paper/)."""
+    """The seed paper's figures, the assumptions table and the flow-model table (results/paper/)."""
     input:
         cases=PAPER_CASES,
         code=code_digest("paper", REDUCED_CODE + code("verification/paper_figures.py")),
@@ -18,8 +19,11 @@ rule paper_figures:
                        category="The paper's figures", labels={"figure": "Figure 5"}),
         table="results/paper/assumptions.md",
         table_csv="results/paper/assumptions.csv",
+        flow_models="results/paper/flow_models.md",
+        flow_models_csv="results/paper/flow_models.csv",
         sweeps=[directory(f"results/paper/{n}") for n in
-                ("stiffness_sweep", "constriction_sweep", "assumptions_sweep")],
+                ("stiffness_sweep", "constriction_sweep", "assumptions_sweep",
+                 "flow_model_sweep")],
     threads: 2
     log:
         "results/logs/paper_figures.log",
