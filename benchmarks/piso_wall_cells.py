@@ -85,8 +85,8 @@ def main(name: str = "cosine_bump_re100", flow_throughs: float = 2.0,
             label = "PISO" if outer == 1 else f"{outer} outer passes"
             report.add(f"{label}: mean inlet pressure from steady ({name})",
                        100 * (r["mean"] / steady - 1), "%")
-            report.add(f"{label}: inlet-pressure RMS over its mean", 100 * r["rms"] / abs(r["mean"]),
-                       "%")
+            report.add(f"{label}: inlet-pressure RMS over its mean",
+                       100 * r["rms"] / abs(r["mean"]), "%")
             report.add(f"{label}: throat wall-cell diffusion number", diffusion, "")
             report.add(f"{label}: run time (one core)", r["run_s"], "s")
     report.write(json_path)
