@@ -75,7 +75,9 @@ def _filling_ratio(first: float, n: int, length: float, lo: float, hi: float) ->
     grows with q)."""
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if first * (mid**n - 1) / (mid - 1) < length else (lo, mid)
+        growth = n * math.log(mid)
+        total = math.inf if growth > 700 else first * (mid**n - 1) / (mid - 1)
+        lo, hi = (mid, hi) if total < length else (lo, mid)
     return 0.5 * (lo + hi)
 
 

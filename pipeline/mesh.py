@@ -47,20 +47,84 @@ def cell_sizes(channel: Channel, settings: MeshSettings, level: str) -> dict:
     return {"throat": throat, "far": far, "wall": max(throat, far / settings.wall_refinement)}
 
 
+#: Memory of a 2D run per cell and its fixed part, the larger of gmsh's (in the mesh rule's
+#: process) and OpenFOAM's (gmshToFoam, simpleFoam): measured on this project's meshes of
+#: the cosine bump at levels medium and fine (24k and 98k cells), gmsh 0.8 kB a cell,
+#: gmshToFoam 1.0 kB and laminar simpleFoam 1.2 kB over about 115 MB; 2 kB leaves room for
+#: kOmegaSST's two fields and a decomposed run's halo.
+MEMORY_PER_CELL_MB = 2.0e-3
+MEMORY_BASE_MB = 150.0
+
+
+class MeshTooLarge(ValueError):
+    """A mesh whose run would not fit in the memory allowed."""
+
+
+def estimated_cells(channel: Channel, level: str, settings: MeshSettings) -> tuple[int, str]:
+    """The mesh's cell count before gmsh builds it, and how it was found: exact for the
+    structured mesh (its columns × rows); for the unstructured fallback the integral of
+    1/size² over the domain of the size fields (far size everywhere, the linear ramp from the
+    wall size over the wall band, the throat's box), within about a factor 2 (recombination)."""
+    if settings.structured:
+        try:
+            *_, columns = structured_blocks(channel, level, settings)
+            return int(sum(c.cells * sum(r.cells for r in c.rows) for c in columns)), "exact"
+        except NotBlockable:
+            pass
+    outline, patches = domain_outline(channel, settings)
+    sizes = cell_sizes(channel, settings, level)
+    area = _polygon_area(outline)
+    edges = np.linalg.norm(np.diff(np.vstack([outline, outline[:1]]), axis=0), axis=1)
+    wall_length = float(sum(e for e, p in zip(edges, patches) if p.endswith("Wall")))
+    band = 0.5 * max(channel.inlet_height_m, channel.outlet_height_m)
+    half = settings.throat_zone_gaps * channel.min_gap_m
+    throat_area = 4 * half * channel.min_gap_m * 2
+    cells = (area / sizes["far"] ** 2 + wall_length * band / (sizes["wall"] * sizes["far"])
+             + throat_area / sizes["throat"] ** 2)
+    return int(cells), "estimated"
+
+
+def memory_limit_mb(settings: MeshSettings) -> tuple[float, str]:
+    """The memory a channel's run may use: ``mesh.max_memory_mb`` when set, else this
+    machine's physical memory."""
+    if settings.max_memory_mb is not None:
+        return float(settings.max_memory_mb), "mesh.max_memory_mb"
+    import os
+
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**20
+    return float(total), "this machine's memory"
+
+
+def check_memory(channel: Channel, level: str, settings: MeshSettings) -> dict:
+    """Refuse (:class:`MeshTooLarge`, naming the figures) a mesh whose run would need more
+    memory than :func:`memory_limit_mb`; else the estimate, for the mesh's info."""
+    cells, how = estimated_cells(channel, level, settings)
+    need_mb = MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells
+    limit_mb, source = memory_limit_mb(settings)
+    if need_mb > limit_mb:
+        raise MeshTooLarge(
+            f"channel {channel.name!r} at level {level}: the mesh would have about {cells:,} "
+            f"cells ({how}) and its run need about {need_mb / 1024:.1f} GB, more than the "
+            f"{limit_mb / 1024:.1f} GB of {source}; coarsen the mesh (mesh.cells_across_throat, "
+            f"mesh.cells_along_gap, a coarser level) or check the channel's scales")
+    return {"estimated_cells": cells, "estimated_memory_mb": round(need_mb, 1)}
+
+
 def mesh_channel(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
     """Write the mesh of ``channel`` at ``level`` to ``out_msh``: structured where the walls
     can be blocked (:mod:`pipeline.blocks`), else (or with ``settings.structured`` off)
     unstructured, and the returned info says which and why."""
     if level not in LEVELS:
         raise ValueError(f"level must be one of {list(LEVELS)}, got {level!r}")
+    estimate = check_memory(channel, level, settings)
     reason = "structured meshing switched off in the settings"
     if settings.structured:
         try:
-            return structured_mesh(channel, level, out_msh, settings)
+            return {**structured_mesh(channel, level, out_msh, settings), **estimate}
         except NotBlockable as exc:
             reason = str(exc)
     info = unstructured_mesh(channel, level, out_msh, settings)
-    return {**info, "mesh_kind": "unstructured", "fallback_reason": reason}
+    return {**info, "mesh_kind": "unstructured", "fallback_reason": reason, **estimate}
 
 
 def domain_walls(channel: Channel, settings: MeshSettings) -> tuple[np.ndarray, np.ndarray]:
@@ -88,11 +152,10 @@ def gap_doubling_cuts(lower: np.ndarray, upper: np.ndarray, x_from: float, x_thr
     return cuts
 
 
-def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
-    """Mapped quadrilaterals: the columns and rows of :func:`pipeline.blocks.block_channel`,
-    one gmsh transfinite surface each, extruded one cell thick. The walls between mesh nodes
-    are the smooth walls through the channel file's vertices (:class:`SmoothWall`); every node
-    of a finer level lies on them too, so the levels share one geometry."""
+def structured_blocks(channel: Channel, level: str, settings: MeshSettings):
+    """The structured mesh's walls, x-cuts, sizes at the cuts and columns at ``level``
+    (:func:`pipeline.blocks.block_channel`, refined): everything but gmsh. Raises
+    :class:`NotBlockable` where the walls cannot be blocked."""
     lower, upper = domain_walls(channel, settings)
     x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
     steps = [x for x, _, _ in vertical_pieces(lower) + vertical_pieces(upper)]
@@ -129,6 +192,16 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
             sizes.append(min(scale / settings.cells_along_gap, 3.0 * near))
     columns = refine(block_channel(lower, upper, cuts, sizes, settings.first_cell_fraction,
                                    settings.max_growth), LEVELS[level])
+    return lower, upper, cuts, sizes, columns
+
+
+def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
+    """Mapped quadrilaterals: the columns and rows of :func:`structured_blocks`, one gmsh
+    transfinite surface each, extruded one cell thick. The walls between mesh nodes are the
+    smooth walls through the channel file's vertices (:class:`SmoothWall`); every node of a
+    finer level lies on them too, so the levels share one geometry."""
+    lower, upper, cuts, sizes, columns = structured_blocks(channel, level, settings)
+    x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
     smooth_lower, smooth_upper = SmoothWall(lower), SmoothWall(upper)
     with gmsh_session():
         gmsh.model.add(channel.name)

@@ -18,6 +18,13 @@ def channel_mesh_config(config: dict, name: str) -> dict:
     return mesh
 
 
+def changed_from_defaults(section: str, values: dict) -> dict:
+    """The entries of ``values`` (a completed config section) that differ from the schema's
+    defaults: what a job's command line needs to carry, the rest being filled in again."""
+    defaults = complete({})[section]
+    return {k: v for k, v in values.items() if k not in defaults or defaults[k] != v}
+
+
 def second_reference_transient(config: dict) -> dict:
     """The transient section the second reference (transient laminar, time-averaged) runs
     with: ``config["transient"]`` and ``config["model_form_transient"]`` over it."""

@@ -70,6 +70,7 @@ class MeshSettings:
     inlet_end_size_gaps: float
     outlet_end_size_gaps: float
     separated_zone_gaps: float
+    max_memory_mb: float | None
 
 
 @dataclass(frozen=True)

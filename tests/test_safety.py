@@ -294,3 +294,42 @@ def process_name_of(pid: int) -> str:
         return Path(f"/proc/{pid}/comm").read_text().strip()
     except OSError:
         return ""
+
+
+def test_the_mesh_estimate_is_exact_for_a_structured_mesh_and_close_for_the_fallback(tmp_path):
+    """pipeline.mesh.estimated_cells before gmsh: the structured mesh's columns × rows are its
+    cells; the unstructured fallback's size-field integral within a factor 2 of gmsh's count
+    (quads recombined from triangles)."""
+    from dataclasses import replace
+
+    from channel_format import load_channel
+    from pipeline import mesh
+    from pipeline.channels import channel_path
+    from pipeline.settings import load_config, mesh_settings
+
+    channel = load_channel(channel_path("cosine_bump_re100"))
+    settings = mesh_settings(load_config())
+    info = mesh.mesh_channel(channel, "small", tmp_path / "s.msh", settings)
+    assert info["mesh_kind"] == "structured"
+    assert info["estimated_cells"] == info["cells"]
+    fallback = replace(settings, structured=False)
+    info = mesh.mesh_channel(channel, "small", tmp_path / "u.msh", fallback)
+    assert 0.5 < info["estimated_cells"] / info["cells"] < 2.0
+
+
+def test_a_mesh_that_would_not_fit_in_memory_is_refused_before_gmsh_naming_the_figures():
+    from dataclasses import replace
+
+    from channel_format import load_channel
+    from pipeline import mesh
+    from pipeline.channels import channel_path
+    from pipeline.settings import load_config, mesh_settings
+
+    channel = load_channel(channel_path("cosine_bump_re100"))
+    settings = mesh_settings(load_config())
+    huge = replace(settings, cells_along_gap=2e4)  # about 1.8e8 cells at level fine
+    with pytest.raises(mesh.MeshTooLarge, match=r"about [\d,]+ cells .* GB of this machine"):
+        mesh.check_memory(channel, "fine", huge)
+    with pytest.raises(mesh.MeshTooLarge, match=r"mesh.max_memory_mb"):
+        mesh.check_memory(channel, "small", replace(settings, max_memory_mb=10.0))
+    assert mesh.check_memory(channel, "small", settings)["estimated_cells"] > 0

@@ -247,3 +247,34 @@ def test_the_dry_run_lists_each_rules_code_once():
         line = re.search(r"input: (.*)", block)
         inputs = line.group(1).split(", ") if line else []
         assert not [f for f in inputs if f.endswith(".py")], (head.group(1), inputs)
+
+
+@pytest.mark.parametrize("bad, reason", [
+    ("kinematic_viscosity_m2_s: 1.5e-5", "greater than the maximum"),  # centistokes typed as SI
+    ("depth_m: 0.03", "its run need about"),  # a mesh beyond mesh.max_memory_mb
+])
+def test_a_refused_channel_prints_one_line_and_keeps_the_traceback_in_its_log(tmp_path, bad,
+                                                                               reason):
+    for name in COPIED:
+        shutil.copytree(ROOT / name, tmp_path / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    text = (ROOT / "cases" / "channels" / "poiseuille.yaml").read_text()
+    text = text.replace("name: poiseuille", "name: refused")
+    if "viscosity" in bad:
+        text = text.replace(bad, "kinematic_viscosity_m2_s: 15")
+    else:
+        (tmp_path / "config" / "config.yaml").write_text(
+            yaml.safe_dump({"mesh": {"max_memory_mb": 100}}))
+    (tmp_path / "cases" / "channels" / "refused.yaml").write_text(text)
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1",
+                           "results/cfd/refused/small/mesh.json"], cwd=tmp_path, env=env,
+                          capture_output=True, text=True)
+    terminal = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    refusals = [line for line in terminal.splitlines() if line.startswith("refused: ")]
+    assert len(refusals) == 1 and reason in refusals[0], terminal[-3000:]
+    assert "Traceback" not in terminal and 'File "' not in terminal, terminal[-3000:]
+    log = (tmp_path / "results" / "logs" / "cfd" / "refused" / "small" / "mesh.log").read_text()
+    assert "Traceback" in log and reason in log
+    assert not (tmp_path / "results" / "cfd" / "refused" / "small" / "mesh.json").exists()

@@ -13,15 +13,18 @@ rule mesh:
         msh="results/cfd/{name}/{level}/mesh.msh",
         info="results/cfd/{name}/{level}/mesh.json",
     params:
-        settings=lambda wildcards: {"mesh": channel_mesh_config(config, wildcards.name)},
+        settings=lambda wildcards: json.dumps({"mesh": changed_from_defaults(
+            "mesh", channel_mesh_config(config, wildcards.name))}),
+        python=sys.executable,
     resources:
         mem_mb=2000,
     log:
         "results/logs/cfd/{name}/{level}/mesh.log",
-    run:
-        with steps.logged(log[0]):
-            steps.mesh_step(Path(input.channel), wildcards.level, Path(output.msh),
-                            Path(output.info), params.settings)
+    # a command of its own (pipeline.steps.main), so that a refused channel prints its
+    # one-line reason, not a traceback
+    shell:
+        "{params.python:q} -m pipeline.steps mesh {input.channel:q} {wildcards.level} "
+        "{output.msh:q} {output.info:q} --settings {params.settings:q} --log {log:q}"
 
 
 rule solve:

@@ -4,14 +4,17 @@
 # params; Snakemake reruns a job whose params or input files changed, and a rewritten channel
 # file with the same content reruns nothing after it).
 
+import json
 import os
+import sys
 from glob import glob
 from pathlib import Path
 
 from pipeline import calibrate, constrictions, coupled, response, steps
 from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
-from pipeline.params import channel_mesh_config, second_reference_transient
+from pipeline.params import (changed_from_defaults, channel_mesh_config,
+                             second_reference_transient)
 from reduced_model import reduction_cache
 from reduced_model import sweep as study
 from verification import invitro, materials, paper_figures

@@ -280,6 +280,14 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 10.0
+      max_memory_mb:
+        description: >
+          the memory a channel's run may use (MB); the mesh rule refuses, before gmsh, a mesh
+          whose run would need more (pipeline.mesh.check_memory: its cell count times 2 kB a
+          cell). null: this machine's physical memory
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
       inlet_extension_heights:
         description: straight inlet, in inlet heights
         type: number
