@@ -16,7 +16,7 @@ export WM_PROJECT_VERSION := v1912
 export TERM := dumb
 export VTK_DEFAULT_OPENGL_WINDOW := vtkEGLRenderWindow
 
-.PHONY: setup system venv test verify docs bench calibration clean
+.PHONY: setup system venv test check verify docs bench calibration clean
 
 setup: system venv
 
@@ -42,6 +42,10 @@ $(VENV_STAMP): requirements.lock pyproject.toml | $(SYSTEM_STAMP)
 
 test: setup
 	$(PY) -m pytest -ra --durations=15
+
+# The fast lane: every test but those that need OpenFOAM (cfd) or take long (slow).
+check: venv
+	$(PY) -m pytest -ra -m "not cfd and not slow" --durations=10
 
 verify: setup
 	$(PY) -m reduced_model run cases/paper/baseline.yaml --out results/baseline

@@ -12,7 +12,7 @@ run in OpenFOAM's profiling: the pressure solves (two a SIMPLE iteration: one no
 corrector), the momentum solve, the k and omega solves, the function objects, and the rest
 (the equations' assembly, gradients, fluxes and the turbulence model's own work, which
 v1912's profiling does not split); for the changed solver, its flow rate and pressure drop
-against the production run (relative). The 15 s bar of issue #9 is a run at level small on 2
+against the production run (relative). The 15 s bar is a run at level small on 2
 cores. Default channels: cosine_bump_re2000 and, when present, the baseline's shapes.
 """
 

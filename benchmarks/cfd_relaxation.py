@@ -11,7 +11,7 @@ rate and pressure drop against the production one (relative): OpenFOAM's steady 
 on the momentum relaxation through the face fluxes' interpolation, so this is the answer's own
 dependence on a solver setting, to set beside the grid uncertainty (docs/theory/cfd.md,
 grid convergence).
-Default channels: the 15 s bar's (issue #9) cosine_bump_re2000 and, when present, the
+Default channels: the 15 s bar's cosine_bump_re2000 and, when present, the
 baseline's shapes. A lever for the bar only if it moves the answers less than the level-to-level
 differences the grid study resolves; adopting it reruns every reference and the calibration.
 """

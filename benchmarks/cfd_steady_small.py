@@ -4,7 +4,7 @@
 
 CHANNEL: names of cases/channels/ files or of results/channels/ (the baseline's and the in-vitro
 ring's shapes, after `snakemake verify`); default: cosine_bump_re2000 and, when present, the
-baseline's shapes. One run at a time, nothing else running: the bar (issue #9) is a steady run
+baseline's shapes. One run at a time, nothing else running: the bar is a steady run
 at level small within 15 s on 2 cores.
 Prints, per channel and rank count: status, model, cells, iterations, solver time, total time.
 """

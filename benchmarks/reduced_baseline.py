@@ -1,4 +1,4 @@
-"""Speed of the production solver (issue #12's bars), one core.
+"""Speed of the production solver (its bars), one core.
 
 Prints, for the paper's baseline (cases/paper/baseline.yaml): the solver time (`wall_time_s` of
 summary.json, the reduction included, and `build_time_s`, its part making the matrices) of the

@@ -1,17 +1,16 @@
 # Reduced-vs-CFD tolerance gate (pipeline/gate.py, pytest -m tolerances), per flow model.
 # The CI set: the paper baseline's shapes at 2.5, 7.5 and 17.5 ms (kOmegaSST, wall-resolved
 # structured meshes, y+ < 0.4, Re 2.6k-4.7k, gap 5.0 to 2.7 mm) and the laminar cosine bump at
-# Re 100, all at level medium: the level whose own grid uncertainty (snakemake convergence,
-# 2026-12-15) is at most 0.4 % in flow rate, 1.6 % in pressure drop and 0.06 minimum gaps in the
-# separation point on these channels (small reaches 3.4-3.8 % in pressure drop).
+# Re 100, all at level medium: the level whose own grid uncertainty (snakemake convergence)
+# is within the bars of docs/theory/cfd.md (2 % in flow rate and pressure drop, 0.5 minimum
+# gaps in the separation point) on these channels, where small is not.
 #
 # Two kinds of bound, per flow model (reduced_model/flow/):
 # - claims: metric -> bound on every channel of the set, a statement about the model's physics
 #   in the set's regime, said in the comment above it;
 # - locks: channel -> metric -> bound, regression locks that claim nothing: the error measured
-#   at level medium on 2026-12-17 (python -m pipeline.gate --propose; those of 2026-12-15 had
-#   drifted by up to 0.011 with the calibrated fit's redo and the reduced solver's changes since)
-#   plus a margin of 0.02
+#   at level medium when the lock was set (python -m pipeline.gate --propose; the measured
+#   value beside each) plus a margin of 0.02
 #   (absolute, in the metric's own unit: fractions of the CFD flow rate, of dp, of dp L w, or
 #   minimum gaps). The CFD runs are deterministic for a given mesh and their outputs steady to
 #   0.2 %, so the margin covers that and floating-point differences between machines, and no
@@ -29,7 +28,7 @@ models:
     # gaps 5.0-2.7 mm, RANS Re 2.6k-4.7k), the FE velum's static response to the paper's load
     # is within 15 % of its response to the CFD's wall load at the tip (velum_response_error,
     # pipeline/response.py; it applies only to shapes with a velum state). Measured
-    # 2026-12-15: -6.3, -9.6, +1.5 %; -11.5 % on the 12.5 ms shape; the 1.2 mm gap at 20 ms,
+    # when set: -6.3, -9.6, +1.5 %; -11.5 % on the 12.5 ms shape; the 1.2 mm gap at 20 ms,
     # outside the set, +21 %.
     claims:
       velum_response_error: 0.15
@@ -131,7 +130,7 @@ models:
   boundary_layer:
     # Claim: Thwaites' separation with the Poiseuille loss of the core gives the flow rate
     # within 15 % of the CFD on every channel of the set: laminar Re 100 to turbulent (RANS)
-    # Re 4,500, gaps 2.7-5 mm, velum outlines and a cosine bump (measured 2026-12-15:
+    # Re 4,500, gaps 2.7-5 mm, velum outlines and a cosine bump (measured when set:
     # -1.6 ... +12.3 %; on all nine verify channels at most 12.3 %).
     claims:
       flow_rate_error: 0.15
@@ -168,12 +167,12 @@ models:
         velum_force_error: 0.056  # measured +0.0355, + 0.02
   calibrated:
     # Claim: the fitted jet-area ratio gives the flow rate within 10 % of the CFD on every
-    # channel of the set (measured 2026-12-15: -0.6 ... +8.1 %). The baseline shapes are
+    # channel of the set (measured when set: -0.6 ... +8.1 %). The baseline shapes are
     # velum outlines the fit never saw (it was made on cosine bumps at level small); the
     # cosine bump at Re 100 is of the fit's family. The wall pressure claims nothing: 5-13 %
     # of dp RMS, the locks below.
     # Claim, on the velum too: its load moves the FE velum within 10 % of the CFD's load at the
-    # tip on the set's baseline shapes (measured 2026-12-15: -3.0, -4.2, -3.9 %; -7.9 % at
+    # tip on the set's baseline shapes (measured when set: -3.0, -4.2, -3.9 %; -7.9 % at
     # 12.5 ms, -1.3 % at 20 ms).
     claims:
       flow_rate_error: 0.10

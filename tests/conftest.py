@@ -25,3 +25,12 @@ def stack_limit_kept():
     before = resource.getrlimit(resource.RLIMIT_STACK)
     yield
     assert resource.getrlimit(resource.RLIMIT_STACK) == before
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark ``cfd`` every test that needs OpenFOAM (those skipped without it: the skip's reason
+    names OpenFOAM), so that ``make check`` (``-m "not cfd and not slow"``) leaves them out."""
+    for item in items:
+        if any("OpenFOAM" in str(mark.kwargs.get("reason", ""))
+               for mark in item.iter_markers("skipif")):
+            item.add_marker(pytest.mark.cfd)

@@ -1,4 +1,4 @@
-# Why the paper says hypopnea and we say apnea (issue #12): the baseline's verdict over the
+# Why the paper says hypopnea and we say apnea: the baseline's verdict over the
 # assumptions the seed paper leaves open. At the paper's E = 10 kPa, 5 mm gap, pmax 800 Pa:
 # - the pressure on the velum's other faces: the upstream one (ours) or the downstream one;
 # - the face loaded past the separation point (ours) or only up to it ("integrating the

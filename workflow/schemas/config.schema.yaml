@@ -427,14 +427,11 @@ properties:
       outer_correctors:
         description: >
           PIMPLE outer correctors per time step (1: PISO; more: SIMPLEC-consistent outer
-          passes). Measured 2026-12-15 at level small (wall cells 0.3 % of the gap;
-          benchmarks/piso_wall_cells.py; docs/theory/cfd.md: known limits of the reference): on the
-          prescribed-flow cosine bump at Re 100, with 1 the inlet pressure fluctuates by 62 %
-          of its mean and its mean is 17 % below the steady solution's, with 3 it is steady to
-          0.03 % and 0.18 % from it, in half the run time; on the envelope's time-averaged
-          bumps 3 moves the mean pressure drop by -0.006 % (Re 500, g 0.2, l 1.5) and -0.02 %
-          (Re 1000, l 3) and shrinks the PISO fluctuation (inlet-pressure RMS 1.5 % -> 0.04 %,
-          0.6 % -> 0.24 % of the mean), in 170 s instead of 163 s and 540 s instead of 316 s
+          passes). On wall-resolved cells one PISO pass does not couple pressure and
+          velocity in the throat's wall cells (their diffusion number far above 1), and a
+          prescribed-flow run's mean is biased; 3 passes remove it
+          (benchmarks/piso_wall_cells.py measures both; docs/theory/cfd.md: known limits of
+          the reference)
         type: integer
         minimum: 1
         maximum: 20
