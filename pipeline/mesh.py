@@ -8,6 +8,7 @@ the whole domain, so grid convergence can be measured (Celik et al. 2008).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import gmsh
@@ -89,8 +90,6 @@ def memory_limit_mb(settings: MeshSettings) -> tuple[float, str]:
     machine's physical memory."""
     if settings.max_memory_mb is not None:
         return float(settings.max_memory_mb), "mesh.max_memory_mb"
-    import os
-
     total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**20
     return float(total), "this machine's memory"
 
