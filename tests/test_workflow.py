@@ -157,10 +157,13 @@ def test_the_coupled_target_plans_one_job_per_pressure_drop(repo):
 
 @needs_openfoam
 @pytest.mark.slow
-def test_a_killed_workflow_leaves_no_job_and_no_solver_running(repo):
-    """SIGKILL of the main snakemake process alone (the OOM killer's way) during a solve: 5 s
-    later no job process and no simpleFoam of it is alive; the next run, after the unlock
-    Snakemake asks for, redoes the solve."""
+@pytest.mark.parametrize("whom", ["main process", "process group"])
+def test_a_killed_workflow_leaves_no_job_and_no_solver_running(repo, whom):
+    """SIGKILL during a solve of the main snakemake process alone (the OOM killer's way) or of
+    its whole process group (a terminal's hang-up, a scheduler): 5 s later no job process and
+    no simpleFoam of it is alive (the solver runs in a session of its own, so the group's kill
+    does not reach it directly); the next run, after the unlock Snakemake asks for, redoes the
+    solve."""
     import signal
     import time
 
@@ -168,7 +171,7 @@ def test_a_killed_workflow_leaves_no_job_and_no_solver_running(repo):
     main = subprocess.Popen([sys.executable, "-m", "snakemake",
                              "results/cfd/poiseuille/small/summary.json", "--forcerun", "solve",
                              "--cores", "1"], cwd=repo, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+                            stderr=subprocess.DEVNULL, start_new_session=True)
 
     def ours(pattern):
         found = subprocess.run(["pgrep", "-f", pattern], capture_output=True, text=True)
@@ -186,7 +189,10 @@ def test_a_killed_workflow_leaves_no_job_and_no_solver_running(repo):
             break
         time.sleep(0.1)
     assert ours("simpleFoam"), "the solve never started"
-    os.kill(main.pid, signal.SIGKILL)
+    if whom == "main process":
+        os.kill(main.pid, signal.SIGKILL)
+    else:
+        os.killpg(main.pid, signal.SIGKILL)
     main.wait()
     time.sleep(5)
     assert not ours("simpleFoam") and not ours("--target-jobs"), (
