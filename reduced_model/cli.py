@@ -126,8 +126,9 @@ def _keys(args) -> int:
 
     rows = key_table(args.prefix or "")
     if not rows:
+        sections = dict.fromkeys(r["key"].split(".")[0] for r in key_table())
         raise InputError(f"keys {args.prefix!r}: no case key starts with it; the sections are "
-                         "name, velum, airway, fluid, flow, drive, solver, output, ring")
+                         f"{', '.join(sections)}")
     width = max(len(r["key"]) for r in rows)
     for r in rows:
         print(f"{r['key']:<{width}}  default {r['default']!r}; {r['allowed']}")

@@ -13,7 +13,8 @@ attachment round the upstream side down to the leftmost point sees the upstream 
 rightmost point), the arc up the downstream side the downstream reservoir (``outlet_edges``).
 Pressures are relative to the downstream one (atmospheric in the set-up).
 
-Defaults (:data:`DEFAULTS`) and where each comes from are in docs/invitro.md.
+Defaults (:data:`DEFAULTS`) are declared in :mod:`reduced_model.keys`; docs/invitro.md says
+where each comes from.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from reduced_model.errors import InputError
+from reduced_model.keys import section_defaults
 from reduced_model.velum import VelumGeometry
 
 #: The water in the ring: a sealed, incompressible volume (its pressure at rest
@@ -28,20 +30,8 @@ from reduced_model.velum import VelumGeometry
 #: pressure whatever the volume.
 WATER_MODELS = ("enclosed", "reservoir")
 
-#: The ring's defaults; docs/invitro.md gives each one's source (or says it is not published).
-DEFAULTS = {
-    "radius_m": 12.5e-3,
-    "thickness_m": 0.3e-3,
-    "internal_pressure_pa": 500.0,
-    "water": "enclosed",
-    "attached_half_angle_deg": 80.0,
-    "youngs_modulus_pa": 1.68e6,
-    "poisson_ratio": 0.499,
-    "material": "neo_hookean",
-    "density_kg_m3": 1000.0,
-    "damping_ratio": 0.1,
-    "mesh_size_m": 0.15e-3,
-}
+#: The ring's defaults, declared with their sources in reduced_model.keys (``ring.*``).
+DEFAULTS = section_defaults("ring")
 
 #: The gap between the inflated ring at rest and the wall (the set-up's constriction height).
 DEFAULT_GAP_M = 0.25e-3

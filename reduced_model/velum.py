@@ -15,21 +15,17 @@ import numpy as np
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
+from reduced_model.keys import default
 from reduced_model.geometry import validate_holes, validate_outline
 
-#: Velum length along the airway: "of order of 30 mm" (seed paper, sec. 3).
-DEFAULT_LENGTH_M = 30e-3
-#: Thickness tapering linearly from the palate to the tip with "a mean of 5 mm" (seed, sec. 3).
-#: The split, 8 mm at the palate and 2 mm at the uvula, is our assumption: the paper only says
-#: the thickness "varies from one extremity to the other".
-DEFAULT_ROOT_THICKNESS_M = 8e-3
-DEFAULT_TIP_THICKNESS_M = 2e-3
-#: The airway face bulges toward the wall; its closest point (the constriction) lies at 60 % of
-#: the length, behind the velum's thick middle, as on the paper's radiograph (Fig. 2).
-DEFAULT_THROAT_FRACTION = 0.6
-#: Gap at the attachment above the minimum gap (our assumption: the nasopharynx is several mm
-#: wider than the velopharyngeal constriction), 6 mm.
-DEFAULT_ROOT_EXTRA_GAP_M = 6e-3
+#: The default outline's shape: declared, with where each number comes from, in
+#: reduced_model.keys (``velum.geometry.*``).
+DEFAULT_LENGTH_M = default("velum.geometry.length_m")
+DEFAULT_ROOT_THICKNESS_M = default("velum.geometry.root_thickness_m")
+DEFAULT_TIP_THICKNESS_M = default("velum.geometry.tip_thickness_m")
+DEFAULT_THROAT_FRACTION = default("velum.geometry.throat_fraction")
+DEFAULT_ROOT_EXTRA_GAP_M = default("velum.geometry.root_extra_gap_m")
+DEFAULT_ATTACHED_TOP_FRACTION = default("velum.geometry.attached_top_fraction")
 #: Points on the airway face and on each other face (the outline is a polygon).
 DEFAULT_FACE_POINTS = 61
 DEFAULT_TIP_POINTS = 13
@@ -154,7 +150,8 @@ def default_velum(min_gap_m: float = defaults.MIN_GAP_M, length_m: float = DEFAU
                   throat_fraction: float = DEFAULT_THROAT_FRACTION,
                   root_extra_gap_m: float = DEFAULT_ROOT_EXTRA_GAP_M,
                   face_points: int = DEFAULT_FACE_POINTS,
-                  attached_top_fraction: float = 0.0) -> VelumGeometry:
+                  attached_top_fraction: float = DEFAULT_ATTACHED_TOP_FRACTION,
+                  ) -> VelumGeometry:
     """The default velum above a flat pharyngeal wall y = 0.
 
     Airway face y(x) = min_gap + root_extra_gap ((x - x_t) / x_t)^2 for 0 <= x <= L (a parabola

@@ -2,8 +2,9 @@
 keyword defaults and what the CFD comparison judges all come from reduced_model.defaults."""
 
 import inspect
+from dataclasses import replace
 
-from reduced_model import defaults, production_flow_options
+from reduced_model import defaults, keys, production_flow_options
 from reduced_model.case import DEFAULTS, load_case
 from reduced_model.coupling import ModelParameters
 from reduced_model.flow import bernoulli_flow
@@ -30,8 +31,9 @@ def test_the_comparison_judges_what_a_run_uses(monkeypatch):
     assert production_flow_options() == {"model": params.flow_model,
                                          "separation_ratio": params.separation_ratio,
                                          "thwaites_separation": params.thwaites_separation}
-    monkeypatch.setitem(DEFAULTS["flow"], "separation_ratio", 1.5)
-    monkeypatch.setitem(DEFAULTS["flow"], "model", "viscous")
+    changed = {"flow.separation_ratio": 1.5, "flow.model": "viscous"}
+    monkeypatch.setattr(keys, "KEYS", tuple(
+        replace(k, default=changed[k.name]) if k.name in changed else k for k in keys.KEYS))
     params = build_parameters(load_case(raw={}))
     assert (params.separation_ratio, params.flow_model) == (1.5, "viscous")
     options = production_flow_options()

@@ -44,7 +44,7 @@ def keys_markdown() -> str:
 
     lines = ["# Case keys and pipeline settings", "",
              "This page is generated from the case schema and the production defaults "
-             "(`reduced_model/case.py`, `reduced_model/defaults.py`); `reduced-model keys "
+             "(`reduced_model/keys.py`, where every key is declared once); `reduced-model keys "
              "[PREFIX]` prints the same. A case file holds only what it changes; `--set "
              "KEY=VALUE` overrides any key by its dotted name.", "",
              "## Case keys (`reduced-model run`)", "",
