@@ -77,32 +77,24 @@ class Drive:
 
 @dataclass(frozen=True)
 class ModelParameters:
+    """The body's parameters, the flow theory's settings (``flow``, handed to the flow model
+    as they are) and the theory's name."""
+
     youngs_modulus_pa: float = defaults.YOUNGS_MODULUS_PA
     poisson_ratio: float = defaults.POISSON_RATIO
     density_kg_m3: float = defaults.TISSUE_DENSITY_KG_M3
     damping_ratio: float = defaults.DAMPING_RATIO
     mesh_size_m: float = defaults.MESH_SIZE_M
-    depth_m: float = defaults.DEPTH_M
-    air_density_kg_m3: float = defaults.AIR_DENSITY_KG_M3
-    separation_ratio: float = defaults.SEPARATION_RATIO
     other_faces_pressure: str | float = defaults.OTHER_FACES_PRESSURE
     load_past_separation: bool = defaults.LOAD_PAST_SEPARATION
     flow_model: str = defaults.FLOW_MODEL
     material: str = defaults.MATERIAL
-    air_kinematic_viscosity_m2_s: float = defaults.AIR_KINEMATIC_VISCOSITY_M2_S
-    thwaites_separation: float = defaults.THWAITES_SEPARATION
+    flow: FlowSettings = field(default_factory=FlowSettings)
     #: The pressure in the body's cavity (a ring's water), over the downstream reservoir's:
     #: held whatever the cavity's volume (``reservoir``), or its value at rest, the cavity's
     #: area then held (``enclosed``: incompressible water, its pressure an unknown).
     cavity_pressure_pa: float = 0.0
     cavity: str = "reservoir"
-
-    @property
-    def flow_settings(self) -> FlowSettings:
-        return FlowSettings(density_kg_m3=self.air_density_kg_m3,
-                            kinematic_viscosity_m2_s=self.air_kinematic_viscosity_m2_s,
-                            depth_m=self.depth_m, separation_ratio=self.separation_ratio,
-                            thwaites_separation=self.thwaites_separation)
 
 
 @dataclass
@@ -166,7 +158,7 @@ class CoupledModel:
         self.solid = VelumOperator(geometry, params.youngs_modulus_pa, params.poisson_ratio,
                                    params.mesh_size_m, material=params.material)
         self.wall = Wall(geometry.wall)
-        self.fluid = FaceFlowLoad(self.wall, params.flow_settings, params.flow_model,
+        self.fluid = FaceFlowLoad(self.wall, params.flow, params.flow_model,
                                   params.other_faces_pressure, params.load_past_separation,
                                   params.cavity_pressure_pa)
         load = self.solid.face_load

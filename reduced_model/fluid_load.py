@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reduced_model.flow import ChannelFlow, FlowSettings, bernoulli_flow, flow_on_stations
+from reduced_model.flow import ChannelFlow, FlowSettings, channel_flow, flow_on_stations
 from reduced_model.wall import Wall
 
 #: A minimum gap at or below this is closure (no flow): 1 um, far below any airway gap; a face
@@ -54,12 +54,8 @@ class FaceFlowLoad:
     def flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow of that channel, wall pressures and forces included."""
         lower, upper = self.channel(face_position)
-        s = self.settings
-        return bernoulli_flow(lower, upper, dp_pa=dp_pa, p_inlet_pa=max(dp_pa, 0.0),
-                              depth_m=s.depth_m, density_kg_m3=s.density_kg_m3,
-                              separation_ratio=s.separation_ratio, closed_gap_m=CLOSED_GAP_M,
-                              model=self.model, kinematic_viscosity_m2_s=s.kinematic_viscosity_m2_s,
-                              thwaites_separation=s.thwaites_separation)
+        return channel_flow(lower, upper, dp_pa, self.settings, self.model,
+                            p_inlet_pa=max(dp_pa, 0.0), closed_gap_m=CLOSED_GAP_M)
 
     def station_flow(self, face_position: np.ndarray, dp_pa: float) -> ChannelFlow:
         """The reduced flow on the face's stations, without wall pressures and forces (cheap:

@@ -201,7 +201,7 @@ def timeseries_rows(result) -> list[dict]:
         u_tip = r.dofs_at(model.face_dofs[tip])
         rows.append({"t_s": r.t_s, "dp_pa": r.dp_pa, "flow_m3s": r.flow.flow_m3s,
                      "rigid_flow_m3s": r.rigid_flow_m3s, "a_min_m2": r.flow.area_min_m2,
-                     "min_gap_m": r.flow.area_min_m2 / model.params.depth_m,
+                     "min_gap_m": r.flow.area_min_m2 / model.params.flow.depth_m,
                      "x_min_m": r.flow.x_min_m,
                      "x_sep_m": "" if r.flow.x_sep_m is None else r.flow.x_sep_m,
                      "contact": int(r.contact), "closed": int(r.flow.closed),
@@ -217,7 +217,7 @@ def channel_of_state(model, config: dict, dofs: np.ndarray, dp_pa: float, name: 
     file's content (the CFD pipeline's input), the case's fluid (``config``) in it."""
     lower, upper = model.channel(dofs)
     return Channel(
-        name=name, lower=lower, upper=upper, depth_m=float(model.params.depth_m),
+        name=name, lower=lower, upper=upper, depth_m=float(model.params.flow.depth_m),
         density_kg_m3=float(config["fluid"]["density_kg_m3"]),
         kinematic_viscosity_m2_s=float(config["fluid"]["kinematic_viscosity_m2_s"]),
         inlet_profile="uniform", pressure_drop_pa=float(dp_pa), model="auto",
@@ -231,7 +231,7 @@ def channel_of_record(result, record) -> Channel:
     flow = model.flow(record.dofs, record.dp_pa)
     return channel_of_state(
         model, config, record.dofs, record.dp_pa, f"{config['name']}_t{record.t_s:.4f}",
-        reduced={"t_s": float(record.t_s), "separation_ratio": model.params.separation_ratio,
+        reduced={"t_s": float(record.t_s), "separation_ratio": model.params.flow.separation_ratio,
                  "contact": bool(record.contact), **flow.summary()})
 
 
@@ -254,7 +254,7 @@ def run_warnings(result) -> list[str]:
     element size; a face that moved beyond small strain's 10 % of the length)."""
     model = result.model
     records = result.run.records
-    gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.depth_m
+    gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.flow.depth_m
     length = float(np.ptp(model.geometry.outline[:, 0]))
     warnings = list(result.run.stats.warnings)
     mesh_size = float(result.case.body["mesh_size_m"])
@@ -309,7 +309,7 @@ def max_face_displacement_m(result) -> float:
 def summary_document(result) -> dict:
     model = result.model
     records = result.run.records
-    gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.depth_m
+    gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.flow.depth_m
     stats = result.run.stats
     max_disp = max_face_displacement_m(result)
     warnings = run_warnings(result)

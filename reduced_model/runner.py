@@ -12,6 +12,7 @@ import numpy as np
 from reduced_model import defaults
 from reduced_model.case import Case, CaseError, read_points_csv
 from reduced_model.coupling import CoupledModel, Drive, ModelParameters, Run
+from reduced_model.flow import FlowSettings
 from reduced_model.errors import InputError
 from reduced_model.flow.calibrated import CalibrationRangeWarning
 from reduced_model.metrics import breath_measures, classify
@@ -133,15 +134,23 @@ def build_parameters(case: Case) -> ModelParameters:
         youngs_modulus_pa=body["youngs_modulus_pa"],
         poisson_ratio=body["poisson_ratio"], density_kg_m3=body["density_kg_m3"],
         damping_ratio=body["damping_ratio"], mesh_size_m=body["mesh_size_m"],
-        depth_m=c["airway"]["depth_m"], air_density_kg_m3=c["fluid"]["density_kg_m3"],
-        separation_ratio=c["flow"]["separation_ratio"],
         other_faces_pressure="downstream" if ring else body["other_faces_pressure"],
         load_past_separation=True if ring else body["load_past_separation"],
         flow_model=c["flow"]["model"], material=body["material"],
-        air_kinematic_viscosity_m2_s=c["fluid"]["kinematic_viscosity_m2_s"],
-        thwaites_separation=c["flow"]["thwaites_separation"],
+        flow=flow_settings(case),
         cavity_pressure_pa=body["internal_pressure_pa"] if ring else 0.0,
         cavity=body["water"] if ring else "reservoir")
+
+
+def flow_settings(case: Case) -> FlowSettings:
+    """The flow theory's settings of a case: its air, its frontal width and its ``flow:``
+    parameters."""
+    c = case.config
+    return FlowSettings(density_kg_m3=c["fluid"]["density_kg_m3"],
+                        kinematic_viscosity_m2_s=c["fluid"]["kinematic_viscosity_m2_s"],
+                        depth_m=c["airway"]["depth_m"],
+                        separation_ratio=c["flow"]["separation_ratio"],
+                        thwaites_separation=c["flow"]["thwaites_separation"])
 
 
 @dataclass

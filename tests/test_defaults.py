@@ -19,7 +19,7 @@ def test_case_defaults_are_the_defaults_module():
     keywords = inspect.signature(bernoulli_flow).parameters
     assert keywords["separation_ratio"].default == defaults.SEPARATION_RATIO
     assert keywords["depth_m"].default == defaults.DEPTH_M
-    assert ModelParameters().separation_ratio == defaults.SEPARATION_RATIO
+    assert ModelParameters().flow.separation_ratio == defaults.SEPARATION_RATIO
     assert DEFAULTS["flow"]["model"] == defaults.FLOW_MODEL == "paper"
     assert keywords["model"].default == ModelParameters().flow_model == defaults.FLOW_MODEL
 
@@ -29,12 +29,12 @@ def test_the_comparison_judges_what_a_run_uses(monkeypatch):
     run starts from, at call time: change the default and both move."""
     params = build_parameters(load_case(raw={}))
     assert production_flow_options() == {"model": params.flow_model,
-                                         "separation_ratio": params.separation_ratio,
-                                         "thwaites_separation": params.thwaites_separation}
+                                         "separation_ratio": params.flow.separation_ratio,
+                                         "thwaites_separation": params.flow.thwaites_separation}
     changed = {"flow.separation_ratio": 1.5, "flow.model": "viscous"}
     monkeypatch.setattr(keys, "KEYS", tuple(
         replace(k, default=changed[k.name]) if k.name in changed else k for k in keys.KEYS))
     params = build_parameters(load_case(raw={}))
-    assert (params.separation_ratio, params.flow_model) == (1.5, "viscous")
+    assert (params.flow.separation_ratio, params.flow_model) == (1.5, "viscous")
     options = production_flow_options()
     assert (options["separation_ratio"], options["model"]) == (1.5, "viscous")

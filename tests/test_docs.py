@@ -41,10 +41,13 @@ def test_a_runs_series_are_named_as_the_csv_columns(tmp_path):
 
 
 def test_the_keys_page_follows_the_defaults(monkeypatch):
-    from reduced_model import case
+    from dataclasses import replace
+
+    from reduced_model import keys
 
     assert "| `drive.pmax_pa` | `800.0` |" in docs_pages.keys_markdown()
-    monkeypatch.setitem(case.DEFAULTS["drive"], "pmax_pa", 900.0)
+    monkeypatch.setattr(keys, "KEYS", tuple(replace(k, default=900.0) if k.name == "drive.pmax_pa"
+                                            else k for k in keys.KEYS))
     assert "| `drive.pmax_pa` | `900.0` |" in docs_pages.keys_markdown()
 
 

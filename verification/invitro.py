@@ -59,7 +59,7 @@ def _series(result) -> dict:
             "flow_m3s": np.array([r.flow.flow_m3s for r in records]),
             "rigid_flow_m3s": np.array([r.rigid_flow_m3s for r in records]),
             "min_gap_m": np.array([r.flow.area_min_m2 for r in records])
-            / result.model.params.depth_m,
+            / result.model.params.flow.depth_m,
             "cavity_pressure_pa": np.array([r.cavity_pressure_pa for r in records])}
 
 

@@ -28,8 +28,8 @@ from reduced_model.flow.base import FlowSettings, Jet
 from reduced_model.flow.channel import channel_gap, check_wall, wall_force, wall_height
 from reduced_model.flow.result import ChannelFlow
 
-__all__ = ["MODELS", "ChannelFlow", "FlowSettings", "Jet", "bernoulli_flow", "channel_gap",
-           "check_model", "flow_on_stations", "wall_height"]
+__all__ = ["MODELS", "ChannelFlow", "FlowSettings", "Jet", "bernoulli_flow", "channel_flow",
+           "channel_gap", "check_model", "check_settings", "flow_on_stations", "wall_height"]
 
 #: Name -> jet(x, area, dp_pa, settings) of each model, on an open channel in the forward
 #: direction.
@@ -97,32 +97,48 @@ def bernoulli_flow(lower, upper, dp_pa: float, p_inlet_pa: float = 0.0,
                    thwaites_separation: float = defaults.THWAITES_SEPARATION) -> ChannelFlow:
     """Reduced flow of the flow model ``model`` through the rigid channel between ``lower`` and
     ``upper`` (polylines from inlet to outlet, x non-decreasing) under ``dp_pa`` = p(inlet) -
-    p(outlet).
+    p(outlet): :func:`channel_flow` with the settings given one by one.
 
     ``closed_gap_m``: a minimum gap at or below it closes the channel (no flow, p1 upstream of
     the closure, p2 after it). Forces are those the fluid exerts on each wall.
     """
-    check_model(model)
-    if not separation_ratio >= 1.0:
-        raise InputError(f"separation_ratio must be >= 1, got {separation_ratio}")
-    if not (depth_m > 0 and density_kg_m3 > 0 and kinematic_viscosity_m2_s > 0):
-        raise InputError("depth_m, density_kg_m3 and kinematic_viscosity_m2_s must be > 0")
-    if not -1.0 < thwaites_separation < 0.0:
-        raise InputError(f"thwaites_separation must be in (-1, 0), got {thwaites_separation}")
-    lower, upper = check_wall(lower, "lower"), check_wall(upper, "upper")
-    x, gap = channel_gap(lower, upper)
-    if np.any(gap < 0):
-        raise InputError(f"walls cross: negative gap {gap.min():.3g} m at x = "
-                         f"{x[np.argmin(gap)]:.4g} m")
     settings = FlowSettings(density_kg_m3=density_kg_m3,
                             kinematic_viscosity_m2_s=kinematic_viscosity_m2_s, depth_m=depth_m,
                             separation_ratio=separation_ratio,
                             upstream_area_term=upstream_area_term,
                             thwaites_separation=thwaites_separation)
+    return channel_flow(lower, upper, dp_pa, settings, model, p_inlet_pa, closed_gap_m)
+
+
+def check_settings(settings: FlowSettings) -> FlowSettings:
+    """``settings`` if the models can use them; InputError naming the one that cannot."""
+    if not settings.separation_ratio >= 1.0:
+        raise InputError(f"separation_ratio must be >= 1, got {settings.separation_ratio}")
+    if not (settings.depth_m > 0 and settings.density_kg_m3 > 0
+            and settings.kinematic_viscosity_m2_s > 0):
+        raise InputError("depth_m, density_kg_m3 and kinematic_viscosity_m2_s must be > 0")
+    if not -1.0 < settings.thwaites_separation < 0.0:
+        raise InputError("thwaites_separation must be in (-1, 0), got "
+                         f"{settings.thwaites_separation}")
+    return settings
+
+
+def channel_flow(lower, upper, dp_pa: float, settings: FlowSettings,
+                 model: str = defaults.FLOW_MODEL, p_inlet_pa: float = 0.0,
+                 closed_gap_m: float = 0.0) -> ChannelFlow:
+    """The flow model ``model`` with ``settings`` through the rigid channel between ``lower``
+    and ``upper`` (see :func:`bernoulli_flow`), wall pressures and forces included."""
+    check_model(model)
+    check_settings(settings)
+    lower, upper = check_wall(lower, "lower"), check_wall(upper, "upper")
+    x, gap = channel_gap(lower, upper)
+    if np.any(gap < 0):
+        raise InputError(f"walls cross: negative gap {gap.min():.3g} m at x = "
+                         f"{x[np.argmin(gap)]:.4g} m")
     flow_result = flow_on_stations(x, gap, dp_pa, p_inlet_pa, settings, model, closed_gap_m)
     p_lower, p_upper = flow_result.pressure_at(lower[:, 0]), flow_result.pressure_at(upper[:, 0])
     # Fluid lies above the lower wall and below the upper one: its force on the lower wall is
     # p (ty, -tx) per unit length of the inlet-to-outlet tangent, on the upper wall -p (ty, -tx).
     return replace(flow_result, lower_pressure_pa=p_lower, upper_pressure_pa=p_upper,
-                   lower_force_n=wall_force(lower, p_lower, depth_m),
-                   upper_force_n=-wall_force(upper, p_upper, depth_m))
+                   lower_force_n=wall_force(lower, p_lower, settings.depth_m),
+                   upper_force_n=-wall_force(upper, p_upper, settings.depth_m))
