@@ -45,7 +45,7 @@ test: setup
 
 # The fast lane: every test but those that need OpenFOAM (cfd) or take long (slow).
 check: venv
-	$(PY) -m pytest -ra -m "not cfd and not slow" --durations=10
+	$(PY) -m pytest -ra -m "not cfd and not slow" -n auto --durations=10
 
 verify: setup
 	$(PY) -m reduced_model run cases/paper/baseline.yaml --out results/baseline

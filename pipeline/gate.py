@@ -36,8 +36,9 @@ from pipeline.post import read_wall_csv
 from pipeline.response import STATES_FILE, read_state
 from reduced_model import production_flow_options
 
-ROOT = Path(__file__).resolve().parents[1]
-TOLERANCES = ROOT / "cases" / "tolerances.yaml"
+#: The project's folder: the working directory the workflow runs in.
+ROOT = Path(".")
+TOLERANCES = Path("cases") / "tolerances.yaml"
 #: The reduced solver's velum states of the shapes it made (pipeline.response).
 STATES = Path("results") / "reduced" / "baseline" / STATES_FILE
 RESPONSE_METRICS = ("velum_response_error", "face_displacement_rms_error")

@@ -77,10 +77,7 @@ def _model(case_file: str, overrides: tuple[str, ...]):
     call, so that a changed default is judged)."""
     from reduced_model.case import load_case
 
-    path = Path(case_file)
-    if not path.is_absolute():
-        path = Path(__file__).resolve().parents[1] / path  # relative to the repository
-    case = load_case(path, overrides=list(overrides))
+    case = load_case(Path(case_file), overrides=list(overrides))  # relative: the project's
     return _built(json.dumps(case.config, sort_keys=True, default=str))
 
 

@@ -15,14 +15,24 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-SCHEMA_PATH = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-CONFIG_PATH = ROOT / "config" / "config.yaml"
+#: The workflow's files, in the project's folder: the working directory the workflow runs in
+#: (the Snakefile refuses any other), as every path of a Snakemake workflow.
+SCHEMA_PATH = Path("workflow") / "schemas" / "config.schema.yaml"
+CONFIG_PATH = Path("config") / "config.yaml"
+
+
+def project_file(path: Path) -> Path:
+    """``path`` of the project's folder; a clear error if the working directory is not it."""
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{path}: no such file in the working directory {Path.cwd()}; "
+                                "the pipeline runs in the project's folder (where its "
+                                "Snakefile is)")
+    return Path(path)
 
 
 @lru_cache(maxsize=1)
 def schema() -> dict:
-    return yaml.safe_load(SCHEMA_PATH.read_text())
+    return yaml.safe_load(project_file(SCHEMA_PATH).read_text())
 
 
 def _fill(node: dict, sub: dict) -> dict:
@@ -43,7 +53,7 @@ def complete(config: dict | None = None) -> dict:
 
 def load_config(path: Path = CONFIG_PATH) -> dict:
     """The repository's configuration, completed."""
-    return complete(yaml.safe_load(Path(path).read_text()) or {})
+    return complete(yaml.safe_load(project_file(path).read_text()) or {})
 
 
 def _section(cls, config: dict, key: str):

@@ -18,7 +18,10 @@ from pathlib import Path
 
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+from reduced_model.flow.calibrated import CALIBRATION_FILE
+
+#: The project's folder, where the workflow and the benchmarks write: the working directory.
+ROOT = Path(".")
 
 #: The pages this module writes, relative to the docs folder (kept out of git).
 GENERATED = ("guide/keys.md", "verification.md", "performance.md", "changelog.md",
@@ -117,7 +120,7 @@ VERIFICATION_SECTIONS = (
      ["calibration/fit.png"]),
 )
 #: The calibrated flow model's installed fit, shown in its section.
-CALIBRATION = ROOT / "reduced_model" / "flow" / "calibration.yaml"
+CALIBRATION = CALIBRATION_FILE
 #: Long result tables are folded (Material's collapsible admonition).
 FOLDED = {"verify/errors.md", "model_form/errors.md"}
 
@@ -254,7 +257,7 @@ def write_generated(docs: Path, root: Path = ROOT) -> list[Path]:
         "guide/keys.md": keys_markdown(),
         "verification.md": verification_markdown(
             root / "results", generated / "figures", "generated/figures",
-            root / "reduced_model" / "flow" / "calibration.yaml"),
+            CALIBRATION),
         "performance.md": performance_markdown(root / "benchmarks" / "output"),
         "changelog.md": (root / "CHANGELOG.md").read_text(),
     }

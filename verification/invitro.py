@@ -25,7 +25,8 @@ from reduced_model.ring import DEFAULTS, quarter_ring, thin_ring_stretch
 from reduced_model.runner import run_case
 from reduced_model.sweep import load_sweep, run_sweep
 
-CASES = Path(__file__).resolve().parents[1] / "cases" / "invitro"
+#: The in-vitro set-up's case files, in the project's folder (the working directory).
+CASES = Path("cases") / "invitro"
 CASE = CASES / "latex_cylinder.yaml"
 SWEEP = CASES / "pressure_gap_sweep.yaml"
 #: The two efforts of the paper's Fig. 7: low (the flow follows dp) and the case's own peak

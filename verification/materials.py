@@ -26,7 +26,8 @@ from reduced_model.runner import run_case
 from reduced_model.sweep import load_sweep
 from verification.paper_figures import FIGURE_4_TIMES_S, _pyplot, draw_velum_row
 
-CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
+#: The paper's case files, in the project's folder (the working directory).
+CASES = Path("cases") / "paper"
 #: The studies compared: (name, sweep file or None for the baseline alone, its key).
 STUDIES = (("baseline", None, None),
            ("stiffness_sweep", CASES / "stiffness_sweep.yaml", "velum.youngs_modulus_pa"),

@@ -25,7 +25,8 @@ from reduced_model.case import load_case
 from reduced_model.runner import CaseResult, run_case
 from reduced_model.sweep import load_sweep, read_series, run_sweep
 
-CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
+#: The paper's case files, in the project's folder (the working directory).
+CASES = Path("cases") / "paper"
 #: The instants of the paper's Figure 4.
 FIGURE_4_TIMES_S = (0.0, 0.025, 0.05, 0.075, 0.1, 0.125)
 

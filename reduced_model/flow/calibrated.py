@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import functools
 import warnings
+from importlib import resources
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,7 +42,8 @@ from reduced_model.errors import InputError
 from reduced_model.flow.base import FlowSettings, Jet, fixed_ratio_exit
 from reduced_model.flow.viscous import jet_with_loss, poiseuille_resistance
 
-CALIBRATION_FILE = Path(__file__).with_name("calibration.yaml")
+#: The installed fit: package data of reduced_model.flow.
+CALIBRATION_FILE = Path(str(resources.files("reduced_model.flow") / "calibration.yaml"))
 #: A floor under the fitted ratio (a jet of a fifth of the throat), never reached in the data.
 LOWEST_RATIO = 0.2
 
