@@ -14,13 +14,13 @@ QUICK = ["drive.duration_s=0.03", "velum.mesh_size_m=0.002"]
 
 def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_path):
     grid = yaml.safe_load(SWEEPS["assumptions_sweep"].read_text())
-    grid["base"] = str(SWEEPS["assumptions_sweep"].parent / grid["base"])
+    grid["base"] = str((SWEEPS["assumptions_sweep"].parent / grid["base"]).resolve())
     grid["vary"] = {"velum.load_past_separation": [True, False],
                     "velum.geometry.throat_fraction": [0.3, 0.6]}
     small = tmp_path / "assumptions.yaml"
     small.write_text(yaml.safe_dump(grid))
     models = yaml.safe_load(SWEEPS["flow_model_sweep"].read_text())
-    models["base"] = str(SWEEPS["flow_model_sweep"].parent / models["base"])
+    models["base"] = str((SWEEPS["flow_model_sweep"].parent / models["base"]).resolve())
     models["vary"] = {"flow.model": ["paper", "viscous"],
                       "velum.youngs_modulus_pa": [1.0e4, 3.0e6]}
     few_models = tmp_path / "flow_models.yaml"
@@ -59,7 +59,8 @@ def test_the_materials_step_tabulates_both_materials_and_draws_them(tmp_path):
     from verification.materials import CASES, materials_step
 
     sweep = tmp_path / "gaps.yaml"
-    sweep.write_text(yaml.safe_dump({"name": "gaps", "base": str(CASES / "baseline.yaml"),
+    base = (CASES / "baseline.yaml").resolve()
+    sweep.write_text(yaml.safe_dump({"name": "gaps", "base": str(base),
                                      "vary": {"airway.min_gap_m": [0.005, 0.01]}}))
     out = tmp_path / "materials"
     rows = materials_step(out, jobs=2, base_overrides=QUICK,
