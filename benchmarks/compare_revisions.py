@@ -30,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SOLVER_PROBE = """
 import json, sys
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.runner import run_case
 case = load_case(sys.argv[1])
 best = min((run_case(case) for _ in range(5)), key=lambda r: r.run.wall_time_s)

@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from test_hyperelastic import cantilever_tip, elastica_tip  # noqa: E402
 
-from reduced_model.case import load_case  # noqa: E402
+from reduced_model.io.case import load_case  # noqa: E402
 from reduced_model.fem import Clamped, ElasticBody, Traction  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 

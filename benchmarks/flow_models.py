@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.flow import MODELS, FlowSettings, flow_on_stations
 from reduced_model.runner import run_case
 

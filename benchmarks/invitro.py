@@ -19,7 +19,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from reduced_model.case import load_case  # noqa: E402
+from reduced_model.io.case import load_case  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

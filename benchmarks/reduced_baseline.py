@@ -7,7 +7,7 @@ reduced one <= 0.1 s and >= 10 x faster); the whole `reduced-model run` process 
 output, best of 3 (bar: <= 1.5 s) and where its time goes, with the floor under it (the
 interpreter and the libraries a run imports, best of 5 processes); each with the store of reductions
 off (every run computes its reduction: a new velum) and primed (a velum run before:
-reduced_model.reduction_cache); the 6-value stiffness sweep with
+reduced_model.dynamics.reduction_cache); the 6-value stiffness sweep with
 --jobs 2; how the time grows with the FE unknowns.
 Run: .venv/bin/python benchmarks/reduced_baseline.py [--json [PATH]]
 """
@@ -23,11 +23,11 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from reduced_model.case import load_case  # noqa: E402
-from reduced_model.output import write_run  # noqa: E402
-from reduced_model.reduction_cache import CACHE_ENVIRONMENT  # noqa: E402
+from reduced_model.io.case import load_case  # noqa: E402
+from reduced_model.io.output import write_run  # noqa: E402
+from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
-from reduced_model.sweep import load_sweep, run_sweep  # noqa: E402
+from reduced_model.studies.sweep import load_sweep, run_sweep  # noqa: E402
 
 from report import Report, arguments  # noqa: E402
 
@@ -52,7 +52,7 @@ IMPORTS = (
     ("  of them matplotlib with Agg", "import matplotlib; matplotlib.use('Agg'); "
      "import matplotlib.pyplot"),
     ("a run's imports, ours with them",
-     "import reduced_model.cli, reduced_model.runner, reduced_model.output, matplotlib; "
+     "import reduced_model.cli, reduced_model.runner, reduced_model.io.output, matplotlib; "
      "matplotlib.use('Agg'); import matplotlib.pyplot"),
 )
 

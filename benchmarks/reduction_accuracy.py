@@ -19,10 +19,10 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from reduced_model import defaults  # noqa: E402
-from reduced_model.case import load_case  # noqa: E402
-from reduced_model.coupling import CoupledModel, Drive  # noqa: E402
+from reduced_model.io.case import load_case  # noqa: E402
+from reduced_model.dynamics.coupling import CoupledModel, Drive  # noqa: E402
 from reduced_model.runner import build_geometry, build_parameters, run_case  # noqa: E402
-from reduced_model.sweep import load_sweep  # noqa: E402
+from reduced_model.studies.sweep import load_sweep  # noqa: E402
 
 from report import Report, arguments  # noqa: E402
 

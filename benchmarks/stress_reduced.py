@@ -40,7 +40,7 @@ def sample(rng):
 
 
 def run_one(values):
-    from reduced_model.case import CaseError, load_case
+    from reduced_model.io.case import CaseError, load_case
     from reduced_model.runner import run_case
 
     start = time.perf_counter()

@@ -9,7 +9,7 @@ flow through the channel u makes with the wall:
 
 L the CFD's wall pressure (mesh -> steady OpenFOAM -> wall data, the pipeline's own steps,
 each iteration's run judged as every CFD run is) or a reduced flow model's face pressure
-(reduced_model.fluid_load, as the coupled solver applies it). The fixed point is relaxed by
+(reduced_model.dynamics.fluid_load, as the coupled solver applies it). The fixed point is relaxed by
 Aitken's Delta^2 method on the face's displacement (Irons & Tuck 1969; Kuttler & Wall 2008,
 Comput. Mech. 43:61, as preCICE's "aitken"), and converged when the face's displacement changes
 by less than ``tolerance_fraction`` of the channel's minimum gap in an iteration. It stops
@@ -91,7 +91,7 @@ DP_REFERENCES = ("imposed", "channel")
 
 def face_load_of_flow(model, flow_model: str):
     """A FaceFlowLoad of ``flow_model`` with the model's settings and its cut at separation."""
-    from reduced_model.fluid_load import FaceFlowLoad
+    from reduced_model.dynamics.fluid_load import FaceFlowLoad
 
     base = model.fluid
     fluid = FaceFlowLoad(base.wall, base.settings, flow_model, base.other_faces_choice,
@@ -230,7 +230,7 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
     from channel_format import write_channel
     from pipeline import steps
     from pipeline.post import read_wall_csv
-    from reduced_model.output import channel_of_state
+    from reduced_model.io.output import channel_of_state
 
     folder.mkdir(parents=True, exist_ok=True)
     history, last = [], {}
@@ -279,8 +279,8 @@ def cfd_equilibrium(model, dp_nominal_pa: float, folder: Path, level: str, confi
 
 def case_and_model(case_file: Path, overrides=()):
     """(case, coupled model) of ``case_file`` with ``overrides``."""
-    from reduced_model.case import load_case
-    from reduced_model.coupling import CoupledModel
+    from reduced_model.io.case import load_case
+    from reduced_model.dynamics.coupling import CoupledModel
     from reduced_model.runner import build_geometry, build_parameters
 
     case = load_case(case_file, overrides=list(overrides))

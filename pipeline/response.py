@@ -7,12 +7,12 @@ velum's state at the shape's time (``states.npz`` beside its outputs, with the c
 From it: the deformed face's quadrature points x_q, and the velum as the case builds it (its
 material, its attachment, its other faces' pressure p_other, its load past separation). Two
 loads on the face, each as the coupled model applies one (the pressure p(x_q) - p_other along
-the face's normals, reduced_model.coupling):
+the face's normals, reduced_model.dynamics.coupling):
 
 - CFD: the upper wall's pressure of the CFD run at x_q (its outlet the zero, its inlet at the
   CFD's own pressure drop, as the reduced flow's);
 - reduced: the flow model's face pressure on the same channel at the same pressure drop
-  (attached up to its separation point, p2 past it: reduced_model.fluid_load).
+  (attached up to its separation point, p2 past it: reduced_model.dynamics.fluid_load).
 
 The body's static answers to each, u_cfd and u_red, give
 
@@ -75,7 +75,7 @@ def read_state(path: Path, name: str) -> VelumState | None:
 def _model(case_file: str, overrides: tuple[str, ...]):
     """The velum as the case builds it with the production defaults of now (read at every
     call, so that a changed default is judged)."""
-    from reduced_model.case import load_case
+    from reduced_model.io.case import load_case
 
     case = load_case(Path(case_file), overrides=list(overrides))  # relative: the project's
     return _built(json.dumps(case.config, sort_keys=True, default=str))
@@ -83,8 +83,8 @@ def _model(case_file: str, overrides: tuple[str, ...]):
 
 @lru_cache(maxsize=4)
 def _built(config_json: str):
-    from reduced_model.case import load_case
-    from reduced_model.coupling import CoupledModel
+    from reduced_model.io.case import load_case
+    from reduced_model.dynamics.coupling import CoupledModel
     from reduced_model.runner import build_geometry, build_parameters
 
     case = load_case(raw=json.loads(config_json))

@@ -21,7 +21,7 @@ __all__ = ["ChannelFlow", "bernoulli_flow", "load_case", "production_flow_option
 def production_flow_options() -> dict:
     """Keyword options of :func:`bernoulli_flow` for a case that does not override its
     ``flow:`` section: read, at call time, from the case defaults every run starts from."""
-    from reduced_model.case import DEFAULTS
+    from reduced_model.io.case import DEFAULTS
 
     flow = DEFAULTS["flow"]
     return {"model": str(flow["model"]), "separation_ratio": float(flow["separation_ratio"]),
@@ -33,12 +33,12 @@ def __getattr__(name):
         from reduced_model import flow
         return getattr(flow, name)
     if name == "load_case":
-        from reduced_model.case import load_case
+        from reduced_model.io.case import load_case
         return load_case
     if name == "run_case":
         from reduced_model.runner import run_case
         return run_case
     if name == "write_run":
-        from reduced_model.output import write_run
+        from reduced_model.io.output import write_run
         return write_run
     raise AttributeError(f"module 'reduced_model' has no attribute {name!r}")

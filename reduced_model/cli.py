@@ -38,12 +38,12 @@ def print_warnings(warnings_list) -> None:
 def _run(args) -> int:
     from tqdm import tqdm
 
-    from reduced_model.case import load_case
+    from reduced_model.io.case import load_case
     from reduced_model.flow.calibrated import CalibrationRangeWarning
-    from reduced_model.output import output_lock, run_warnings, validity_reasons, write_run
+    from reduced_model.io.output import output_lock, run_warnings, validity_reasons, write_run
     from reduced_model.runner import run_case
 
-    from reduced_model.output import resolved_destination
+    from reduced_model.io.output import resolved_destination
 
     out = resolved_destination(args.out)
     case = load_case(args.case, overrides=args.set)
@@ -79,12 +79,12 @@ def _run(args) -> int:
 def _sweep(args) -> int:
     import shutil
 
-    from reduced_model.output import output_lock
-    from reduced_model.sweep import chunk_runs, load_sweep, merge, run_sweep
+    from reduced_model.io.output import output_lock
+    from reduced_model.studies.sweep import chunk_runs, load_sweep, merge, run_sweep
 
     if args.jobs < 1:
         raise InputError(f"--jobs {args.jobs}: allowed: an integer >= 1")
-    from reduced_model.output import resolved_destination
+    from reduced_model.io.output import resolved_destination
 
     plan = load_sweep(Path(args.sweep))
     out = resolved_destination(args.out)
@@ -122,7 +122,7 @@ def _sweep(args) -> int:
 
 
 def _keys(args) -> int:
-    from reduced_model.case import key_table
+    from reduced_model.io.case import key_table
 
     rows = key_table(args.prefix or "")
     if not rows:
@@ -138,8 +138,8 @@ def _keys(args) -> int:
 
 
 def _outline(args) -> int:
-    from reduced_model.case import load_case
-    from reduced_model.outline_plot import draw_outline
+    from reduced_model.io.case import load_case
+    from reduced_model.io.outline_plot import draw_outline
     from reduced_model.runner import build_geometry
 
     case = load_case(args.case, overrides=args.set)

@@ -171,7 +171,7 @@ KEYS = (
         "", "the baseline takes about 550 steps, an undamped one 4,600, the slowest of 1,000 "
         "random valid cases a few thousand; at 3-12 ms a step this bounds a run to minutes"),
     Key("solver.reduction", "craig_bampton", "the velum in time: craig_bampton (reduced-order "
-        "model) or none (the full FE model)", choices="reduced_model.reduction:REDUCTIONS",
+        "model) or none (the full FE model)", choices="reduced_model.dynamics.reduction:REDUCTIONS",
         source="docs: the reduced-order velum, its accuracy and speed"),
     Key("solver.reduction_cutoff_hz", 300.0, "fixed-interface modes kept by the reduction; "
         "more than 200 modes is refused", number(1, 1e6), "Hz"),
@@ -184,7 +184,7 @@ KEYS = (
     Key("ring.internal_pressure_pa", 500.0, "water pressure at rest", number(-1e5, 1e5), "Pa",
         "not published"),
     Key("ring.water", "enclosed", "enclosed (sealed, incompressible) or reservoir (pressure "
-        "held)", choices="reduced_model.ring:WATER_MODELS"),
+        "held)", choices="reduced_model.bodies.ring:WATER_MODELS"),
     Key("ring.attached_half_angle_deg", 80.0, "half-angle of the clamped arc on the ring's "
         "top", number(1, exclusive_max=90), "deg", "our assumption"),
     Key("ring.youngs_modulus_pa", 1.68e6, "latex Young's modulus", number(1e3, 1e9), "Pa"),

@@ -10,21 +10,21 @@ from pathlib import Path
 import numpy as np
 
 from reduced_model import defaults
-from reduced_model.case import Case, CaseError, read_points_csv
-from reduced_model.coupling import CoupledModel, Drive, ModelParameters, Run
+from reduced_model.io.case import Case, CaseError, read_points_csv
+from reduced_model.dynamics.coupling import CoupledModel, Drive, ModelParameters, Run
 from reduced_model.flow import FlowSettings
 from reduced_model.errors import InputError
 from reduced_model.flow.calibrated import CalibrationRangeWarning
-from reduced_model.metrics import breath_measures, classify
-from reduced_model.reduction import ReductionError
-from reduced_model.fluid_load import CLOSED_GAP_M
-from reduced_model.ring import DEFAULT_GAP_M as DEFAULT_RING_GAP_M
-from reduced_model.ring import buckling_pressure_pa, latex_ring
-from reduced_model.velum import VelumGeometry, default_velum
+from reduced_model.studies.metrics import breath_measures, classify
+from reduced_model.dynamics.reduction import ReductionError
+from reduced_model.dynamics.fluid_load import CLOSED_GAP_M
+from reduced_model.bodies.ring import DEFAULT_GAP_M as DEFAULT_RING_GAP_M
+from reduced_model.bodies.ring import buckling_pressure_pa, latex_ring
+from reduced_model.bodies.velum import VelumGeometry, default_velum
 
 
 def build_ring(case: Case) -> VelumGeometry:
-    """The in-vitro set-up's ring of a case (reduced_model.ring) above the flat wall, checked
+    """The in-vitro set-up's ring of a case (reduced_model.bodies.ring) above the flat wall, checked
     against what can hold it open: a wall thinner than the radius, water under pressure (a
     slack ring has only its bending stiffness) and, the water a reservoir, a pressure above
     what the upstream faces carry at the peak of the drive less the ring's buckling pressure
@@ -166,7 +166,7 @@ class CaseResult:
     def column(self, name: str) -> np.ndarray:
         """The series of ``timeseries.csv``'s column ``name`` (one value per accepted step;
         NaN where the CSV has an empty cell: no separation point, no cavity)."""
-        from reduced_model.output import TIMESERIES_COLUMNS, timeseries_rows
+        from reduced_model.io.output import TIMESERIES_COLUMNS, timeseries_rows
 
         if name not in TIMESERIES_COLUMNS:
             raise KeyError(f"no series {name!r}; the series are timeseries.csv's columns: "
@@ -177,7 +177,7 @@ class CaseResult:
     @property
     def warnings(self) -> list[str]:
         """What a reader must know before trusting the run (summary.json's ``warnings``)."""
-        from reduced_model.output import run_warnings
+        from reduced_model.io.output import run_warnings
 
         return run_warnings(self)
 
@@ -193,7 +193,7 @@ def estimate_resources(case: Case, geometry: VelumGeometry) -> dict:
     """Before any work: FE triangles from the outline's area and velum.mesh_size_m (an
     equilateral triangle of side h has area sqrt(3)/4 h^2), and the number of output times;
     CaseError above the documented limits (reduced_model.defaults)."""
-    from reduced_model.geometry import signed_area
+    from reduced_model.fem.geometry import signed_area
 
     key = f"{case.body_section}.mesh_size_m"
     h = case.get(key)

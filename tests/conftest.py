@@ -4,14 +4,14 @@ import resource
 
 import pytest
 
-from reduced_model.reduction_cache import CACHE_ENVIRONMENT
+from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT
 
 
 @pytest.fixture(autouse=True, scope="session")
 def reduction_store(tmp_path_factory):
-    """The reduced solver's store of reductions (reduced_model.reduction_cache) in a directory
-    of the test session's own, never the user's: the tests' runs of one velum share it (the
-    stored path is the production one) and leave nothing behind."""
+    """The reduced solver's store of reductions (reduced_model.dynamics.reduction_cache) in a
+    directory of the test session's own, never the user's: the tests' runs of one velum share it
+    (the stored path is the production one) and leave nothing behind."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv(CACHE_ENVIRONMENT, str(tmp_path_factory.mktemp("reductions")))
         yield

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced_model.case import SCHEMA, _schema_of, key_table, load_case
+from reduced_model.io.case import SCHEMA, _schema_of, key_table, load_case
 from reduced_model.errors import InputError
 from reduced_model.runner import build_geometry
 

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from reduced_model.cli import main
-from reduced_model.output import TIMESERIES_COLUMNS
+from reduced_model.io.output import TIMESERIES_COLUMNS
 
 BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"
 SHORT = ["--set", "drive.duration_s=0.05", "--set", "velum.mesh_size_m=0.0015", "--quiet"]

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from reduced_model import __version__
-from reduced_model.case import DEFAULTS, SCHEMA, key_table
+from reduced_model.io.case import DEFAULTS, SCHEMA, key_table
 from reduced_model.cli import build_parser, main
 
 BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"

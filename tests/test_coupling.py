@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.fem import Clamped
 from reduced_model.runner import build_geometry, run_case
 
@@ -159,7 +159,7 @@ def test_expiration_reverses_the_flow():
 def test_geometry_of_the_default_case():
     geometry = build_geometry(load_case("cases/paper/baseline.yaml"))
     assert geometry.min_gap_m == pytest.approx(0.005)
-    from reduced_model.geometry import signed_area
+    from reduced_model.fem.geometry import signed_area
     # Mean thickness 5 mm over the 30 mm length (seed paper, sec. 3); the tip cap adds 0.05 mm.
     assert signed_area(geometry.outline) / 0.030 == pytest.approx(0.005, rel=0.02)
 
@@ -168,7 +168,7 @@ def test_breath_measures_of_a_channel_that_closes_half_way():
     """dp = sin(pi t) over [0, 1], flow = rigid flow until t = 0.5, then closed: the volume
     ratio is the integral of sin over [0, 0.5] over that over [0, 1], 1/2; the first closure
     is at the first closed sample."""
-    from reduced_model.metrics import breath_measures
+    from reduced_model.studies.metrics import breath_measures
 
     t = np.linspace(0, 1, 2001)
     dp = np.sin(np.pi * t)
@@ -184,12 +184,12 @@ def test_breath_measures_of_a_channel_that_closes_half_way():
 
 
 def test_a_solve_runs_on_one_blas_thread_unless_the_user_says_otherwise(monkeypatch):
-    """reduced_model.coupling.solver_threads: one BLAS thread in a solve (a sweep's runs were
-    3.4x slower with OpenBLAS's default threads, docs/theory/reduced-order.md), the user's
+    """reduced_model.dynamics.coupling.solver_threads: one BLAS thread in a solve (a sweep's runs
+    were 3.4x slower with OpenBLAS's default threads, docs/theory/reduced-order.md), the user's
     setting kept."""
     from threadpoolctl import threadpool_info
 
-    from reduced_model.coupling import BLAS_THREAD_VARIABLES, solver_threads
+    from reduced_model.dynamics.coupling import BLAS_THREAD_VARIABLES, solver_threads
 
     for var in BLAS_THREAD_VARIABLES:
         monkeypatch.delenv(var, raising=False)

@@ -5,8 +5,8 @@ import inspect
 from dataclasses import replace
 
 from reduced_model import defaults, keys, production_flow_options
-from reduced_model.case import DEFAULTS, load_case
-from reduced_model.coupling import ModelParameters
+from reduced_model.io.case import DEFAULTS, load_case
+from reduced_model.dynamics.coupling import ModelParameters
 from reduced_model.flow import bernoulli_flow
 from reduced_model.runner import build_parameters
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from reduced_model.output import TIMESERIES_COLUMNS
+from reduced_model.io.output import TIMESERIES_COLUMNS
 from verification import docs_pages
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -5,7 +5,7 @@ import pytest
 
 from reduced_model.errors import InputError
 from reduced_model.fem import Clamped, ElasticBody, Pressure, Roller, Traction
-from reduced_model.geometry import validate_outline
+from reduced_model.fem.geometry import validate_outline
 
 SQUARE = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
 

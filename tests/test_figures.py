@@ -30,7 +30,7 @@ def short_run():
 
 
 def test_a_runs_figures(short_run, tmp_path):
-    from reduced_model.output import write_figures
+    from reduced_model.io.output import write_figures
 
     with capture_figures() as figures:
         write_figures(short_run, tmp_path / "figures")
@@ -38,7 +38,7 @@ def test_a_runs_figures(short_run, tmp_path):
 
 
 def test_the_flow_loop_shows_its_direction(short_run, tmp_path):
-    from reduced_model.output import write_figures
+    from reduced_model.io.output import write_figures
 
     with capture_figures() as figures:
         write_figures(short_run, tmp_path / "figures")
@@ -49,7 +49,7 @@ def test_the_flow_loop_shows_its_direction(short_run, tmp_path):
 
 
 def test_the_snapshots_mark_contact_and_separation(short_run, tmp_path):
-    from reduced_model.output import write_figures
+    from reduced_model.io.output import write_figures
 
     with capture_figures() as figures:
         write_figures(short_run, tmp_path / "figures")
@@ -58,7 +58,7 @@ def test_the_snapshots_mark_contact_and_separation(short_run, tmp_path):
 
 
 def _sweep(tmp_path, vary, name):
-    from reduced_model.sweep import load_sweep, run_sweep
+    from reduced_model.studies.sweep import load_sweep, run_sweep
 
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump({"name": name, "base": str(BASELINE), "vary": vary,

@@ -4,7 +4,7 @@ limit, its time-step convergence, and what it keeps that the linear one does not
 import numpy as np
 import pytest
 
-from reduced_model.case import CaseError, load_case
+from reduced_model.io.case import CaseError, load_case
 from reduced_model.runner import run_case
 
 
@@ -83,7 +83,7 @@ def test_the_finite_strain_velum_keeps_its_length_and_area(baselines):
 
 
 def test_the_finite_strain_summary_reports_newton(baselines, tmp_path):
-    from reduced_model.output import summary_document
+    from reduced_model.io.output import summary_document
 
     summary = summary_document(baselines["neo_hookean"])
     assert summary["material"] == "neo_hookean" and summary["reduction"] == "none"

@@ -228,7 +228,7 @@ def test_a_run_outside_the_calibrations_data_warns_once_and_says_so_in_its_summa
     # evaluation near closure: one warning for the run, not one per evaluation.
     import warnings
 
-    from reduced_model.case import load_case
+    from reduced_model.io.case import load_case
     from reduced_model.runner import run_case
 
     case = load_case("cases/paper/baseline.yaml",

@@ -1,11 +1,11 @@
-"""The fluid load on the face (reduced_model.fluid_load): the cut at the separation point and
-the attached flow's pressure up to it."""
+"""The fluid load on the face (reduced_model.dynamics.fluid_load): the cut at the separation point
+and the attached flow's pressure up to it."""
 
 import numpy as np
 import pytest
 
 from reduced_model.flow import bernoulli_flow
-from reduced_model.fluid_load import SeparationCut
+from reduced_model.dynamics.fluid_load import SeparationCut
 
 #: Gauss-Legendre with 3 points on [0, 1], the face's rule (reduced_model.fem.body.INTORDER 4).
 POINTS = np.array([0.5 - np.sqrt(0.15), 0.5, 0.5 + np.sqrt(0.15)])

@@ -1,4 +1,4 @@
-"""The in-vitro set-up (cases/invitro/latex_cylinder.yaml, reduced_model.ring): the ring's
+"""The in-vitro set-up (cases/invitro/latex_cylinder.yaml, reduced_model.bodies.ring): the ring's
 body (a hole in the FE outline), the inflated thin ring against its closed forms, the enclosed
 water, the coupled run's mesh and time-step convergence, and bad input."""
 
@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.cli import main
-from reduced_model.coupling import CoupledModel
+from reduced_model.dynamics.coupling import CoupledModel
 from reduced_model.errors import InputError
 from reduced_model.fem import ElasticBody
-from reduced_model.geometry import signed_area
-from reduced_model.ring import DEFAULTS, buckling_pressure_pa, latex_ring, thin_ring_stretch
+from reduced_model.fem.geometry import signed_area
+from reduced_model.bodies.ring import DEFAULTS, buckling_pressure_pa, latex_ring, thin_ring_stretch
 from reduced_model.runner import build_geometry, build_parameters, run_case
 from verification.invitro import inflated_ring_check
 

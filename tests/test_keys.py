@@ -6,7 +6,7 @@ import re
 import pytest
 
 from reduced_model import keys
-from reduced_model.case import CaseError, key_table, load_case
+from reduced_model.io.case import CaseError, key_table, load_case
 from reduced_model.cli import main
 from reduced_model.keys import Key, number
 from verification.docs_pages import keys_markdown

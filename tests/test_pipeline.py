@@ -68,7 +68,7 @@ def test_domain_outline_adds_straight_extensions():
     outline, patches = domain_outline(channel, mesh_settings())
     assert outline[0, 0] == pytest.approx(-2 * 0.01) and outline[0, 1] == 0
     assert patches.count("inlet") == 1 and patches.count("outlet") == 1
-    from reduced_model.geometry import validate_outline
+    from reduced_model.fem.geometry import validate_outline
     validate_outline(outline)  # simple and counter-clockwise
 
 

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from channel_format import ChannelError, channel_from_dict
-from reduced_model.case import SCHEMA, CaseError, load_case
+from reduced_model.io.case import SCHEMA, CaseError, load_case
 from reduced_model.runner import run_case
 
 

@@ -1,13 +1,13 @@
-"""The Craig-Bampton reduction (reduced_model.reduction) against closed forms, the static limit
-and the full FE velum, and the reduced-order velum against the full one in time."""
+"""The Craig-Bampton reduction (reduced_model.dynamics.reduction) against closed forms, the static
+limit and the full FE velum, and the reduced-order velum against the full one in time."""
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from reduced_model.case import CaseError, load_case
-from reduced_model.coupling import CoupledModel, Drive
-from reduced_model.reduction import ReductionError, craig_bampton
+from reduced_model.io.case import CaseError, load_case
+from reduced_model.dynamics.coupling import CoupledModel, Drive
+from reduced_model.dynamics.reduction import ReductionError, craig_bampton
 from reduced_model.runner import build_geometry, build_parameters, run_case
 
 CASES = "cases/paper"

@@ -1,15 +1,15 @@
-"""The store of reductions (reduced_model.reduction_cache): a stored reduction is the computed
-one bit for bit, any change of its inputs misses, a broken or unwritable store is no error, and
-a run that finds its reduction gives the same series."""
+"""The store of reductions (reduced_model.dynamics.reduction_cache): a stored reduction is the
+computed one bit for bit, any change of its inputs misses, a broken or unwritable store is no
+error, and a run that finds its reduction gives the same series."""
 
 import hashlib
 
 import numpy as np
 import pytest
 
-from reduced_model import reduction_cache as store
-from reduced_model.case import load_case
-from reduced_model.reduction import craig_bampton
+from reduced_model.dynamics import reduction_cache as store
+from reduced_model.io.case import load_case
+from reduced_model.dynamics.reduction import craig_bampton
 from reduced_model.runner import run_case
 from test_reduction import chain
 

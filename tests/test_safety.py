@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from reduced_model.cli import main
-from reduced_model.output import RESULT_MARKER, lock_holder_alive, process_start
+from reduced_model.io.output import RESULT_MARKER, lock_holder_alive, process_start
 
 BASELINE = Path(__file__).resolve().parents[1] / "cases" / "paper" / "baseline.yaml"
 SHORT = ["--set", "drive.duration_s=0.02", "--set", "velum.mesh_size_m=0.002", "--quiet",

@@ -1,4 +1,4 @@
-"""Sampled studies (reduced_model.sweep): the samplers, resuming, chunks, pictures, and the
+"""Sampled studies (reduced_model.studies.sweep): the samplers, resuming, chunks, pictures, and the
 refusal of bad sampling ranges."""
 
 import csv
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import yaml
 
-from reduced_model.case import CaseError
+from reduced_model.io.case import CaseError
 from reduced_model.cli import main
-from reduced_model.sweep import chunk_runs, load_sweep
+from reduced_model.studies.sweep import chunk_runs, load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "cases" / "paper" / "baseline.yaml"
@@ -182,7 +182,7 @@ def test_a_grid_over_a_named_key_draws_its_names(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from reduced_model import sweep
+    from reduced_model.studies import sweep
 
     plan = load_sweep(ROOT / "cases" / "paper" / "flow_model_sweep.yaml")
     verdicts = ["apnea", "hypopnea", "flow-limited", "normal"]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from reduced_model.timeint import ContactPoints, GeneralizedAlpha, alpha_parameters
+from reduced_model.dynamics.timeint import ContactPoints, GeneralizedAlpha, alpha_parameters
 
 MASS, STIFFNESS, FORCE, DRIVE_RAD_S = 2.0, 800.0, 3.0, 2 * np.pi * 2.0  # omega = 20 rad/s
 OMEGA = np.sqrt(STIFFNESS / MASS)
@@ -250,7 +250,7 @@ def duffing_reference(t_end):
 
 
 def integrate_newton(rtol, dt_max, t_end=0.5, cubic=K3, **kwargs):
-    from reduced_model.timeint import NewtonGeneralizedAlpha
+    from reduced_model.dynamics.timeint import NewtonGeneralizedAlpha
 
     M, D = sp.csr_matrix([[MASS]]), sp.csr_matrix([[0.0]])
     integrator = NewtonGeneralizedAlpha(
@@ -302,7 +302,7 @@ def test_a_step_that_breaks_the_body_stops_the_run_flagged():
     """An internal force that fails past |u| = 0.01 (as an inverted element does): every
     step down to dt_min is rejected, the run stops with its reason, no state past it."""
     from reduced_model.fem.hyperelastic import InvertedElementError
-    from reduced_model.timeint import NewtonGeneralizedAlpha
+    from reduced_model.dynamics.timeint import NewtonGeneralizedAlpha
 
     def internal(u):
         if abs(u[0]) > 0.01:

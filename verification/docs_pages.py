@@ -40,9 +40,9 @@ def _default(value) -> str:
 
 
 def keys_markdown() -> str:
-    """The case keys table (reduced_model.case.key_table) and the CFD pipeline's settings
+    """The case keys table (reduced_model.io.case.key_table) and the CFD pipeline's settings
     (workflow/schemas/config.schema.yaml)."""
-    from reduced_model.case import key_table
+    from reduced_model.io.case import key_table
     from pipeline.settings import schema
 
     lines = ["# Case keys and pipeline settings", "",
@@ -239,8 +239,8 @@ def performance_markdown(output: Path) -> str:
 
 def _outline_picture(case_file: Path, png: Path) -> None:
     """The custom-outline tutorial's picture, drawn by ``reduced-model outline``'s code."""
-    from reduced_model.case import load_case
-    from reduced_model.outline_plot import draw_outline
+    from reduced_model.io.case import load_case
+    from reduced_model.io.outline_plot import draw_outline
     from reduced_model.runner import build_geometry
 
     draw_outline(build_geometry(load_case(case_file)), png,

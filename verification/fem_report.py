@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.fem.body import ElasticBody, Solution
+from reduced_model.fem.body import ElasticBody
+from reduced_model.fem.solution import Solution
 from reduced_model.fem.boundary import Displacement, Pressure, Roller, Traction
 from verification.closed_forms import ThickCylinder, TimoshenkoCantilever
 

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.fem import ElasticBody, Pressure, Roller
-from reduced_model.ring import DEFAULTS, quarter_ring, thin_ring_stretch
+from reduced_model.bodies.ring import DEFAULTS, quarter_ring, thin_ring_stretch
 from reduced_model.runner import run_case
-from reduced_model.sweep import load_sweep, run_sweep
+from reduced_model.studies.sweep import load_sweep, run_sweep
 
 #: The in-vitro set-up's case files, in the project's folder (the working directory).
 CASES = Path("cases") / "invitro"
@@ -208,9 +208,9 @@ def write_report(runs: dict, closed: list[dict], sweep_rows: list[dict], md: Pat
              "## The inflated thin ring against its closed forms", "",
              "Free ring (a quarter held by symmetry), the case's latex, the default mesh. "
              "Stretch: the mid-surface's hoop stretch - 1 against the thin ring's membrane law "
-             "(reduced_model.ring.thin_ring_stretch); hoop force: the reaction on the symmetry "
-             "cut against T = p r, r the inner radius the pressure acts on (deformed for the "
-             "follower pressure of the neo-Hookean ring).", ""]
+             "(reduced_model.bodies.ring.thin_ring_stretch); hoop force: the reaction on the "
+             "symmetry cut against T = p r, r the inner radius the pressure acts on (deformed for "
+             "the follower pressure of the neo-Hookean ring).", ""]
     lines += _table(closed, ["material", "p (Pa)", "stretch FE", "closed form", "error",
                              "T FE (N/m)", "p r (N/m)", "error"],
                     [lambda r: r["material"], lambda r: f"{r['pressure_pa']:g}",

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.fem.hyperelastic import MATERIALS
-from reduced_model.output import max_volume_change, summary_document
+from reduced_model.io.output import max_volume_change, summary_document
 from reduced_model.runner import run_case
-from reduced_model.sweep import load_sweep
+from reduced_model.studies.sweep import load_sweep
 from verification.paper_figures import FIGURE_4_TIMES_S, _pyplot, draw_velum_row
 
 #: The paper's case files, in the project's folder (the working directory).

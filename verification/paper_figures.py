@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import load_case
+from reduced_model.io.case import load_case
 from reduced_model.runner import CaseResult, run_case
-from reduced_model.sweep import load_sweep, read_series, run_sweep
+from reduced_model.studies.sweep import load_sweep, read_series, run_sweep
 
 #: The paper's case files, in the project's folder (the working directory).
 CASES = Path("cases") / "paper"
@@ -101,7 +101,7 @@ def _series(folder: Path) -> list[tuple[dict, dict]]:
 
 def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
     """Flow against time: the stiffness sweep (left), the constriction-size sweep (right)."""
-    from reduced_model.sweep_plots import rigid_airways_shared
+    from reduced_model.studies.sweep_plots import rigid_airways_shared
 
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), sharey=True, layout="constrained")
@@ -134,7 +134,8 @@ def figure_5(stiffness: Path, constriction: Path, png: Path) -> None:
 
 def _ours() -> dict[str, str]:
     """The production defaults among the assumptions, as sweep.csv writes them."""
-    from reduced_model import defaults, velum
+    from reduced_model import defaults
+    from reduced_model.bodies import velum
 
     return {"velum.other_faces_pressure": str(defaults.OTHER_FACES_PRESSURE),
             "velum.load_past_separation": str(defaults.LOAD_PAST_SEPARATION),

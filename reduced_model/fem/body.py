@@ -4,45 +4,37 @@ The material is linear (small strain) or neo-Hookean (finite strain, total-Lagra
 :mod:`reduced_model.fem.hyperelastic`). Stiffness, mass, damping, internal-force and load
 operators are exposed for the time integration of the coupled model;
 :meth:`ElasticBody.solve_static` solves the static equilibrium under boundary conditions
-(K [u; p] = f, or Newton's method over load steps).
+(K [u; p] = f, or Newton's method over load steps: :mod:`reduced_model.fem.static`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis,
-                   LinearForm, asm)
+                   asm)
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import forms
-from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, Pressure,
-                                        build_constraints, evaluate_field,
+from reduced_model.fem import modes, static
+from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_constraints,
                                         normalize_conditions)
-from reduced_model.fem.hyperelastic import (MATERIALS, InvertedElementError, NeoHookeanOperators,
-                                            NewtonError)
+from reduced_model.fem.hyperelastic import MATERIALS, NeoHookeanOperators
+from reduced_model.fem.edge_load import EdgeLoad
 from reduced_model.fem.mesh import edge_boundary_name, mesh_polygon
-from reduced_model.geometry import outward_normals, validate_holes, validate_outline
+from reduced_model.fem.probes import PointLocator
+from reduced_model.fem.solution import Solution
+from reduced_model.fem.geometry import outward_normals, validate_holes, validate_outline
 
 #: Quadrature order: exact for the P2 x P2 mass and the P2 x P1 divergence on straight triangles.
 INTORDER = 4
 
 #: |lambda| / mu below which the mixed form takes its nu -> 0 limit (see stiffness_matrix).
 LAMBDA_FLOOR = 1e-12
-
-#: Newton's method of a neo-Hookean static solve: converged when the residual is below
-#: NEWTON_RTOL times the larger of the load and the internal force (1e-9: a few digits above
-#: round-off of the assembled forces), at most NEWTON_MAX_ITERATIONS per load step, and an
-#: update that would invert an element is halved up to NEWTON_BACKTRACKS times.
-NEWTON_RTOL = 1e-9
-NEWTON_MAX_ITERATIONS = 30
-NEWTON_BACKTRACKS = 12
 
 #: Default Rayleigh damping (reduced_model.defaults, where its source is given).
 DEFAULT_DAMPING_RATIO = defaults.DAMPING_RATIO
@@ -64,82 +56,6 @@ def rayleigh_coefficients(damping_ratio: float, f1_hz: float, f2_hz: float) -> t
     return 2 * damping_ratio * w1 * w2 / (w1 + w2), 2 * damping_ratio / (w1 + w2)
 
 
-class EdgeLoad:
-    """Quadrature on a set of outline edges, for loads that vary along them.
-
-    ``points`` (2, n) and ``normals`` (2, n) are the reference quadrature points and outward
-    normals, facet by facet (``n_facets`` of ``n_qp`` points, at ``facet_points`` in [0, 1]
-    along each with the rule's ``facet_weights``); ``assemble(traction)`` gives the load vector
-    int t . v ds of a traction (2, n) at those points, and ``interpolate(u)`` the displacement
-    there.
-    """
-
-    def __init__(self, basis: FacetBasis, n_total: int):
-        n_comp, n_facets, n_qp = np.asarray(basis.basis[0][0]).shape
-        self.n = n_facets * n_qp
-        self.n_facets, self.n_qp = n_facets, n_qp
-        self.facet_points = np.asarray(basis.X, dtype=float).reshape(-1)
-        self.facet_weights = np.asarray(basis.W, dtype=float).reshape(-1)
-        self.points = np.asarray(basis.global_coordinates()).reshape(2, -1)
-        self.normals = np.asarray(basis.normals).reshape(2, -1)
-        self.weights = np.asarray(basis.dx).reshape(-1)
-        rows, cols, vals, d_vals = [], [], [], []
-        qp_index = np.arange(self.n).reshape(n_facets, n_qp)
-        #: unit tangents (2, n) along the outline's direction (N = (T_y, -T_x))
-        self.tangents = np.array([-self.normals[1], self.normals[0]])
-        tangent = self.tangents.reshape(2, n_facets, n_qp)
-        for i in range(basis.Nbfun):
-            phi = np.asarray(basis.basis[i][0])
-            grad = np.asarray(basis.basis[i][0].grad)  # (component, direction, facet, qp)
-            dof = np.broadcast_to(basis.element_dofs[i][:, None], (n_facets, n_qp))
-            for c in range(n_comp):
-                rows.append((c * self.n + qp_index).ravel())
-                cols.append(dof.ravel())
-                vals.append(phi[c].ravel())
-                d_vals.append((grad[c, 0] * tangent[0] + grad[c, 1] * tangent[1]).ravel())
-        rows, cols = np.concatenate(rows), np.concatenate(cols)
-        self._interp = sp.csr_matrix((np.concatenate(vals), (rows, cols)),
-                                     shape=(2 * self.n, n_total))
-        self._interp.sum_duplicates()
-        d_vals = np.concatenate(d_vals)
-        # only the face's own dofs move a tangential derivative along it (the rest is round-off)
-        d_vals[np.abs(d_vals) < 1e-9 * np.abs(d_vals).max()] = 0.0
-        self._tangential = sp.csr_matrix((d_vals, (rows, cols)), shape=(2 * self.n, n_total))
-        self._tangential.sum_duplicates()
-        self._tangential.eliminate_zeros()
-        self._assemble = (self._interp.T @ sp.diags(np.tile(self.weights, 2))).tocsr()
-
-    @property
-    def interpolation_matrix(self) -> sp.csr_matrix:
-        """(2n, n_total): the displacement's x components at the n points, then its y ones."""
-        return self._interp
-
-    @property
-    def tangential_derivative_matrix(self) -> sp.csr_matrix:
-        """(2n, n_total): d u / d S along the reference face at the n points (x, then y
-        components), S its arc length: the deformed face's tangent is T + du/dS, and
-        its normal times the stretch, n da / dA = (that tangent rotated by -90 deg), is
-        Nanson's cof(F) N."""
-        return self._tangential
-
-    @property
-    def assembly_matrix(self) -> sp.csr_matrix:
-        """(n_total, 2n): the load vector of a traction given as (x components, y ones)."""
-        return self._assemble
-
-    def interpolate(self, u: np.ndarray) -> np.ndarray:
-        """Displacement (2, n) at the quadrature points, from a dof vector [u; p] or u."""
-        return (self._interp @ u[: self._interp.shape[1]]).reshape(2, -1)
-
-    def assemble(self, traction: np.ndarray) -> np.ndarray:
-        """Load vector (n_total,) of a traction (2, n) given at the quadrature points."""
-        return self._assemble @ np.asarray(traction, dtype=float).reshape(-1)
-
-    def assemble_pressure(self, pressure: np.ndarray) -> np.ndarray:
-        """Load vector of a pressure (n,) pushing along the inward normal (traction -p n)."""
-        return self.assemble(-np.asarray(pressure, dtype=float) * self.normals)
-
-
 class ElasticBody:
     """Plane-strain elastic body on a polygon, locking-free as nu -> 1/2.
 
@@ -149,7 +65,14 @@ class ElasticBody:
     Units are the caller's, used consistently. Unknowns are ordered [u; p]: the P2
     displacement dofs (``n_u``) then the P1 pressure dofs (``n_p``), p = -lambda div u
     (``material="linear"``) or p = -lambda ln J (``material="neo_hookean"``, finite strain).
+
+    The body assembles its operators and boundary conditions here; its static solve
+    (:mod:`.static`), its modes (:mod:`.modes`), the location of points (:mod:`.probes`) and
+    its solutions (:mod:`.solution`) are modules of their own.
     """
+
+    #: Quadrature order of every form on the body.
+    intorder = INTORDER
 
     def __init__(self, outline, youngs_modulus: float, poisson_ratio: float, mesh_size: float,
                  material: str = "linear", holes=()):
@@ -360,285 +283,32 @@ class ElasticBody:
 
     # -- solving ---------------------------------------------------------------------------
     def solve_static(self, conditions: Mapping, load: np.ndarray | None = None,
-                     load_steps: int = 1) -> "Solution":
-        """Static equilibrium under ``conditions`` {edge: condition} plus an optional extra
-        dead load vector (n_dofs,). Raises InputError if the body is free to move rigidly.
-
-        Linear: K [u; p] = f in one solve (``load_steps`` is checked and has nothing to do).
-        Neo-Hookean: the load (and any prescribed displacement) is applied in ``load_steps``
-        equal increments, each solved by Newton's method with the consistent tangent; a
-        Traction is a dead load per unit reference length, a Pressure follows the deformed
-        face (Nanson's formula; the pressure field is evaluated at the reference position).
-        Raises NewtonError if a load step does not converge, InvertedElementError if the
-        equilibrium found turns an element inside out."""
-        if isinstance(load_steps, bool) or not isinstance(load_steps, (int, np.integer)) \
-                or load_steps < 1:
-            raise InputError(f"load_steps must be an integer >= 1, got {load_steps!r}")
-        constraints = self.constraints(conditions)
-        unheld = constraints.unheld_rigid_motions(float(np.ptp(self.outline, axis=0).max()))
-        if unheld:
-            raise InputError(
-                "the body is not held: its boundary conditions leave "
-                f"{', '.join(unheld)} free; clamp, roll or prescribe enough edges")
-        T = sp.block_diag([constraints.T, sp.identity(self.n_p)]).tocsr()
-        prescribed = np.concatenate([constraints.prescribed, np.zeros(self.n_p)])
-        if self.linear:
-            f = self.load_vector(conditions)
-            if load is not None:
-                f = f + load
-            K = self.stiffness_matrix
-            reduced = (T.T @ K @ T).tocsc()
-            rhs = T.T @ (f - K @ prescribed)
-            x = spla.spsolve(reduced, rhs)
-            return Solution(self, T @ x + prescribed)
-        per_edge = normalize_conditions(conditions, self.n_edges)
-        followers = {e: c for e, c in per_edge.items() if isinstance(c, Pressure)}
-        dead = self.load_vector({e: c for e, c in per_edge.items() if e not in followers})
-        if load is not None:
-            dead = dead + load
-        follower = self._follower_pressure(followers)
-        z = np.zeros(T.shape[1])
-        iterations = []
-        for step in range(1, load_steps + 1):
-            s = step / load_steps
-            z, count = self._newton(T, s * prescribed, (step - 1) / load_steps * prescribed, z,
-                                    s * dead, follower, s, step, load_steps)
-            iterations.append(count)
-        return Solution(self, T @ z + prescribed, newton_iterations=iterations)
-
-    def _follower_pressure(self, followers: dict):
-        """(load(u, scale), tangent(u, scale)) of Pressure conditions on the deformed face."""
-        if not followers:
-            return None
-        parts = []
-        for edge, condition in followers.items():
-            fb = FacetBasis(self.mesh, self.displacement_basis.elem,
-                            facets=self.edge_facets(edge), intorder=INTORDER)
-            x, y = fb.global_coordinates()
-            parts.append((fb, evaluate_field(condition.p, np.asarray(x), np.asarray(y))))
-
-        def load(dofs, scale):
-            f = np.zeros(self.n_dofs)
-            for fb, pressure in parts:
-                f[: self.n_u] += asm(LinearForm(forms.follower_pressure_load), fb,
-                                     u=fb.interpolate(dofs[: self.n_u]), pressure=scale * pressure)
-            return f
-
-        def tangent(dofs, scale):
-            K = sp.csr_matrix((self.n_dofs, self.n_dofs))
-            for fb, pressure in parts:
-                block = asm(BilinearForm(forms.follower_pressure_tangent), fb,
-                            pressure=scale * pressure)
-                K = K + sp.block_diag([block, sp.csr_matrix((self.n_p, self.n_p))])
-            return K
-
-        return load, tangent
-
-    def _newton(self, T, prescribed, previous, z, dead, follower, scale, step, n_steps):
-        """Newton's method for internal_force(T z + prescribed) = dead + follower load, from
-        the equilibrium z of the previous load step at the prescribed displacement
-        ``previous``: the first update carries the prescribed increment through the tangent
-        (so that it spreads into the body instead of shearing the boundary's elements)."""
-        ops = self.neo_hookean
-
-        def residual(x):
-            f_int = ops.internal_force(x)
-            f_ext = dead + (follower[0](x, scale) if follower else 0.0)
-            reference = max(np.linalg.norm(f_ext), np.linalg.norm(f_int), 1e-300)
-            return T.T @ (f_int - f_ext), reference
-
-        x = T @ z + previous
-        r, reference = residual(x)
-        increment = prescribed - previous
-        for iteration in range(NEWTON_MAX_ITERATIONS + 1):
-            if iteration and np.linalg.norm(r) <= NEWTON_RTOL * reference:
-                return z, iteration
-            K = ops.tangent(x)
-            if follower:
-                K = K - follower[1](x, scale)
-            rhs = -r if iteration else -(r + T.T @ (K @ increment))
-            dz = spla.spsolve((T.T @ K @ T).tocsc(), rhs)
-            base = T @ z + prescribed
-            for _ in range(NEWTON_BACKTRACKS):
-                try:
-                    x_new = base + T @ dz
-                    r_new, reference = residual(x_new)
-                    break
-                except InvertedElementError:
-                    dz = 0.5 * dz
-            else:
-                raise InvertedElementError(
-                    f"load step {step} of {n_steps}: every Newton update inverts an element "
-                    "(J <= 0): the load is too large for the body, or use more load_steps")
-            z, x, r = z + dz, x_new, r_new
-        raise NewtonError(
-            f"Newton's method did not converge at load step {step} of {n_steps}: residual "
-            f"{np.linalg.norm(r) / reference:.2g} of the load after {NEWTON_MAX_ITERATIONS} "
-            f"iterations (tolerance {NEWTON_RTOL:g}); use more load_steps or a smaller load")
+                     load_steps: int = 1) -> Solution:
+        """Static equilibrium under ``conditions`` {edge: condition} plus an optional dead load
+        (:func:`reduced_model.fem.static.solve_static`)."""
+        return static.solve_static(self, conditions, load, load_steps)
 
     def natural_modes(self, conditions: Mapping, density: float,
                       count: int = 6) -> tuple[np.ndarray, np.ndarray]:
-        """Lowest ``count`` natural frequencies (Hz) and mode shapes ([u; p] columns) of
-        K x = omega^2 M x under the homogeneous part of ``conditions``.
-
-        The pressure is eliminated exactly: K_eff = A + lambda B^T C^-1 B acts on u, and
-        ARPACK's shift-invert mode about 0 solves with the mixed matrix.
-        """
-        constraints = self.constraints(conditions)
-        T = sp.block_diag([constraints.T, sp.identity(self.n_p)]).tocsr()
-        K = (T.T @ self.stiffness_matrix @ T).tocsc()
-        n_free = constraints.n_free
-        M = (constraints.T.T @ self.mass_matrix(density)[: self.n_u, : self.n_u]
-             @ constraints.T).tocsc()
-        mixed = spla.splu(K)
-
-        def solve_mixed(x):
-            rhs = np.zeros(K.shape[0])
-            rhs[:n_free] = np.ravel(x)
-            return mixed.solve(rhs)
-
-        C = spla.splu((K[n_free:, n_free:] * -1.0).tocsc())  # C / lambda
-        A = K[:n_free, :n_free]
-        Bt = -K[:n_free, n_free:]
-
-        def k_eff(x):
-            x = np.ravel(x)
-            return A @ x + Bt @ C.solve(Bt.T @ x)
-
-        op = spla.LinearOperator((n_free, n_free), matvec=lambda x: solve_mixed(x)[:n_free])
-        values, vectors = spla.eigsh(spla.LinearOperator((n_free, n_free), matvec=k_eff),
-                                     k=count, M=M, sigma=0.0, OPinv=op, which="LM")
-        order = np.argsort(values)
-        values, vectors = values[order], vectors[:, order]
-        shapes = np.column_stack([T @ solve_mixed(M @ v) * v_scale
-                                  for v, v_scale in zip(vectors.T, values)])
-        return np.sqrt(np.abs(values)) / (2 * np.pi), shapes
+        """Lowest natural frequencies (Hz) and mode shapes
+        (:func:`reduced_model.fem.modes.natural_modes`)."""
+        return modes.natural_modes(self, conditions, density, count)
 
     # -- evaluation ------------------------------------------------------------------------
     @cached_property
-    def _centroid_tree(self):
-        from scipy.spatial import cKDTree  # 0.1-0.2 s to import, needed only off the vertices
-
-        return cKDTree(self.mesh.p[:, self.mesh.t].mean(axis=1).T)
-
-    @cached_property
-    def _vertex_index(self) -> dict[tuple[float, float], int]:
-        return {(float(x), float(y)): k for k, (x, y) in enumerate(self.mesh.p.T)}
+    def locator(self) -> PointLocator:
+        """Where points lie in the body's mesh (:class:`reduced_model.fem.probes.PointLocator`)."""
+        return PointLocator(self.mesh)
 
     def locate(self, points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
         """Index of the triangle holding each point (M, 2); InputError for points outside."""
-        points = np.atleast_2d(np.asarray(points, dtype=float))
-        if points.ndim != 2 or points.shape[1] != 2:
-            raise InputError(f"points must have shape (M, 2), got {points.shape}")
-        k = min(8, self.mesh.t.shape[1])
-        _, candidates = self._centroid_tree.query(points, k=k)
-        candidates = np.asarray(candidates).reshape(len(points), k)
-        best, score = self._best_triangle(points, candidates)
-        lost = np.flatnonzero(score < -tol)
-        if lost.size:
-            n_cells = self.mesh.t.shape[1]
-            everything = np.broadcast_to(np.arange(n_cells), (lost.size, n_cells))
-            best[lost], score[lost] = self._best_triangle(points[lost], everything)
-        outside = np.flatnonzero(score < -tol)
-        if outside.size:
-            raise InputError(
-                f"{outside.size} point(s) lie outside the body, "
-                f"first {points[outside[0]].tolist()}")
-        return best
-
-    def _best_triangle(self, points, candidates):
-        corners = self.mesh.p[:, self.mesh.t[:, candidates]]  # (2, 3, M, k)
-        a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-        x = points.T[:, :, None]
-        det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
-        l1 = ((x[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (x[1] - a[1])) / det
-        l2 = ((b[0] - a[0]) * (x[1] - a[1]) - (x[0] - a[0]) * (b[1] - a[1])) / det
-        score = np.minimum(np.minimum(l1, l2), 1 - l1 - l2)
-        pick = np.argmax(score, axis=1)
-        rows = np.arange(len(points))
-        return candidates[rows, pick].copy(), score[rows, pick].copy()
+        return self.locator.locate(points, tol)
 
     def probe_matrix(self, basis: Basis, points: np.ndarray) -> sp.csr_matrix:
-        """Sparse matrix taking a ``basis`` dof vector to its values at ``points`` (M, 2).
-
-        Rows are component-major: component c of point m is row c * M + m. A point that is a
-        mesh vertex takes the vertex's nodal dofs (a Lagrange basis is 1 there for its own
-        function, 0 for the others); the others are located in the mesh.
-        """
-        points = np.atleast_2d(np.asarray(points, dtype=float))
-        m = len(points)
-        vertex = np.array([self._vertex_index.get((float(x), float(y)), -1)
-                           for x, y in points]) if _is_lagrange(basis) else np.full(m, -1)
-        if np.all(vertex >= 0):
-            n_comp = basis.nodal_dofs.shape[0]
-            rows = np.arange(n_comp * m)
-            cols = basis.nodal_dofs[:, vertex].ravel()
-            return sp.csr_matrix((np.ones(n_comp * m), (rows, cols)), shape=(n_comp * m, basis.N))
-        return self.located_probe_matrix(basis, points)
+        """Sparse matrix taking a ``basis`` dof vector to its values at ``points`` (M, 2)
+        (:meth:`PointLocator.probe_matrix`)."""
+        return self.locator.probe_matrix(basis, points)
 
     def located_probe_matrix(self, basis: Basis, points: np.ndarray) -> sp.csr_matrix:
-        """:meth:`probe_matrix` with every point located in the mesh (its shape functions
-        evaluated there), vertices included."""
-        points = np.atleast_2d(np.asarray(points, dtype=float))
-        cells = self.locate(points)
-        x = points.T
-        ref = basis.mapping.invF(x[:, :, None], tind=cells)
-        values = [np.asarray(basis.elem.gbasis(basis.mapping, ref, k, tind=cells)[0])
-                  for k in range(basis.Nbfun)]
-        n_comp = values[0].shape[0] if values[0].ndim == 3 else 1
-        vals = np.array([v.reshape(n_comp, -1) for v in values])  # (Nbfun, comp, M)
-        m = len(points)
-        rows = np.broadcast_to((np.arange(n_comp)[:, None] * m + np.arange(m)[None, :]),
-                               vals.shape)
-        cols = np.broadcast_to(basis.element_dofs[:, cells][:, None, :], vals.shape)
-        return sp.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())),
-                             shape=(n_comp * m, basis.N))
-
-
-def _is_lagrange(basis: Basis) -> bool:
-    """Whether ``basis`` is the P1 or P2 Lagrange basis (scalar or vector) of the body."""
-    elem = basis.elem
-    inner = elem.elem if isinstance(elem, ElementVector) else elem
-    return type(inner) in (ElementTriP1, ElementTriP2)
-
-
-@dataclass
-class Solution:
-    """A displacement-pressure field [u; p] on an ElasticBody; ``newton_iterations`` per load
-    step of a neo-Hookean solve."""
-
-    body: ElasticBody
-    dofs: np.ndarray
-    newton_iterations: list[int] = field(default_factory=list)
-
-    @property
-    def u(self) -> np.ndarray:
-        return self.dofs[: self.body.n_u]
-
-    @property
-    def p(self) -> np.ndarray:
-        return self.dofs[self.body.n_u:]
-
-    def displacement(self, points) -> np.ndarray:
-        """Displacement (M, 2) at points (M, 2) inside or on the body."""
-        P = self.body.probe_matrix(self.body.displacement_basis, points)
-        return (P @ self.u).reshape(2, -1).T
-
-    def pressure(self, points) -> np.ndarray:
-        """Pressure p (M,) at points (M, 2): -lambda div u, or -lambda ln J (neo-Hookean)."""
-        return self.body.probe_matrix(self.body.pressure_basis, points) @ self.p
-
-    def nodal_displacement(self) -> np.ndarray:
-        """Displacement (n_vertices, 2) at the mesh vertices."""
-        return self.u[self.body.displacement_basis.nodal_dofs].T
-
-    def to_meshio(self):
-        """The mesh with point data ``displacement`` (3 components, for ParaView) and
-        ``pressure``."""
-        import meshio
-
-        disp = np.column_stack([self.nodal_displacement(), np.zeros(self.body.mesh.p.shape[1])])
-        points = np.column_stack([self.body.mesh.p.T, np.zeros(self.body.mesh.p.shape[1])])
-        return meshio.Mesh(points, [("triangle", self.body.mesh.t.T)],
-                           point_data={"displacement": disp,
-                                       "pressure": self.p[self.body.pressure_basis.nodal_dofs[0]]})
+        """:meth:`probe_matrix` with every point located in the mesh."""
+        return self.locator.located_probe_matrix(basis, points)

@@ -13,6 +13,9 @@ p(x) with p2 after separation, wall forces, both flow directions, closure):
 
 The flow runs from the first to the last point when p1 > p2 and the other way (expiration)
 when p1 < p2.
+
+May import: :mod:`reduced_model.defaults` and :mod:`reduced_model.errors` only; no body and no
+dynamics (the flow sees a rigid channel).
 """
 
 from __future__ import annotations

@@ -15,11 +15,11 @@ from pipeline import envelope as envelope_grid
 from pipeline.channels import channel_path
 from pipeline.params import (changed_from_defaults, channel_mesh_config,
                              second_reference_transient)
-from reduced_model import reduction_cache
-from reduced_model import sweep as study
+from reduced_model.dynamics import reduction_cache
+from reduced_model.studies import sweep as study
 from verification import invitro, materials, paper_figures
 
-# The reduced solver's store of reductions (reduced_model.reduction_cache) lives outside the
+# The reduced solver's store of reductions (reduced_model.dynamics.reduction_cache) lives outside the
 # results and is no declared input: the workflow's runs compute every reduction themselves (a
 # stored one is the same bit for bit, so this costs time, never a different table).
 os.environ[reduction_cache.CACHE_ENVIRONMENT] = "off"

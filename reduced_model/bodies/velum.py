@@ -16,7 +16,7 @@ import numpy as np
 from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.keys import default
-from reduced_model.geometry import validate_holes, validate_outline
+from reduced_model.fem.geometry import validate_holes, validate_outline
 
 #: The default outline's shape: declared, with where each number comes from, in
 #: reduced_model.keys (``velum.geometry.*``).
@@ -62,7 +62,7 @@ class VelumGeometry:
     to outlet, the fluid above it).
 
     The same describes any soft body facing the wall (``kind``: ``velum`` or ``ring``, the
-    in-vitro set-up's latex ring, :mod:`reduced_model.ring`): an optional ``hole`` (a
+    in-vitro set-up's latex ring, :mod:`reduced_model.bodies.ring`): an optional ``hole`` (a
     counter-clockwise polygon, its edges numbered after the outline's) and outer faces that
     see the upstream (``inlet_edges``) or downstream (``outlet_edges``) reservoir's pressure
     instead of the other faces' one, and faces of a cavity at a prescribed pressure

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from reduced_model.flow import ChannelFlow, FlowSettings, channel_flow, flow_on_stations
-from reduced_model.wall import Wall
+from reduced_model.bodies.wall import Wall
 
 #: A minimum gap at or below this is closure (no flow): 1 um, far below any airway gap; a face
 #: vertex in contact sits at gap 0 exactly.

@@ -2,7 +2,7 @@
 of ``velum.attached_edges`` and ``velum.airway_edges`` for an outline of their own.
 
 Edge ``i`` runs from outline point ``i`` to point ``i + 1`` (the last one back to point 0),
-the numbering :class:`reduced_model.velum.VelumGeometry` and the case keys use.
+the numbering :class:`reduced_model.bodies.velum.VelumGeometry` and the case keys use.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """A persistent store of Craig-Bampton reductions, keyed by what they are computed from.
 
-A reduction (reduced_model.reduction.craig_bampton) is a pure function of the full model's M,
-D and K, the boundary unknowns, the unknowns with mass, the cutoff, the code of
+A reduction (reduced_model.dynamics.reduction.craig_bampton) is a pure function of the full
+model's M, D and K, the boundary unknowns, the unknowns with mass, the cutoff, the code of
 ``reduction.py`` and the numerical libraries doing it (numpy's and scipy's versions, the BLAS
 library, its kernel and threads). The key is the SHA-256 of all of
 those (the matrices' own arrays, bit for bit), so a stored reduction is used only where the
@@ -31,8 +31,8 @@ import numpy as np
 import scipy
 import scipy.sparse as sp
 
-from reduced_model import reduction
-from reduced_model.reduction import ReducedSystem, craig_bampton
+from reduced_model.dynamics import reduction
+from reduced_model.dynamics.reduction import ReducedSystem, craig_bampton
 
 #: The environment variable naming the store's directory (or ``off``).
 CACHE_ENVIRONMENT = "REDUCED_MODEL_CACHE"
@@ -176,7 +176,7 @@ def trim(directory: Path, limit_bytes: float = CACHE_BYTES) -> None:
 
 def cached_craig_bampton(M, D, K, boundary, displacement, cutoff_hz: float,
                          directory: Path | None = None) -> ReducedSystem:
-    """:func:`reduced_model.reduction.craig_bampton`, from the store when it holds the same
+    """:func:`reduced_model.dynamics.reduction.craig_bampton`, from the store when it holds the same
     computation (``directory``: the store's, :func:`cache_directory` by default; None and the
     store off: computed every time)."""
     directory = cache_directory() if directory is None else directory

@@ -59,7 +59,7 @@ class ReducedSystem:
     mode_frequencies_hz: np.ndarray
     first_dropped_hz: float | None
     cutoff_hz: float
-    #: read from the store of reductions (reduced_model.reduction_cache), not computed
+    #: read from the store of reductions (reduced_model.dynamics.reduction_cache), not computed
     from_cache: bool = False
 
     @property

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+from importlib import resources
 import itertools
 import json
 import multiprocessing
@@ -41,14 +42,14 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model.case import Case, CaseError, load_case, read_mapping_file
+from reduced_model.io.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.calibrated import CalibrationRangeWarning
-from reduced_model.metrics import CLASSES
-from reduced_model.output import (mark_result_folder, run_warnings, timeseries_rows,
+from reduced_model.studies.metrics import CLASSES
+from reduced_model.io.output import (mark_result_folder, run_warnings, timeseries_rows,
                                   validity_reasons)
 from reduced_model.processes import die_with_parent
 from reduced_model.runner import run_case
-from reduced_model.sweep_plots import MAX_DRAWN_SERIES
+from reduced_model.studies.sweep_plots import MAX_DRAWN_SERIES
 
 SWEEP_KEYS = {"name", "base", "vary", "sample", "set"}
 SAMPLE_KEYS = {"method", "n", "seed", "ranges"}
@@ -85,7 +86,7 @@ class SweepPlan:
 def code_fingerprint() -> str:
     """sha256 of the package's Python sources and data files: what a resumed study must
     share with the runs it keeps."""
-    root = Path(__file__).resolve().parent
+    root = Path(str(resources.files("reduced_model")))
     digest = hashlib.sha256()
     for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".yaml")
                        and "__pycache__" not in p.parts):
@@ -437,8 +438,8 @@ def chunk_runs(n_runs: int, chunk: int, chunks: int) -> list[int]:
 
 
 def _plot(plan: SweepPlan, rows: list[dict], out: Path) -> None:
-    """The sweep's pictures (reduced_model.sweep_plots)."""
-    from reduced_model import sweep_plots
+    """The sweep's pictures (reduced_model.studies.sweep_plots)."""
+    from reduced_model.studies import sweep_plots
 
     verdict = [r["classification"] if r["status"] == "ok" else "failed" for r in rows]
     if len(rows) <= MAX_DRAWN_SERIES:

@@ -1,4 +1,4 @@
-"""The pictures of a sweep or a sampled study (reduced_model.sweep writes them):
+"""The pictures of a sweep or a sampled study (reduced_model.studies.sweep writes them):
 
 - ``flow.png``: every run's flow against time and against dp (up to MAX_DRAWN_SERIES runs),
   each with its own rigid airway's flow where the runs' rigid airways differ;
@@ -28,7 +28,7 @@ MAX_DRAWN_SERIES = 30
 #: Key suffix -> (unit shown, factor from the key's SI value to it).
 UNITS = (("_kg_m3", "kg/m³", 1.0), ("_m2_s", "m²/s", 1.0), ("_pa", "Pa", 1.0),
          ("_hz", "Hz", 1.0), ("_deg", "°", 1.0), ("_m", "mm", 1e3), ("_s", "s", 1.0))
-#: The verdict thresholds of reduced_model.metrics, drawn where a measure is plotted.
+#: The verdict thresholds of reduced_model.studies.metrics, drawn where a measure is plotted.
 APNEA_VOLUME_RATIO, HYPOPNEA_VOLUME_RATIO, FLOW_LIMITED_NED = 0.1, 0.5, 0.1
 
 

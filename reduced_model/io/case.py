@@ -22,8 +22,8 @@ from channel_format.yaml_io import read_mapping_file as _read_mapping_file
 from reduced_model import keys
 from reduced_model.errors import InputError
 
-#: A case with a ``ring`` section is the in-vitro set-up (reduced_model.ring): its body's keys
-#: are there, the ``velum`` section does not apply.
+#: A case with a ``ring`` section is the in-vitro set-up (reduced_model.bodies.ring): its
+#: body's keys are there, the ``velum`` section does not apply.
 
 
 def schema() -> dict:

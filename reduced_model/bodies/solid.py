@@ -13,7 +13,7 @@ import scipy.sparse as sp
 
 from reduced_model import defaults
 from reduced_model.fem import Clamped, ElasticBody, rayleigh_coefficients
-from reduced_model.velum import VelumGeometry
+from reduced_model.bodies.velum import VelumGeometry
 
 
 @dataclass

@@ -1,15 +1,14 @@
 """The coupled model: the FE velum loaded by the reduced flow of its own deformed airway.
 
-Three parts meet here: the solid operator (:mod:`reduced_model.solid`), the fluid load
-(:mod:`reduced_model.fluid_load`) and the wall (:mod:`reduced_model.wall`). At every fixed-point
-iterate of every time step (seed paper, sec. 5) the deformed airway face and the rigid
-pharyngeal wall make a rigid channel whose reduced flow gives p(x) on the face; the load on the
-face is p(x) - p_other, p_other being the pressure on the velum's other faces (which then carry
-no load: a uniform pressure on a closed body only compresses it). The coupled residual of a
-step is that load as a function of the face's displacement (:meth:`CoupledModel.face_load`).
-The face's vertices cannot cross the wall (exact unilateral contact,
-:mod:`reduced_model.timeint`); at closure the channel carries no flow.
-"""
+Three parts meet here: the solid operator (:mod:`reduced_model.bodies.solid`), the fluid load
+(:mod:`reduced_model.dynamics.fluid_load`) and the wall (:mod:`reduced_model.bodies.wall`). At
+every fixed-point iterate of every time step (seed paper, sec. 5) the deformed airway face and
+the rigid pharyngeal wall make a rigid channel whose reduced flow gives p(x) on the face; the
+load on the face is p(x) - p_other, p_other being the pressure on the velum's other faces (which
+then carry no load: a uniform pressure on a closed body only compresses it). The coupled
+residual of a step is that load as a function of the face's displacement
+(:meth:`CoupledModel.face_load`). The face's vertices cannot cross the wall (exact unilateral
+contact, :mod:`reduced_model.dynamics.timeint`); at closure the channel carries no flow."""
 
 from __future__ import annotations
 
@@ -27,21 +26,21 @@ from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import Clamped
 from reduced_model.flow import ChannelFlow, FlowSettings
-from reduced_model.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
-from reduced_model.reduction import ReducedSystem
-from reduced_model.reduction_cache import cached_craig_bampton
-from reduced_model.solid import VelumOperator, follower_load
+from reduced_model.dynamics.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
+from reduced_model.dynamics.reduction import ReducedSystem
+from reduced_model.dynamics.reduction_cache import cached_craig_bampton
+from reduced_model.bodies.solid import VelumOperator, follower_load
 from reduced_model.fem.hyperelastic import InvertedElementError
-from reduced_model.timeint import (ContactPoints, GeneralizedAlpha, NewtonGeneralizedAlpha,
+from reduced_model.dynamics.timeint import (ContactPoints, GeneralizedAlpha, NewtonGeneralizedAlpha,
                                    VolumeConstraint)
-from reduced_model.velum import VelumGeometry
-from reduced_model.wall import Wall
+from reduced_model.bodies.velum import VelumGeometry
+from reduced_model.bodies.wall import Wall
 
 __all__ = ["CLOSED_GAP_M", "CoupledModel", "Drive", "ModelParameters", "Record", "Run"]
 
 #: The rest state of a body with side loads (a ring inflated by its cavity): Newton's method in
 #: REST_LOAD_STEPS increments to REST_NEWTON_RTOL of the load (the static solve's tolerance,
-#: reduced_model.fem.body.NEWTON_RTOL), at most REST_NEWTON_ITERATIONS per increment.
+#: reduced_model.fem.static.NEWTON_RTOL), at most REST_NEWTON_ITERATIONS per increment.
 REST_LOAD_STEPS = 4
 REST_NEWTON_RTOL = 1e-9
 REST_NEWTON_ITERATIONS = 30
@@ -315,11 +314,11 @@ class CoupledModel:
     # -- time integration ------------------------------------------------------------------
     def reduced_system(self, cutoff_hz: float = defaults.REDUCTION_CUTOFF_HZ) -> ReducedSystem:
         """The Craig-Bampton model of the velum on every unknown of its airway face (vertices
-        and mid-edges: all the face load touches), reduced_model.reduction. A boundary of the
-        vertices alone is statically exact there too, but misses the mid-edges' dynamics:
+        and mid-edges: all the face load touches), reduced_model.dynamics.reduction. A boundary
+        of the vertices alone is statically exact there too, but misses the mid-edges' dynamics:
         1.7 % of the peak flow off the full model on the baseline, against 0.4 %
         (docs/theory/reduced-order.md). Read from the store of reductions when it holds the
-        very same computation (reduced_model.reduction_cache)."""
+        very same computation (reduced_model.dynamics.reduction_cache)."""
         M, D, K, mask = self.solid.matrices(self.params.density_kg_m3, self.params.damping_ratio)
         return cached_craig_bampton(M, D, K, self.solid.face_operators().R, mask, cutoff_hz)
 

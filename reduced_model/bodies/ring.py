@@ -23,7 +23,7 @@ import numpy as np
 
 from reduced_model.errors import InputError
 from reduced_model.keys import section_defaults
-from reduced_model.velum import VelumGeometry
+from reduced_model.bodies.velum import VelumGeometry
 
 #: The water in the ring: a sealed, incompressible volume (its pressure at rest
 #: ``internal_pressure_pa``, then whatever holds the cavity's area), or a reservoir holding the
