@@ -344,73 +344,22 @@ class CoupledModel:
              reduction, cutoff_hz) -> Run:
         start = time.perf_counter()
         face = self.solid.face_operators()
-        T = self.solid.T
-        # The load on R of a pressure p (n,) at the face's quadrature points: load (-p n).
-        n_q = len(face.points_x)
-        pressure_load = (face.load[:, :n_q] @ sp.diags(-face.normals[0])
-                         + face.load[:, n_q:] @ sp.diags(-face.normals[1])).tocsr()
-        finite_strain = self.params.material == "neo_hookean"
         side = face.side
+        finite_strain = self.params.material == "neo_hookean"
         if finite_strain or side is not None:
             reduction = "none"
-        if reduction == "craig_bampton":
-            system = self.reduced_system(cutoff_hz)
-            M, D, K = system.M, system.D, system.K
-            mask = np.ones(system.size, dtype=bool)
-            # The face's unknowns are the first coordinates, z = [u_R; q]: the load, the flow
-            # and the contact act on them as on the full model's.
-            load_dofs = np.arange(system.n_boundary)
-            x_map, load_map = face.interp_x.tocsr(), pressure_load
-            vertex_dofs = face.vertex_dofs
-            expansion = StateExpansion(T @ system.basis)
-        elif reduction == "none":
-            system = None
-            M, D, K, mask = self.solid.matrices(self.params.density_kg_m3,
-                                                self.params.damping_ratio)
-            load_dofs = face.R
-            vertex_dofs = face.vertex_dofs
-            x_map, load_map = face.interp_x.tocsr(), pressure_load
-            expansion = StateExpansion(T)
-        else:
-            raise ValueError(f"unknown reduction {reduction!r}; allowed: craig_bampton, none")
+        space = Discretization.of(self, reduction, cutoff_hz, face)
         built = time.perf_counter()
-        settings = dict(error_mask=mask, load_dofs=load_dofs, rtol=rtol, atol=atol_m,
-                        dt_max=self.largest_step(drive, output_times), rho_inf=rho_inf,
-                        max_steps=max_steps)
+        settings = dict(error_mask=space.mask, load_dofs=space.load_dofs, rtol=rtol,
+                        atol=atol_m, dt_max=self.largest_step(drive, output_times),
+                        rho_inf=rho_inf, max_steps=max_steps)
+        material = (FiniteStrainLoading if finite_strain else SmallStrainLoading)(self, face, space)
         last = {}
-        if finite_strain:
-            tangent = self.solid.tangent
-            if side is not None:
-                # the side faces' follower pressures (a ring's water and reservoirs) in the
-                # Jacobian, at the last pressures seen
-                def tangent(z):
-                    pressures = self.fluid.side_pressures(last.get("dp", 0.0))
-                    pressures[-1] += integrator.volume_pressure
-                    return (self.solid.tangent(z) - self.solid.side_stiffness(pressures)).tocsr()
-            integrator = NewtonGeneralizedAlpha(
-                M, D, self.solid.internal_force, tangent,
-                failure_types=(InvertedElementError,), **settings)
-            def pressure_load_at(sub, pressure):
-                return follower_load(face.load, face.tangents, face.tangential, sub, pressure)
-
-            if side is not None:
-                side_load_at = side.follower_load
-        else:
-            integrator = GeneralizedAlpha(M, D, K, **settings)
-
-            def pressure_load_at(sub, pressure):
-                return load_map @ pressure
-
-            if side is not None:
-                m = side.normals.shape[1]
-                side_map = (side.load[:, :m] @ sp.diags(-side.normals[0])
-                            + side.load[:, m:] @ sp.diags(-side.normals[1])).tocsr()
-
-                def side_load_at(sub, pressure):
-                    return side_map @ pressure
-        run = Run(reduced=system)
+        integrator = material.integrator(settings, last)
+        run = Run(reduced=space.system)
         free_rows = np.flatnonzero(face.free)
         free_points = self.face_points[free_rows]
+        vertex_dofs = space.vertex_dofs
 
         def face_positions(sub):
             position = self.face_points.copy()
@@ -423,10 +372,10 @@ class CoupledModel:
             dp = drive.dp_pa(t)
             flow = self.fluid.station_flow(face_positions(sub), dp)
             last.update(dp=dp, sub=sub, flow=flow)
-            pressure = self.fluid.face_pressure(flow, face.points_x + x_map @ sub)
-            load = pressure_load_at(sub, pressure)
+            pressure = self.fluid.face_pressure(flow, face.points_x + space.x_map @ sub)
+            load = material.pressure_load(sub, pressure)
             if side is not None:
-                load = load + side_load_at(sub, self.fluid.side_pressures(dp)[side.group])
+                load = load + material.side_load(sub, self.fluid.side_pressures(dp)[side.group])
             return load
 
         def gaps(sub):
@@ -434,22 +383,22 @@ class CoupledModel:
 
         def on_step(t, state, active, _result):
             dp = drive.dp_pa(t)
-            sub = state[load_dofs]
+            sub = state[space.load_dofs]
             if last.get("dp") == dp and np.array_equal(last["sub"], sub):
                 flow = last["flow"]
             else:
                 flow = self.fluid.station_flow(face_positions(sub), dp)
             run.records.append(Record(
                 t_s=t, dp_pa=dp, flow=flow, contact=bool(np.any(active)),
-                rigid_flow_m3s=self.rigid_flow_m3s(dp), state=state, expansion=expansion,
+                rigid_flow_m3s=self.rigid_flow_m3s(dp), state=state, expansion=space.expansion,
                 cavity_pressure_pa=None if side is None else
                 self.params.cavity_pressure_pa + integrator.volume_pressure))
 
-        start_state = np.zeros(M.shape[0]) if self._rest_z is None else self._rest_z
+        start_state = np.zeros(space.M.shape[0]) if self._rest_z is None else self._rest_z
         if side is not None and self.params.cavity == "enclosed":
             integrator.volume = VolumeConstraint(
                 area=side.cavity_area, load_per_pressure=side.cavity_load_per_pressure,
-                target=side.cavity_area(start_state[load_dofs]))
+                target=side.cavity_area(start_state[space.load_dofs]))
         integrator.run(start_state, 0.0, duration_s, 1e-3 / drive.frequency_hz,
                        face_load, on_step, output_times=output_times,
                        contact=ContactPoints(dofs=vertex_dofs, gap_fn=gaps),
@@ -469,3 +418,97 @@ class CoupledModel:
             interval = float(spacing.min())
             dt_max = interval / 2 ** max(0, int(np.ceil(np.log2(interval / dt_max))))
         return dt_max
+
+
+def _pressure_load_map(load: sp.spmatrix, normals: np.ndarray) -> sp.csr_matrix:
+    """The load on R of a pressure p (n,) at a face's quadrature points: load (-p n)."""
+    n_q = normals.shape[1]
+    return (load[:, :n_q] @ sp.diags(-normals[0])
+            + load[:, n_q:] @ sp.diags(-normals[1])).tocsr()
+
+
+@dataclass
+class Discretization:
+    """The velum's unknowns in time: the matrices ``M``, ``D``, ``K``, the error ``mask``, the
+    unknowns the flow loads (``load_dofs``) and among them the face's vertices
+    (``vertex_dofs``), the face's x and pressure maps on them, and the expansion of a state to
+    every FE unknown; ``system`` is the reduction (None: the full model)."""
+
+    M: sp.spmatrix
+    D: sp.spmatrix
+    K: sp.spmatrix
+    mask: np.ndarray
+    load_dofs: np.ndarray
+    vertex_dofs: np.ndarray
+    x_map: sp.csr_matrix
+    load_map: sp.csr_matrix
+    expansion: StateExpansion
+    system: ReducedSystem | None = None
+
+    @classmethod
+    def of(cls, model: "CoupledModel", reduction: str, cutoff_hz: float, face
+           ) -> "Discretization":
+        """The reduced-order velum (``craig_bampton``) or the full FE model (``none``)."""
+        pressure_load = _pressure_load_map(face.load, face.normals)
+        if reduction == "craig_bampton":
+            system = model.reduced_system(cutoff_hz)
+            # The face's unknowns are the first coordinates, z = [u_R; q]: the load, the flow
+            # and the contact act on them as on the full model's.
+            return cls(system.M, system.D, system.K, np.ones(system.size, dtype=bool),
+                       np.arange(system.n_boundary), face.vertex_dofs, face.interp_x.tocsr(),
+                       pressure_load, StateExpansion(model.solid.T @ system.basis), system)
+        if reduction == "none":
+            M, D, K, mask = model.solid.matrices(model.params.density_kg_m3,
+                                                 model.params.damping_ratio)
+            return cls(M, D, K, mask, face.R, face.vertex_dofs, face.interp_x.tocsr(),
+                       pressure_load, StateExpansion(model.solid.T))
+        raise ValueError(f"unknown reduction {reduction!r}; allowed: craig_bampton, none")
+
+
+class SmallStrainLoading:
+    """The linear velum: generalized-alpha on M, D, K, the face's (and the sides') pressures
+    a load on the reference face."""
+
+    def __init__(self, model: "CoupledModel", face, space: Discretization):
+        self.model, self.face, self.space = model, face, space
+        if face.side is not None:
+            self.side_map = _pressure_load_map(face.side.load, face.side.normals)
+
+    def integrator(self, settings: dict, last: dict):
+        return GeneralizedAlpha(self.space.M, self.space.D, self.space.K, **settings)
+
+    def pressure_load(self, sub, pressure):
+        return self.space.load_map @ pressure
+
+    def side_load(self, sub, pressure):
+        return self.side_map @ pressure
+
+
+class FiniteStrainLoading:
+    """The neo-Hookean velum: Newton's method within each step, the pressures following the
+    deformed faces (along cof(F) N), the sides' follower pressures in the Jacobian."""
+
+    def __init__(self, model: "CoupledModel", face, space: Discretization):
+        self.model, self.face, self.space = model, face, space
+
+    def integrator(self, settings: dict, last: dict):
+        model, solid = self.model, self.model.solid
+        tangent = solid.tangent
+        if self.face.side is not None:
+            # the side faces' follower pressures (a ring's water and reservoirs) in the
+            # Jacobian, at the last pressures seen
+            def tangent(z):
+                pressures = model.fluid.side_pressures(last.get("dp", 0.0))
+                pressures[-1] += integrator.volume_pressure
+                return (solid.tangent(z) - solid.side_stiffness(pressures)).tocsr()
+        integrator = NewtonGeneralizedAlpha(
+            self.space.M, self.space.D, solid.internal_force, tangent,
+            failure_types=(InvertedElementError,), **settings)
+        return integrator
+
+    def pressure_load(self, sub, pressure):
+        face = self.face
+        return follower_load(face.load, face.tangents, face.tangential, sub, pressure)
+
+    def side_load(self, sub, pressure):
+        return self.face.side.follower_load(sub, pressure)
