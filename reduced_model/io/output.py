@@ -458,10 +458,17 @@ def write_figures(result, folder: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
 
     folder.mkdir()
-    model, records = result.model, result.run.records
+    _draw_snapshots(result, folder / "snapshots.png", plt)
+    _draw_flow(result, folder / "flow.png", plt)
+
+
+def _draw_snapshots(result, path: Path, plt) -> None:
+    """The body at the output times, one panel each (see :func:`write_figures`)."""
+    from matplotlib.lines import Line2D
+
+    model = result.model
     body = model.body
     kind = model.geometry.kind
     loops = [body.outline, *body.holes]
@@ -489,29 +496,7 @@ def write_figures(result, folder: Path) -> None:
                         hspace=0.5 / max(1.0, 3.2 * aspect))
     attached = outline_mm[list(model.geometry.attached_edges)]
     for ax, r in zip(axes.ravel(), shown):
-        for k, (loop, probe) in enumerate(zip(loops, probes)):
-            rest = np.vstack([loop, loop[:1]]) * 1e3
-            ax.plot(rest[:, 0], rest[:, 1], color="0.75", lw=0.8)
-            u = (probe @ r.dofs[: body.n_u]).reshape(2, -1).T
-            closed = np.vstack([loop + u, loop[:1] + u[:1]]) * 1e3
-            ax.plot(closed[:, 0], closed[:, 1], color="tab:blue", lw=1.3 if k == 0 else 0.7)
-        ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.0)
-        ax.plot(attached[:, 0], attached[:, 1], "s", color="tab:red", ms=3)
-        face = model.face_position(r.dofs)
-        gap, _ = model.wall.gap_and_slope(face)
-        touching = face[gap <= CONTACT_DRAW_GAP_M] * 1e3
-        if len(touching):
-            ax.plot(touching[:, 0], touching[:, 1], "o", color="tab:orange", ms=3)
-        if r.flow.x_sep_m is not None and not r.flow.closed:
-            x_sep = r.flow.x_sep_m
-            y_sep = float(np.interp(x_sep, *face[np.argsort(face[:, 0])].T))
-            ax.plot([x_sep * 1e3], [y_sep * 1e3], "v", color="tab:green", ms=6)
-        ax.set_title(f"t = {r.t_s * 1e3:.0f} ms, Δp = {r.dp_pa:.0f} Pa"
-                     + (", closed" if r.flow.closed else ""), fontsize=8)
-        ax.set_aspect("equal")
-        ax.set_xlim(*x_lim)
-        ax.set_ylim(*y_lim)
-        ax.tick_params(labelsize=7)
+        _snapshot_panel(ax, model, r, loops, probes, wall, attached, x_lim, y_lim)
     for ax in axes.ravel()[len(shown):]:
         ax.set_visible(False)
     from matplotlib.ticker import MaxNLocator
@@ -536,9 +521,43 @@ def write_figures(result, folder: Path) -> None:
                bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(f"{result.case.config['name']}: {kind} at the output times "
                  f"({result.classification})", fontsize=10, y=1 - 0.12 / height)
-    fig.savefig(folder / "snapshots.png", dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
+
+def _snapshot_panel(ax, model, r, loops, probes, wall, attached, x_lim, y_lim) -> None:
+    """One output time ``r``: the rest and deformed outlines, the wall, the attachment, the
+    face's contact and the separation point."""
+    body = model.body
+    for k, (loop, probe) in enumerate(zip(loops, probes)):
+        rest = np.vstack([loop, loop[:1]]) * 1e3
+        ax.plot(rest[:, 0], rest[:, 1], color="0.75", lw=0.8)
+        u = (probe @ r.dofs[: body.n_u]).reshape(2, -1).T
+        closed = np.vstack([loop + u, loop[:1] + u[:1]]) * 1e3
+        ax.plot(closed[:, 0], closed[:, 1], color="tab:blue", lw=1.3 if k == 0 else 0.7)
+    ax.plot(wall[:, 0], wall[:, 1], "k-", lw=2.0)
+    ax.plot(attached[:, 0], attached[:, 1], "s", color="tab:red", ms=3)
+    face = model.face_position(r.dofs)
+    gap, _ = model.wall.gap_and_slope(face)
+    touching = face[gap <= CONTACT_DRAW_GAP_M] * 1e3
+    if len(touching):
+        ax.plot(touching[:, 0], touching[:, 1], "o", color="tab:orange", ms=3)
+    if r.flow.x_sep_m is not None and not r.flow.closed:
+        x_sep = r.flow.x_sep_m
+        y_sep = float(np.interp(x_sep, *face[np.argsort(face[:, 0])].T))
+        ax.plot([x_sep * 1e3], [y_sep * 1e3], "v", color="tab:green", ms=6)
+    ax.set_title(f"t = {r.t_s * 1e3:.0f} ms, Δp = {r.dp_pa:.0f} Pa"
+                 + (", closed" if r.flow.closed else ""), fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_xlim(*x_lim)
+    ax.set_ylim(*y_lim)
+    ax.tick_params(labelsize=7)
+
+
+def _draw_flow(result, path: Path, plt) -> None:
+    """Flow and dp against time; flow against dp (see :func:`write_figures`)."""
+    records = result.run.records
+    kind = result.model.geometry.kind
     t = np.array([r.t_s for r in records])
     dp = np.array([r.dp_pa for r in records])
     q = np.array([r.flow.flow_m3s for r in records]) * 1e3
@@ -564,7 +583,7 @@ def write_figures(result, folder: Path) -> None:
     fig.suptitle(f"{result.case.config['name']}: {result.classification}, "
                  f"NED {result.measures['negative_effort_dependence'] or 0:.2f}, "
                  f"airflow left {result.measures['volume_ratio'] or 0:.2f}", fontsize=10)
-    fig.savefig(folder / "flow.png", dpi=130)
+    fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
