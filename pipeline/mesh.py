@@ -201,95 +201,17 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
     finer level lies on them too, so the levels share one geometry."""
     lower, upper, cuts, sizes, columns = structured_blocks(channel, level, settings)
     x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
-    smooth_lower, smooth_upper = SmoothWall(lower), SmoothWall(upper)
     with gmsh_session():
         gmsh.model.add(channel.name)
-        geo = gmsh.model.geo
-        point_tags: dict[tuple, int] = {}
-        line_tags: dict[tuple, int] = {}
-
-        def point(x, y):
-            key = (round(float(x), 13), round(float(y), 13))
-            if key not in point_tags:
-                point_tags[key] = geo.addPoint(float(x), float(y), 0.0)
-            return point_tags[key]
-
-        def line(a, b):
-            if (a, b) not in line_tags:
-                line_tags[(a, b)] = geo.addLine(a, b)
-            return line_tags[(a, b)]
-
-        roles: dict[int, str] = {}
-        surfaces = []
-        for c_index, col in enumerate(columns):
-            xs = np.concatenate([a + (b - a) * np.arange(col.x_split) / col.x_split
-                                 for a, b in zip(col.x_nodes[:-1], col.x_nodes[1:])]
-                                + [col.x_nodes[-1:]])
-            lo = np.array([smooth_lower(x, "right" if x == col.x0 else "left") for x in xs])
-            hi = np.array([smooth_upper(x, "right" if x == col.x0 else "left") for x in xs])
-            divisions = []
-            for k, eta in enumerate(col.etas):
-                ys = lo + eta * (hi - lo)
-                tags = [point(x, y) for x, y in zip(xs, ys)]
-                segments = [line(a, b) for a, b in zip(tags[:-1], tags[1:])]
-                for segment in segments:
-                    geo.mesh.setTransfiniteCurve(segment, 2)
-                    if k == 0:
-                        roles[segment] = "lowerWall"
-                    elif k == len(col.etas) - 1:
-                        roles[segment] = "upperWall"
-                divisions.append((tags, segments))
-            for r, row in enumerate(col.rows):
-                (b_tags, bottom), (t_tags, top) = divisions[r], divisions[r + 1]
-                left = line(b_tags[0], t_tags[0])
-                right = line(b_tags[-1], t_tags[-1])
-                for side in (left, right):
-                    geo.mesh.setTransfiniteCurve(side, row.cells + 1, "Progression", row.ratio)
-                if c_index == 0:
-                    roles[left] = "inlet"
-                elif r in col.face_rows:
-                    roles[left] = "lowerWall" if r < len(col.rows) // 2 else "upperWall"
-                if c_index == len(columns) - 1:
-                    roles[right] = "outlet"
-                boundary = [*bottom, right, *[-t for t in reversed(top)], -left]
-                loop = geo.addCurveLoop(boundary)
-                surface = geo.addPlaneSurface([loop])
-                geo.mesh.setTransfiniteSurface(surface, cornerTags=[
-                    b_tags[0], b_tags[-1], t_tags[-1], t_tags[0]])
-                geo.mesh.setRecombine(2, surface)
-                surfaces.append((surface, [abs(c) for c in boundary]))
-        extruded_laterals: dict[int, int] = {}
-        volumes, tops = [], []
-        out = geo.extrude([(2, surface) for surface, _ in surfaces], 0, 0, channel.depth_m,
-                          numElements=[1], recombine=True)
-        start = 0
-        for surface, curves in surfaces:
-            # top, volume, then one lateral per boundary curve, in the loop's order
-            chunk = out[start: start + 2 + len(curves)]
-            start += 2 + len(curves)
-            tops.append(chunk[0][1])
-            volumes.append(chunk[1][1])
-            for curve, lateral in zip(curves, chunk[2:]):
-                extruded_laterals.setdefault(curve, lateral[1])
-        geo.synchronize()
-        by_patch: dict[str, list[int]] = {p: [] for p in PATCHES}
-        for curve, patch in roles.items():
-            by_patch[patch].append(extruded_laterals[curve])
-        by_patch["frontAndBack"] = [s for s, _ in surfaces] + tops
-        for name, tags in by_patch.items():
-            gmsh.model.addPhysicalGroup(2, sorted(set(tags)), name=name)
-        gmsh.model.addPhysicalGroup(3, volumes, name="fluid")
+        surfaces, roles = _column_surfaces(gmsh.model.geo, columns, SmoothWall(lower),
+                                           SmoothWall(upper))
+        _extrude_and_name(gmsh.model.geo, surfaces, roles, channel.depth_m)
         gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
         gmsh.option.setNumber("Mesh.Binary", 0)
         gmsh.model.mesh.generate(3)
         types, tags, _ = gmsh.model.mesh.getElements(3)
         cells = int(sum(len(t) for t in tags))
-        inlet_curves = [c for c, p in roles.items() if p == "inlet"]
-        ys = []
-        for curve in inlet_curves:
-            _, coords, _ = gmsh.model.mesh.getNodes(1, curve, includeBoundary=True)
-            ys.append(np.asarray(coords).reshape(-1, 3)[:, 1])
-        inlet_y = np.unique(np.round(np.concatenate(ys), 13))
+        inlet_y = _inlet_nodes_y(roles)
         out_msh.parent.mkdir(parents=True, exist_ok=True)
         gmsh.write(str(out_msh))
     outline, _ = domain_outline(channel, settings)
@@ -302,6 +224,101 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
             "cells_x": int(sum(c.cells for c in columns)),
             "representative_size_m": float(np.sqrt(area / cells)),
             "domain_x_m": [x_start, x_end], "inlet_nodes_y_m": inlet_y.tolist()}
+
+
+def _column_surfaces(geo, columns, smooth_lower, smooth_upper
+                     ) -> tuple[list[tuple[int, list[int]]], dict[int, str]]:
+    """One transfinite, recombined surface per row of every column (its tag and its boundary
+    curves), and the patch of each boundary curve (lowerWall, upperWall, inlet, outlet)."""
+    point_tags: dict[tuple, int] = {}
+    line_tags: dict[tuple, int] = {}
+
+    def point(x, y):
+        key = (round(float(x), 13), round(float(y), 13))
+        if key not in point_tags:
+            point_tags[key] = geo.addPoint(float(x), float(y), 0.0)
+        return point_tags[key]
+
+    def line(a, b):
+        if (a, b) not in line_tags:
+            line_tags[(a, b)] = geo.addLine(a, b)
+        return line_tags[(a, b)]
+
+    roles: dict[int, str] = {}
+    surfaces = []
+    for c_index, col in enumerate(columns):
+        xs = np.concatenate([a + (b - a) * np.arange(col.x_split) / col.x_split
+                             for a, b in zip(col.x_nodes[:-1], col.x_nodes[1:])]
+                            + [col.x_nodes[-1:]])
+        lo = np.array([smooth_lower(x, "right" if x == col.x0 else "left") for x in xs])
+        hi = np.array([smooth_upper(x, "right" if x == col.x0 else "left") for x in xs])
+        divisions = []
+        for k, eta in enumerate(col.etas):
+            ys = lo + eta * (hi - lo)
+            tags = [point(x, y) for x, y in zip(xs, ys)]
+            segments = [line(a, b) for a, b in zip(tags[:-1], tags[1:])]
+            for segment in segments:
+                geo.mesh.setTransfiniteCurve(segment, 2)
+                if k == 0:
+                    roles[segment] = "lowerWall"
+                elif k == len(col.etas) - 1:
+                    roles[segment] = "upperWall"
+            divisions.append((tags, segments))
+        for r, row in enumerate(col.rows):
+            (b_tags, bottom), (t_tags, top) = divisions[r], divisions[r + 1]
+            left = line(b_tags[0], t_tags[0])
+            right = line(b_tags[-1], t_tags[-1])
+            for side in (left, right):
+                geo.mesh.setTransfiniteCurve(side, row.cells + 1, "Progression", row.ratio)
+            if c_index == 0:
+                roles[left] = "inlet"
+            elif r in col.face_rows:
+                roles[left] = "lowerWall" if r < len(col.rows) // 2 else "upperWall"
+            if c_index == len(columns) - 1:
+                roles[right] = "outlet"
+            boundary = [*bottom, right, *[-t for t in reversed(top)], -left]
+            loop = geo.addCurveLoop(boundary)
+            surface = geo.addPlaneSurface([loop])
+            geo.mesh.setTransfiniteSurface(surface, cornerTags=[
+                b_tags[0], b_tags[-1], t_tags[-1], t_tags[0]])
+            geo.mesh.setRecombine(2, surface)
+            surfaces.append((surface, [abs(c) for c in boundary]))
+    return surfaces, roles
+
+
+def _extrude_and_name(geo, surfaces, roles: dict[int, str], depth_m: float) -> None:
+    """The surfaces extruded one cell ``depth_m`` thick, the patches and the volume named."""
+    extruded_laterals: dict[int, int] = {}
+    volumes, tops = [], []
+    out = geo.extrude([(2, surface) for surface, _ in surfaces], 0, 0, depth_m,
+                      numElements=[1], recombine=True)
+    start = 0
+    for surface, curves in surfaces:
+        # top, volume, then one lateral per boundary curve, in the loop's order
+        chunk = out[start: start + 2 + len(curves)]
+        start += 2 + len(curves)
+        tops.append(chunk[0][1])
+        volumes.append(chunk[1][1])
+        for curve, lateral in zip(curves, chunk[2:]):
+            extruded_laterals.setdefault(curve, lateral[1])
+    geo.synchronize()
+    by_patch: dict[str, list[int]] = {p: [] for p in PATCHES}
+    for curve, patch in roles.items():
+        by_patch[patch].append(extruded_laterals[curve])
+    by_patch["frontAndBack"] = [s for s, _ in surfaces] + tops
+    for name, tags in by_patch.items():
+        gmsh.model.addPhysicalGroup(2, sorted(set(tags)), name=name)
+    gmsh.model.addPhysicalGroup(3, volumes, name="fluid")
+
+
+def _inlet_nodes_y(roles: dict[int, str]) -> np.ndarray:
+    """The y of the mesh's nodes on the inlet, bottom to top."""
+    inlet_curves = [c for c, p in roles.items() if p == "inlet"]
+    ys = []
+    for curve in inlet_curves:
+        _, coords, _ = gmsh.model.mesh.getNodes(1, curve, includeBoundary=True)
+        ys.append(np.asarray(coords).reshape(-1, 3)[:, 1])
+    return np.unique(np.round(np.concatenate(ys), 13))
 
 
 def unstructured_mesh(channel: Channel, level: str, out_msh: Path,
