@@ -43,6 +43,7 @@ nav:
       - Outputs and ParaView: guide/outputs.md
       - The CFD pipeline: guide/cfd-pipeline.md
       - The gate and tolerances: guide/gate.md
+      - The code's layout: guide/layout.md
   - Theory:
       - The coupled model: theory/model.md
       - Flow models: theory/flow-models.md
