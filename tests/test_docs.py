@@ -75,8 +75,23 @@ def test_the_site_builds_strictly(tmp_path):
     mkdocs = shutil.which("mkdocs", path=str(Path(sys.executable).parent))
     if mkdocs is None:
         pytest.fail("mkdocs is not installed: make docs installs it (requirements.lock)")
+    # the build writes its generated pages into its docs folder: a copy of it, the code and
+    # the results it reads linked in, so that the test writes only under its own folder
+    project = tmp_path / "project"
+    project.mkdir()
+    shutil.copytree(ROOT / "docs", project / "docs",
+                    ignore=shutil.ignore_patterns("generated", "keys.md", "verification.md",
+                                                  "performance.md", "changelog.md"))
+    for name in ("mkdocs.yml", "CHANGELOG.md", "README.md"):
+        shutil.copy(ROOT / name, project / name)
+    for name in ("reduced_model", "channel_format", "pipeline", "verification", "workflow",
+                 "config", "cases", "results", "benchmarks", "examples"):
+        if (ROOT / name).exists():
+            (project / name).symlink_to(ROOT / name)
+    before = sorted(p.relative_to(ROOT) for p in (ROOT / "docs").rglob("*"))
     run = subprocess.run([mkdocs, "build", "--strict", "--site-dir", str(tmp_path / "site")],
-                         cwd=ROOT, capture_output=True, text=True)
+                         cwd=project, capture_output=True, text=True)
+    assert sorted(p.relative_to(ROOT) for p in (ROOT / "docs").rglob("*")) == before
     assert run.returncode == 0, run.stdout + run.stderr
     for page in ("index.html", "guide/keys/index.html", "verification/index.html",
                  "performance/index.html", "api/index.html", "changelog/index.html"):
