@@ -71,10 +71,13 @@ def test_a_broken_flow_model_fails_the_gate(tolerances, model, broken, monkeypat
 def test_a_changed_production_default_fails_the_gate(tolerances, monkeypatch):
     """The gate judges the model users run: change the production default of the separation
     ratio (the case defaults every run starts from) to 1.5 and the gate must fail."""
-    from reduced_model.io.case import DEFAULTS
+    from dataclasses import replace
+
+    from reduced_model import keys
 
     assert check(tolerances) == []
-    monkeypatch.setitem(DEFAULTS["flow"], "separation_ratio", 1.5)
+    monkeypatch.setattr(keys, "KEYS", tuple(
+        replace(k, default=1.5) if k.name == "flow.separation_ratio" else k for k in keys.KEYS))
     failures = check(tolerances)
     assert failures, "the gate did not notice a changed production default"
 
