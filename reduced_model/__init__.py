@@ -8,8 +8,13 @@ Public API (what other packages, the CFD pipeline among them, may use):
 - :func:`production_flow_options`: the flow theory's options as ``reduced-model run`` uses them
   by default;
 - :func:`load_case`, :func:`run_case`, :func:`write_run`: a case file from reading to outputs;
-- :mod:`reduced_model.defaults`: every default of the model, stated once;
+- :mod:`reduced_model.keys`: every case key declared once (default, allowed values, unit,
+  meaning, source), and :mod:`reduced_model.defaults`, the defaults as Python names;
 - :mod:`reduced_model.fem`: the elastic body.
+
+The rooms (docs: the code's layout): the spine here (keys, defaults, errors, processes, the
+runner and the command line), :mod:`.fem`, :mod:`.flow`, :mod:`.bodies`, :mod:`.dynamics`,
+:mod:`.io` and :mod:`.studies`, each importing only the rooms below it.
 """
 
 __version__ = "0.1.0"
