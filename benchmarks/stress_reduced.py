@@ -5,7 +5,7 @@
 Samples N cases uniformly (log-uniformly for E and the gap) over the documented ranges that
 matter physically, runs each in a worker with a 60 s limit and prints the counts: finished,
 refused (bad input: a CaseError), crashed (any other exception), NaN (a finished run with a
-non-finite flow or displacement), over the limit, and the slowest runs. Aim (issue 10):
+non-finite flow or displacement), over the limit, and the slowest runs. Aim:
 N / 0 / 0 / 0, slowest <= 10 s.
 """
 

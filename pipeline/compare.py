@@ -30,6 +30,7 @@ import warnings
 
 from channel_format import Channel
 from pipeline.response import response_errors
+from pipeline.tables import first_separation_after
 from reduced_model import bernoulli_flow, production_flow_options
 from reduced_model.errors import InputError
 from reduced_model.flow import MODELS
@@ -57,12 +58,6 @@ def compare_models(channel: Channel, summary: dict, profiles: dict | None = None
     production = production_flow_options()["model"]
     ordered = [production] + [m for m in models if m != production]
     return [compare(channel, summary, profiles, velum=velum, model=m) for m in ordered]
-
-
-def first_separation_after(summary: dict, x_throat: float) -> float | None:
-    points = [x for wall in summary["walls"].values() for x in wall["separation_m"]
-              if x >= x_throat]
-    return min(points) if points else None
 
 
 def compare(channel: Channel, summary: dict, profiles: dict | None = None, velum=None,

@@ -31,6 +31,14 @@ GCI_COLUMNS = ["channel", "metric", "observed_order", "extrapolated", "gci_fine"
                "h_medium_m", "h_fine_m"]
 
 
+def first_separation_after(summary: dict, x_throat: float) -> float | None:
+    """The first separation point (m) at or downstream of the throat on either wall of a CFD
+    summary (summary.json's ``walls``), or None where the flow stays attached."""
+    points = [x for wall in summary["walls"].values() for x in wall["separation_m"]
+              if x >= x_throat]
+    return min(points) if points else None
+
+
 def fmt(value) -> str:
     if value is None or value == "":
         return ""

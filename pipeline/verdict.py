@@ -34,8 +34,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from pipeline.compare import first_separation_after
-from pipeline.tables import read_csv
+from pipeline.tables import first_separation_after, read_csv
 
 #: Refinement ratio between levels, and the formal order assumed by the two-grid estimate.
 REFINEMENT_RATIO = 2.0

@@ -7,7 +7,6 @@
 import json
 import os
 import sys
-from glob import glob
 from pathlib import Path
 
 from pipeline import calibrate, constrictions, coupled, response, steps
@@ -40,31 +39,35 @@ THREADS = int(config["threads_per_case"])
 STUDY = config["study"]
 
 
-def code(*patterns):
-    return sorted(f for p in patterns for f in glob(p, recursive=True))
+def rule_code(*modules, exclude=()):
+    """The code of a rule that calls ``modules`` (and logs through pipeline.steps.log): the
+    modules' own files, what they import, their packages' data files
+    (pipeline.steps.code.code_files), never a list kept by hand."""
+    return steps.code_files(("pipeline.steps.log",) + modules, exclude=exclude)
 
 
-CHANNEL_CODE = code("channel_format/*.py")
 # The settings themselves (defaults from the schema filled in) are each rule's params, so the
 # schema file is no input: editing a description or an unrelated default reruns nothing.
-SETTINGS_CODE = code("pipeline/settings.py", "pipeline/steps.py", "pipeline/channels.py")
-REDUCED_SOURCE = code("reduced_model/**/*.py")
-# The calibrated flow model reads its fit at run time: a new fit reruns every comparison (but
-# not the calibration, whose output the fit is).
-REDUCED_CODE = REDUCED_SOURCE + code("reduced_model/flow/calibration.yaml")
-MESH_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/mesh.py", "pipeline/blocks.py",
-                                                "reduced_model/fem/mesh.py")
-SOLVE_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/foam/*.py",
-                                                 "pipeline/foam/templates/*/*")
-POST_CODE = CHANNEL_CODE + SETTINGS_CODE + code("pipeline/post.py", "pipeline/plots.py",
-                                                "pipeline/mesh.py", "pipeline/blocks.py")
-COMPARE_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_CODE + code(
-    "pipeline/compare.py", "pipeline/plots.py", "pipeline/post.py", "pipeline/tables.py",
-    "pipeline/response.py")
-CALIBRATION_CODE = CHANNEL_CODE + SETTINGS_CODE + REDUCED_SOURCE + code(
-    "pipeline/calibrate.py", "pipeline/constrictions.py")
-TABLE_CODE = SETTINGS_CODE + code("pipeline/tables.py", "pipeline/uncertainty.py",
-                                  "pipeline/envelope.py", "pipeline/constrictions.py")
+# The mesh rule runs `python -m pipeline.steps mesh` (pipeline/steps/__main__.py).
+MESH_CODE = rule_code("pipeline.steps.__main__")
+SOLVE_CODE = rule_code("pipeline.steps.solve")
+POST_CODE = rule_code("pipeline.steps.post")
+# The calibrated flow model reads its fit (reduced_model/flow/calibration.yaml, package data)
+# at run time: a new fit reruns every comparison, but not the calibration, whose output the
+# fit is.
+COMPARE_CODE = rule_code("pipeline.steps.compare")
+CALIBRATION_CODE = rule_code("pipeline.calibrate",
+                             exclude=["reduced_model/flow/calibration.yaml"])
+TABLE_CODE = rule_code("pipeline.steps.tables")
+SHAPES_CODE = rule_code("pipeline.steps.shapes")
+CONSTRICTIONS_CODE = rule_code("pipeline.constrictions")
+ENVELOPE_CODE = rule_code("pipeline.envelope")
+VERDICT_CODE = rule_code("pipeline.verdict")
+COUPLED_CODE = rule_code("pipeline.coupled")
+STUDY_CODE = rule_code("reduced_model.studies.sweep")
+PAPER_CODE = rule_code("verification.paper_figures")
+MATERIALS_CODE = rule_code("verification.materials")
+INVITRO_CODE = rule_code("verification.invitro")
 
 wildcard_constraints:
     level="small|medium|fine",

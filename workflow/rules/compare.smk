@@ -100,9 +100,7 @@ rule verdict:
     input:
         unpack(verdict_inputs),
         errors="results/verify/errors.csv",
-        code=code_digest("verdict", TABLE_CODE + code(
-            "pipeline/verdict.py", "pipeline/compare.py", "pipeline/coupled.py",
-            "pipeline/post.py") + (REDUCED_CODE if "coupled" in config["verdict_with"] else [])),
+        code=code_digest("verdict", VERDICT_CODE),
     output:
         md=report("results/verify/verdict.md", caption="../report/verdict.rst",
                   category="Error tables", labels={"table": "verdict"}),

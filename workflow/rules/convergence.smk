@@ -73,7 +73,7 @@ rule bfs_table:
         channels=[str(channel_path(n)) for n in config["bfs_channels"]],
         summaries=expand("results/cfd/{name}/{level}/summary.json",
                          name=config["bfs_channels"], level=config["bfs_level"]),
-        code=code_digest("bfs", TABLE_CODE + code("pipeline/benchmarks.py")),
+        code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/benchmarks/bfs.csv", caption="../report/bfs.rst",
                    category="Validation", labels={"table": "backward-facing step vs Erturk"}),

@@ -4,8 +4,6 @@
 
 COUPLED = config["coupled"]
 COUPLED_POINTS = [f"{float(dp):g}" for dp in COUPLED["dp_pa"]]
-COUPLED_CODE = sorted(set(REDUCED_CODE + MESH_CODE + SOLVE_CODE + POST_CODE
-                          + code("pipeline/coupled.py", "pipeline/response.py")))
 
 
 rule coupled_point:

@@ -4,7 +4,7 @@ rule envelope_maps:
     """The envelope's error maps (results/envelope/)."""
     input:
         comparisons=expand("results/cfd/{name}/small/comparison.json", name=ENVELOPE),
-        code=code_digest("envelope", TABLE_CODE),
+        code=code_digest("envelope", ENVELOPE_CODE),
     output:
         csv=report("results/envelope/envelope.csv", caption="../report/envelope.rst",
                    category="Where the reduced model holds", labels={"figure": "table"}),

@@ -7,7 +7,7 @@ rule invitro_figures:
     """The in-vitro set-up's figures and table (results/invitro/)."""
     input:
         cases=["cases/invitro/latex_cylinder.yaml", "cases/invitro/pressure_gap_sweep.yaml"],
-        code=code_digest("invitro", REDUCED_CODE + code("verification/invitro.py")),
+        code=code_digest("invitro", INVITRO_CODE),
     output:
         figure7=report("results/invitro/figure7.png", caption="../report/invitro.rst",
                        category="The in-vitro set-up", labels={"figure": "Figure 7"}),

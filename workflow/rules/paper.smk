@@ -10,7 +10,7 @@ rule paper_figures:
     """The seed paper's figures, the assumptions table and the flow-model table (results/paper/)."""
     input:
         cases=PAPER_CASES,
-        code=code_digest("paper", REDUCED_CODE + code("verification/paper_figures.py")),
+        code=code_digest("paper", PAPER_CODE),
     output:
         figure4=report("results/paper/figure4.png", caption="../report/paper.rst",
                        category="The paper's figures", labels={"figure": "Figure 4"}),
@@ -39,8 +39,7 @@ rule materials_comparison:
     input:
         cases=[f"cases/paper/{n}.yaml" for n in
                ("baseline", "stiffness_sweep", "constriction_sweep")],
-        code=code_digest("materials", REDUCED_CODE + code("verification/materials.py",
-                                                           "verification/paper_figures.py")),
+        code=code_digest("materials", MATERIALS_CODE),
     output:
         table="results/materials/comparison.md",
         table_csv="results/materials/comparison.csv",
@@ -63,7 +62,7 @@ rule study_chunk:
     input:
         sweep=STUDY["file"],
         base=study_base(STUDY["file"]),
-        code=code_digest("reduced", REDUCED_CODE),
+        code=code_digest("study", STUDY_CODE),
     output:
         directory("results/study/chunks/{chunk}"),
     params:
@@ -82,7 +81,7 @@ rule study:
         chunks=expand("results/study/chunks/{chunk}", chunk=range(STUDY["chunks"])),
         sweep=STUDY["file"],
         base=study_base(STUDY["file"]),
-        code=code_digest("reduced", REDUCED_CODE),
+        code=code_digest("study", STUDY_CODE),
     output:
         table="results/study/sweep.csv",
         summary="results/study/summary.json",

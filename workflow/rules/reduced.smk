@@ -6,7 +6,7 @@ checkpoint reduced_baseline:
     """The paper's baseline by the reduced solver; its shapes become the channels baseline_tT."""
     input:
         case=BASE["case"],
-        code=code_digest("shapes", REDUCED_CODE + CHANNEL_CODE + SETTINGS_CODE),
+        code=code_digest("shapes", SHAPES_CODE),
     output:
         run=directory("results/reduced/baseline"),
         channels=[str(channel_path(n)) for n in BASELINE_NAMES],
@@ -28,7 +28,7 @@ checkpoint reduced_ring:
     """The in-vitro ring by the reduced solver; its shapes become the channels ring_tT."""
     input:
         case=RING["case"],
-        code=code_digest("shapes", REDUCED_CODE + CHANNEL_CODE + SETTINGS_CODE),
+        code=code_digest("shapes", SHAPES_CODE),
     output:
         run=directory("results/reduced/ring"),
         channels=[str(channel_path(n)) for n in RING_NAMES],
@@ -49,7 +49,7 @@ checkpoint reduced_ring:
 rule envelope_channel:
     """A cosine-bump constriction of the envelope or the calibration as a channel file."""
     input:
-        code=code_digest("constrictions", CHANNEL_CODE + code("pipeline/constrictions.py")),
+        code=code_digest("constrictions", CONSTRICTIONS_CODE),
     output:
         "results/channels/env_{spec}.yaml",
     params:

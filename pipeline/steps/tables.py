@@ -1,0 +1,98 @@
+"""The tables over many runs: the error table, grid convergence, the error against the
+reference's uncertainty, the backward-facing steps (rules verify_table, gci_table,
+uncertainty_table, model_form_table, bfs_table)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from channel_format import Channel, load_channel
+from pipeline import tables
+from pipeline.settings import gci_settings
+from pipeline.tables import first_separation_after
+from pipeline.uncertainty import grid_convergence, level_uncertainties
+
+
+def verify_tables(comparison_files: list[Path], out_csv: Path, out_md: Path) -> None:
+    tables.write_error_tables(tables.read_rows(comparison_files), out_csv, out_md)
+
+
+GCI_METRICS = ("flow_rate_m3s", "pressure_drop_pa", "x_sep_m")
+LEVELS = ("fine", "medium", "small")
+
+
+def _metric(summary: dict, channel: Channel, metric: str):
+    if metric == "x_sep_m":
+        return first_separation_after(summary, channel.x_throat_m) if summary.get("walls") \
+            else None
+    return summary.get(metric)
+
+
+def gci_rows(channels: dict[str, Path], summaries: dict[tuple[str, str], Path],
+             config: dict) -> list[dict]:
+    """Grid convergence of flow rate, pressure drop and first separation point per channel
+    (``channels``: name -> channel file; ``summaries``: (name, level) -> summary.json), with
+    each level's own uncertainty (pipeline.uncertainty; h = sqrt(A / N) of each level)."""
+    factors = gci_settings(config)
+    rows = []
+    for name, channel_file in channels.items():
+        channel = load_channel(channel_file)
+        runs = {lv: json.loads(Path(summaries[(name, lv)]).read_text()) for lv in LEVELS}
+        converged = all(s["converged"] for s in runs.values())
+        h = [runs[lv]["mesh"]["representative_size_m"] for lv in LEVELS]
+        for metric in GCI_METRICS:
+            phi = [_metric(runs[lv], channel, metric) for lv in LEVELS]
+            row = {"channel": name, "metric": metric, "converged_all": converged,
+                   "h_fine_m": h[0], "h_medium_m": h[1], "h_small_m": h[2]}
+            if any(v is None for v in phi):
+                rows.append({**row, "convergence": "not measurable"})
+                continue
+            result = grid_convergence(h, phi, factors.safety_factor,
+                                      factors.fallback_safety_factor)
+            scale = channel.min_gap_m if metric == "x_sep_m" else None
+            uncertainty = level_uncertainties(result, factors.safety_factor,
+                                              factors.fallback_safety_factor, scale)
+            row.update({f"uncertainty_{lv}": u for lv, u in uncertainty.items()})
+            rows.append({**row, **result})
+    return rows
+
+
+def gci_step(channels: dict[str, Path], summaries: dict[tuple[str, str], Path], config: dict,
+             out_csv: Path, out_md: Path) -> None:
+    tables.write_gci_tables(gci_rows(channels, summaries, config), out_csv, out_md)
+
+
+def uncertainty_step(comparison_files: list[Path], gci_csv: Path, out_csv: Path,
+                     out_md: Path, laminar_files: list[Path] = ()) -> None:
+    """The error table with each flow-rate and separation error set against the CFD's own
+    grid uncertainty at the row's level and, where a second (laminar) reference of the same
+    channel and level exists, against that one too, with the spread of the two references
+    (their model-form uncertainty)."""
+    rows = tables.read_rows(comparison_files)
+    tables.attach_uncertainty(rows, tables.read_csv(gci_csv))
+    tables.attach_model_form(rows, tables.read_rows(laminar_files))
+    tables.write_error_tables(rows, out_csv, out_md, with_uncertainty=True)
+
+
+BFS_COLUMNS = ["channel", "level", "reynolds", "status", "converged", "cells", "iterations",
+               "wall_time_s", "x_r_over_s", "erturk_2008", "error"]
+
+
+def bfs_step(channel_files: list[Path], summary_files: list[Path], out_csv: Path,
+             out_md: Path) -> None:
+    """The backward-facing steps' reattachment lengths against Erturk (2008)."""
+    from pipeline.benchmarks import bfs_rows
+
+    rows = bfs_rows(channel_files, summary_files)
+    tables.write_csv(rows, BFS_COLUMNS, out_csv)
+    lines = ["# Laminar backward-facing step (expansion ratio 2) against Erturk (2008)", "",
+             "x_r / S: reattachment length of the primary vortex in step heights; error: "
+             "relative to Erturk's. Unconverged runs are marked **NO**.", "",
+             "| " + " | ".join(BFS_COLUMNS) + " |", "|" + "---|" * len(BFS_COLUMNS)]
+    for row in rows:
+        cells = [tables.fmt(row.get(k)) for k in BFS_COLUMNS]
+        if not row["converged"]:
+            cells[0] = f"**{cells[0]}**"
+        lines.append("| " + " | ".join(cells) + " |")
+    out_md.write_text("\n".join(lines) + "\n")
