@@ -106,6 +106,25 @@ def test_log_parsing_and_stability():
     assert info == {"iterations": 2, "last_time": 2.0, "residuals": {"Ux": 1e-6, "p": 2e-5},
                     "simple_converged": True, "blown_up": False, "continuity_sum_local": None}
     assert parse_log(log + "Time = 3\n#0  Foam::sigFpe::sigHandler(int) at ??\n")["blown_up"]
+
+
+def test_the_log_keeps_each_field_s_last_solve_of_a_step_and_its_latest_step():
+    """p solved twice in a step (a non-orthogonal corrector): the step's last initial residual
+    counts, as the judge reads it (PyFoam keeps the first by default); a log cut in the middle
+    of a step keeps each field's latest residual; an unreadable value is NaN."""
+    def solve(field, value):
+        return (f"GAMG:  Solving for {field}, Initial residual = {value}, Final residual = "
+                f"1e-9, No Iterations 4\n")
+    log = ("Time = 1\n" + solve("Ux", 0.5) + solve("p", 1.0) + solve("p", 0.1)
+           + "time step continuity errors : sum local = 3e-05, global = 1e-7, cumulative = 1e-7\n"
+           + "Time = 2\n" + solve("Ux", 0.05) + solve("p", 2e-3) + solve("p", 4e-4)
+           + "time step continuity errors : sum local = 2e-06, global = 1e-8, cumulative = 2e-7\n"
+           + "Time = 3\n" + solve("Ux", 0.04))
+    info = parse_log(log)
+    assert info["residuals"] == {"Ux": 0.04, "p": 4e-4}
+    assert info["iterations"] == 3 and info["last_time"] == 3.0
+    assert info["continuity_sum_local"] == 2e-6
+    assert np.isnan(parse_log(log + solve("Uy", "1.#QNAN"))["residuals"]["Uy"])
     steady = np.column_stack([np.arange(100), np.full(100, 2.0)])
     assert output_change(steady, 0.1) == 0.0
     flapping = np.column_stack([np.arange(100), 2 + 0.1 * np.sin(np.arange(100))])

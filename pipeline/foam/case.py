@@ -10,6 +10,7 @@ from pathlib import Path
 
 import jinja2
 import numpy as np
+from PyFoam.RunDictionary.SolutionDirectory import SolutionDirectory
 
 from channel_format import Channel
 from pipeline.foam.run import FoamError, FoamKilled, run_foam
@@ -32,14 +33,13 @@ SIZING_CONTRACTION = 1.2
 
 
 def time_dirs(case: Path) -> list[Path]:
-    """The case's time folders (0 and every written solution), in time order."""
-    found = []
-    for d in case.glob("[0-9]*"):
-        try:
-            found.append((float(d.name), d))
-        except ValueError:
-            continue
-    return [d for _, d in sorted(found) if d.is_dir()]
+    """The case's time folders (0 and every written solution), in time order: PyFoam's
+    ``SolutionDirectory`` (no archive, no ParaView link written); none for a folder that is
+    not there."""
+    if not Path(case).is_dir():
+        return []
+    times = SolutionDirectory(str(case), archive=None, paraviewLink=False).getTimes()
+    return [Path(case) / name for name in times]
 
 
 def render(case: Path, relative: str, **context) -> None:

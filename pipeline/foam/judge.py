@@ -8,12 +8,17 @@ reported, never used as a reference), ``diverged`` and ``failed`` (no results)."
 
 from __future__ import annotations
 
+import io
 import json
 import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from PyFoam.LogAnalysis.FoamLogAnalyzer import FoamLogAnalyzer
+from PyFoam.LogAnalysis.LinearSolverLineAnalyzer import GeneralLinearSolverLineAnalyzer
+from PyFoam.LogAnalysis.LogLineAnalyzer import LogLineAnalyzer
+from PyFoam.LogAnalysis.SimpleLineAnalyzer import GeneralSimpleLineAnalyzer
 
 from channel_format import Channel
 from pipeline.settings import SolverSettings, TransientSettings
@@ -38,31 +43,70 @@ class RunReport:
         return json.dumps(asdict(self), indent=2)
 
 
-_RESIDUAL = re.compile(r"Solving for (\w+), Initial residual = ([^,]+), Final residual")
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        return float("nan")
+
+
+class _LastInitialResiduals(GeneralLinearSolverLineAnalyzer):
+    """PyFoam's linear-solver analyser keeping, per field and time step, the initial residual
+    of the step's last solve (a field solved more than once a step: p with non-orthogonal or
+    PISO correctors; PyFoam keeps the first), and reading any solver's line (PyFoam's pattern
+    wants ``No Iterations``); an unreadable value is NaN, a blow-up."""
+
+    def __init__(self):
+        super().__init__(doTimelines=True, doFiles=False)
+        self.exp = re.compile(r"^.*Solving for (\w+), Initial residual = ([^,]+), Final residual")
+        self.registerRegexp(self.exp)
+
+    def addToTimelines(self, match):
+        name = self.fName(match.group(1))
+        self.lines.setAccumulator(name, "last")
+        self.lines.setValue(name, _number(match.group(2)))
+
+
+class _RunFlags(LogLineAnalyzer):
+    """The time steps (PyFoam's time changes), SIMPLE's own message and signs of a blow-up."""
+
+    BLOWN_UP = re.compile(r"^#\d+ .*sigFpe|Floating point exception \(core|\bnan\b|FOAM FATAL")
+
+    def __init__(self):
+        super().__init__()
+        self.steps = 0
+        self.simple_converged = False
+        self.blown_up = False
+
+    def doAnalysis(self, line):
+        self.blown_up = self.blown_up or bool(self.BLOWN_UP.search(line))
+        self.simple_converged = self.simple_converged or "SIMPLE solution converged" in line
+
+    def timeChanged(self):
+        self.steps += 1
 
 
 def parse_log(text: str) -> dict:
     """Iteration (time step) count, last time, last initial residual per field, SIMPLE's
-    message, signs of blow-up."""
-    times = re.findall(r"^Time = ([0-9.eE+-]+)", text, flags=re.M)
-    residuals: dict[str, float] = {}
-    blocks = [b for b in text.split("\nTime = ") if _RESIDUAL.search(b)]
-    for name, value in _RESIDUAL.findall(blocks[-1] if blocks else ""):
-        try:
-            residuals[name] = float(value)
-        except ValueError:
-            residuals[name] = float("nan")
-    blown = bool(re.search(r"^#\d+ .*sigFpe|Floating point exception \(core|\bnan\b|FOAM FATAL",
-                           text, flags=re.M))
-    continuity = re.findall(r"continuity errors : sum local = ([^,\s]+)", text)
-    try:
-        sum_local = float(continuity[-1]) if continuity else None
-    except ValueError:
-        sum_local = float("nan")
-    return {"iterations": len(times), "last_time": float(times[-1]) if times else 0.0,
-            "residuals": residuals,
-            "simple_converged": "SIMPLE solution converged" in text, "blown_up": blown,
-            "continuity_sum_local": sum_local}
+    message, signs of blow-up, the last "sum local" continuity error: read by PyFoam's log
+    analyser (its time steps, its linear-solver and simple-line analysers)."""
+    analyzer = FoamLogAnalyzer()
+    residuals, flags = _LastInitialResiduals(), _RunFlags()
+    continuity = GeneralSimpleLineAnalyzer(
+        "continuity", r"^time step continuity errors : sum local = ([^,\s]+)",
+        titles=["sum_local"], doTimelines=True, doFiles=False)
+    continuity.lines.setAccumulator("sum_local", "last")
+    for name, line_analyzer in (("Linear", residuals), ("Continuity", continuity),
+                                ("Flags", flags)):
+        analyzer.addAnalyzer(name, line_analyzer)
+    analyzer.analyze(io.StringIO(text))
+    sum_local = continuity.getCurrentData().get("sum_local")
+    last_time = analyzer.time
+    return {"iterations": flags.steps,
+            "last_time": float(last_time) if last_time != "" else 0.0,
+            "residuals": {k: float(v) for k, v in residuals.getCurrentData().items()},
+            "simple_converged": flags.simple_converged, "blown_up": flags.blown_up,
+            "continuity_sum_local": float(sum_local) if sum_local is not None else None}
 
 
 def relative_continuity_error(sum_local: float | None, flow_rate_m3s: float | None,

@@ -20,7 +20,7 @@ rule mesh:
         mem_mb=2000,
     log:
         "results/logs/cfd/{name}/{level}/mesh.log",
-    # a command of its own (pipeline.steps.main), so that a refused channel prints its
+    # a command of its own (pipeline.steps.mesh.main), so that a refused channel prints its
     # one-line reason, not a traceback
     shell:
         "{params.python:q} -m pipeline.steps mesh {input.channel:q} {wildcards.level} "
