@@ -203,7 +203,7 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
     x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
     with gmsh_session():
         gmsh.model.add(channel.name)
-        surfaces, roles = _column_surfaces(gmsh.model.geo, columns, SmoothWall(lower),
+        surfaces, roles = column_surfaces(gmsh.model.geo, columns, SmoothWall(lower),
                                            SmoothWall(upper))
         _extrude_and_name(gmsh.model.geo, surfaces, roles, channel.depth_m)
         gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
@@ -226,7 +226,7 @@ def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshS
             "domain_x_m": [x_start, x_end], "inlet_nodes_y_m": inlet_y.tolist()}
 
 
-def _column_surfaces(geo, columns, smooth_lower, smooth_upper
+def column_surfaces(geo, columns, smooth_lower, smooth_upper
                      ) -> tuple[list[tuple[int, list[int]]], dict[int, str]]:
     """One transfinite, recombined surface per row of every column (its tag and its boundary
     curves), and the patch of each boundary curve (lowerWall, upperWall, inlet, outlet)."""

@@ -74,27 +74,36 @@ def _project(points: np.ndarray, polyline: np.ndarray):
 
 
 def wall_profile(patch, polyline: np.ndarray, wall: str, density: float) -> dict:
-    """Face-centre data of one wall patch, sorted along the wall."""
+    """Face-centre data of one wall patch (OpenFOAM's), sorted along the wall."""
     centres = np.asarray(patch.cell_centers().points)[:, :2]
     area = np.asarray(patch.compute_cell_sizes(length=False, volume=False)["Area"])
+    p = np.asarray(patch.cell_data["p"]) * density
+    # OpenFOAM's wallShearStress is the stress on the fluid: the wall is dragged by its opposite.
+    shear_on_wall = -np.asarray(patch.cell_data["wallShearStress"])[:, :2] * density
+    y_plus = (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
+              else np.full(len(p), np.nan))
+    p_rms = (np.asarray(patch.cell_data["p_rms"]) * density if "p_rms" in patch.cell_data.keys()
+             else np.zeros(len(p)))
+    return profile_of_faces(centres, area, p, shear_on_wall, polyline, wall, y_plus, p_rms)
+
+
+def profile_of_faces(centres: np.ndarray, area: np.ndarray, p_pa: np.ndarray,
+                     shear_on_wall_pa: np.ndarray, polyline: np.ndarray, wall: str,
+                     y_plus: np.ndarray, p_rms_pa: np.ndarray) -> dict:
+    """One wall's profile from its faces (centres (M, 2), areas, pressure, the fluid's shear
+    on the wall (M, 2)), sorted along the wall: its arc length, the normal into the wall and
+    the tangential shear tau_t (positive for flow from inlet to outlet)."""
     s, tangent, _ = _project(centres, polyline)
     order = np.argsort(s)
     into_wall = np.column_stack([tangent[:, 1], -tangent[:, 0]])
     if wall == "upperWall":
         into_wall = -into_wall
-    p = np.asarray(patch.cell_data["p"]) * density
-    # OpenFOAM's wallShearStress is the stress on the fluid: the wall is dragged by its opposite.
-    shear_on_wall = -np.asarray(patch.cell_data["wallShearStress"])[:, :2] * density
-    tau_t = np.einsum("ij,ij->i", shear_on_wall, tangent)
-    y_plus = (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
-              else np.full(len(p), np.nan))
-    p_rms = (np.asarray(patch.cell_data["p_rms"]) * density if "p_rms" in patch.cell_data.keys()
-             else np.zeros(len(p)))
+    tau_t = np.einsum("ij,ij->i", shear_on_wall_pa, tangent)
     return {k: v[order] for k, v in {
-        "s_m": s, "x_m": centres[:, 0], "y_m": centres[:, 1], "p_pa": p, "tau_t_pa": tau_t,
+        "s_m": s, "x_m": centres[:, 0], "y_m": centres[:, 1], "p_pa": p_pa, "tau_t_pa": tau_t,
         "area_m2": area, "nx": into_wall[:, 0], "ny": into_wall[:, 1],
-        "shear_x_pa": shear_on_wall[:, 0], "shear_y_pa": shear_on_wall[:, 1],
-        "y_plus": y_plus, "p_rms_pa": p_rms}.items()}
+        "shear_x_pa": shear_on_wall_pa[:, 0], "shear_y_pa": shear_on_wall_pa[:, 1],
+        "y_plus": y_plus, "p_rms_pa": p_rms_pa}.items()}
 
 
 def pressure_roughness(profile: dict, x_range: tuple[float, float], dp_pa: float) -> float | None:
@@ -185,6 +194,21 @@ def separation_fluctuation(reader, channel: Channel, polylines: dict, start_s: f
     return out
 
 
+def wall_summary(prof: dict, channel: Channel, dp_pa: float) -> dict:
+    """What the summary says of one wall: its separation and reattachment points, the forces
+    on its part inside the channel, the pressure's roughness there (over ``dp_pa``), y+."""
+    sep, reat = zero_crossings(prof["x_m"], prof["tau_t_pa"])
+    inside = (channel.x_inlet, channel.x_outlet)
+    forces = wall_force(prof, inside)
+    in_channel = (prof["x_m"] >= inside[0]) & (prof["x_m"] <= inside[1])
+    y_plus = prof["y_plus"][in_channel]
+    return {"separation_m": sep, "reattachment_m": reat, **forces,
+            "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]],
+            "pressure_roughness": pressure_roughness(prof, inside, dp_pa),
+            "y_plus_max": float(np.max(y_plus)) if np.isfinite(y_plus).any() else None,
+            "y_plus_mean": float(np.mean(y_plus)) if np.isfinite(y_plus).any() else None}
+
+
 def postprocess(case: Path, channel: Channel, settings: MeshSettings,
                 average_start_s: float | None = None) -> dict:
     """Everything the summary needs, from the latest time of ``case``: its solution, or with
@@ -206,19 +230,11 @@ def postprocess(case: Path, channel: Channel, settings: MeshSettings,
         prof = wall_profile(boundary[wall], polylines[wall], wall, channel.density_kg_m3)
         prof["p_pa"] = prof["p_pa"] - p_out  # gauge: the channel's outlet section is zero
         profiles[wall] = prof
-        sep, reat = zero_crossings(prof["x_m"], prof["tau_t_pa"])
-        inside = (channel.x_inlet, channel.x_outlet)
-        forces = wall_force(prof, inside)
-        in_channel = (prof["x_m"] >= inside[0]) & (prof["x_m"] <= inside[1])
-        y_plus = prof["y_plus"][in_channel]
         name = wall.replace("Wall", "")
-        walls[name] = {
-            "separation_m": sep, "reattachment_m": reat, **forces,
-            "force_per_depth_n_m": [f / channel.depth_m for f in forces["force_n"]],
-            "pressure_roughness": pressure_roughness(prof, inside, p_in - p_out),
-            "y_plus_max": float(np.max(y_plus)) if np.isfinite(y_plus).any() else None,
-            "y_plus_mean": float(np.mean(y_plus)) if np.isfinite(y_plus).any() else None}
+        walls[name] = wall_summary(prof, channel, p_in - p_out)
         if averaged:
+            inside = (channel.x_inlet, channel.x_outlet)
+            in_channel = (prof["x_m"] >= inside[0]) & (prof["x_m"] <= inside[1])
             walls[name]["pressure_rms_max_pa"] = float(np.max(prof["p_rms_pa"][in_channel]))
             walls[name]["first_separation_fluctuation"] = fluctuation[name]
     return {"time": time_value, "flow_rate_m3s": flow, "pressure_drop_pa": p_in - p_out,

@@ -1,0 +1,204 @@
+"""Newton's method with natural-parameter continuation for the steady Navier–Stokes equations
+of :mod:`.forms` on a triangular mesh (Taylor–Hood P2–P1).
+
+The drive (the prescribed inflow's size, or the inlet's total pressure) is scaled by s, from a
+Stokes solution up to s = 1; each step is a Newton solve with the exact Jacobian and a sparse
+direct solve, the step doubled after a quick convergence and halved after a failure. A solve
+has converged when the residual's norm (over the free unknowns) falls below ``tolerance``
+times that of the zero field at the same drive (the Stokes problem's size); the run is
+``steady`` when s reaches 1, ``not_converged`` when the step falls below ``min_step`` or the
+Newton budget is spent (the last converged state kept and said).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import splu
+from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, MeshTri
+
+from pipeline.fe_cfd import forms
+
+#: A velocity prescribed on a boundary: (boundary name, components (0 = x, 1 = y), the
+#: values at points ``x`` of shape (2, N) as an array (2, N), for a drive scale of 1).
+Prescribed = tuple[str, tuple[int, ...], Callable[[np.ndarray], np.ndarray]]
+
+
+def sparse_solve(matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
+    """A sparse direct solve: Intel MKL's PARDISO (pypardiso) where installed, about ten times
+    faster than SciPy's SuperLU on these saddle-point systems (benchmarks/fe_cfd.py), else
+    SuperLU."""
+    try:
+        import pypardiso
+    except ImportError:
+        return splu(sparse.csc_matrix(matrix)).solve(rhs)
+    return pypardiso.spsolve(sparse.csr_matrix(matrix), rhs)
+
+
+@dataclass
+class NewtonReport:
+    status: str                    # steady | not_converged | diverged
+    newton_steps: int = 0          # Newton iterations over all continuation steps
+    continuation_steps: int = 0    # drive values solved
+    drive_reached: float = 0.0     # the last s solved (1 when steady)
+    residual: float | None = None  # the last solve's relative residual
+    wall_time_s: float = 0.0
+    message: str = ""
+    history: list = field(default_factory=list)  # (s, Newton iterations, relative residual)
+
+
+class SteadyFlow:
+    """Taylor–Hood P2–P1 discretization of :mod:`.forms` on ``mesh`` with viscosity ``nu``
+    (1/Re), velocities ``prescribed`` on boundaries, a total pressure ``inlet_p0`` on the
+    boundary named ``total_pressure_on`` (if any), and the pressure pinned at one node to
+    ``pin_pressure`` (for a problem whose velocity is prescribed everywhere)."""
+
+    def __init__(self, mesh: MeshTri, nu: float, prescribed: list[Prescribed],
+                 total_pressure_on: str | None = None, inlet_p0: float = 0.0,
+                 pin_pressure: tuple[np.ndarray, float] | None = None):
+        self.mesh, self.nu = mesh, float(nu)
+        self.u_basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
+        self.p_basis = Basis(mesh, ElementTriP1(), intorder=4)
+        self.n_u, self.n_p = self.u_basis.N, self.p_basis.N
+        viscous = forms.viscous.assemble(self.u_basis)
+        div = forms.divergence.assemble(self.u_basis, self.p_basis)
+        self.stokes = sparse.bmat([[self.nu * viscous, div.T], [div, None]], format="csr")
+        self.inlet_basis = None
+        if total_pressure_on is not None:
+            self.inlet_basis = FacetBasis(mesh, self.u_basis.elem,
+                                          facets=mesh.boundaries[total_pressure_on],
+                                          intorder=4)
+        self.inlet_p0 = float(inlet_p0)
+        self.fixed, self.fixed_values = self._fixed(prescribed, pin_pressure)
+        self.free = np.setdiff1d(np.arange(self.n_u + self.n_p), self.fixed)
+
+    def _fixed(self, prescribed, pin_pressure):
+        dofs, values = [], []
+        for name, components, values_at in prescribed:
+            view = self.u_basis.get_dofs(self.mesh.boundaries[name])
+            for c in components:
+                d = view.all([f"u^{c + 1}"])
+                dofs.append(d)
+                values.append(values_at(self.u_basis.doflocs[:, d])[c])
+        if pin_pressure is not None:
+            point, value = pin_pressure
+            node = int(np.argmin(np.linalg.norm(self.mesh.p - np.asarray(point)[:, None],
+                                                axis=0)))
+            dofs.append(np.array([self.n_u + node]))
+            values.append(np.array([value]))
+        dofs, values = np.concatenate(dofs), np.concatenate(values)
+        first = np.unique(dofs, return_index=True)[1]  # a corner shared by two boundaries
+        return dofs[first], values[first]
+
+    def velocity(self, x: np.ndarray) -> np.ndarray:
+        return x[:self.n_u]
+
+    def pressure(self, x: np.ndarray) -> np.ndarray:
+        return x[self.n_u:]
+
+    def residual(self, x: np.ndarray, s: float) -> np.ndarray:
+        u = self.u_basis.interpolate(self.velocity(x))
+        r = self.stokes @ x
+        r[:self.n_u] += forms.convection_residual.assemble(self.u_basis, w=u)
+        if self.inlet_basis is not None:
+            w = self.inlet_basis.interpolate(self.velocity(x))
+            r[:self.n_u] += forms.total_pressure_residual.assemble(
+                self.inlet_basis, w=w, p0=s * self.inlet_p0)
+        return r
+
+    def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
+        u = self.u_basis.interpolate(self.velocity(x))
+        block = forms.convection_jacobian.assemble(self.u_basis, w=u)
+        if self.inlet_basis is not None:
+            w = self.inlet_basis.interpolate(self.velocity(x))
+            block = block + forms.total_pressure_jacobian.assemble(self.inlet_basis, w=w)
+        return (self.stokes + sparse.block_diag(
+            (block, sparse.csr_matrix((self.n_p, self.n_p))), format="csr")).tocsr()
+
+    def stokes_solution(self, s: float) -> np.ndarray:
+        """The Stokes flow (no convective term) at drive s: the continuation's start."""
+        x = self._dirichlet(np.zeros(self.n_u + self.n_p), s)
+        rhs = -(self.stokes @ x)
+        if self.inlet_basis is not None:
+            zero = self.inlet_basis.interpolate(np.zeros(self.n_u))
+            rhs[:self.n_u] -= forms.total_pressure_residual.assemble(
+                self.inlet_basis, w=zero, p0=s * self.inlet_p0)
+        x[self.free] = sparse_solve(self.stokes[self.free][:, self.free], rhs[self.free])
+        return x
+
+    def _dirichlet(self, x: np.ndarray, s: float) -> np.ndarray:
+        """``x`` with its prescribed velocities at drive s (a prescribed flow scales with s;
+        the tangential zero of a total-pressure inlet and the walls' zero do not change)."""
+        x = x.copy()
+        x[self.fixed] = s * self.fixed_values
+        return x
+
+    def reference_norm(self, s: float) -> float:
+        """The residual's norm (free unknowns) of the zero field at drive s."""
+        r = self.residual(self._dirichlet(np.zeros(self.n_u + self.n_p), s), s)
+        return float(np.linalg.norm(r[self.free])) or 1.0
+
+    def newton(self, x: np.ndarray, s: float, tolerance: float, max_iterations: int
+               ) -> tuple[bool, np.ndarray, int, float]:
+        """Newton's method at drive s from ``x``: (converged, state, iterations, relative
+        residual)."""
+        x = self._dirichlet(x, s)
+        scale = self.reference_norm(s)
+        relative = float(np.linalg.norm(self.residual(x, s)[self.free])) / scale
+        for iteration in range(1, max_iterations + 1):
+            r = self.residual(x, s)
+            j = self.jacobian(x)
+            step = sparse_solve(j[self.free][:, self.free], -r[self.free])
+            x[self.free] += step
+            relative = float(np.linalg.norm(self.residual(x, s)[self.free])) / scale
+            if not np.isfinite(relative) or relative > 1e6:
+                return False, x, iteration, relative
+            if relative <= tolerance:
+                return True, x, iteration, relative
+        return False, x, max_iterations, relative
+
+    def solve(self, tolerance: float = 1e-10, max_iterations: int = 12,
+              min_step: float = 1.0 / 1024, max_newton_steps: int = 200,
+              progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
+        """Continuation in the drive from Stokes flow to s = 1 (the module docstring)."""
+        start = time.perf_counter()
+        report = NewtonReport(status="not_converged")
+        s_done, step, x_done = 0.0, 1.0, None
+        while s_done < 1.0:
+            s_try = min(1.0, s_done + step)
+            guess = self.stokes_solution(s_try) if x_done is None else x_done
+            ok, x, iterations, relative = self.newton(guess, s_try, tolerance, max_iterations)
+            report.newton_steps += iterations
+            report.history.append((s_try, iterations, relative))
+            if progress:
+                progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "
+                         f"Newton steps, residual {relative:.2e}")
+            if ok:
+                s_done, x_done, report.residual = s_try, x, relative
+                report.continuation_steps += 1
+                if iterations <= 4:
+                    step *= 2.0
+            else:
+                step *= 0.5
+                if step < min_step:
+                    report.message = (f"the continuation stalled at s = {s_done:.4g} of the "
+                                      f"drive: Newton failed at s = {s_try:.4g} with steps "
+                                      f"down to {min_step:g}")
+                    break
+            if report.newton_steps >= max_newton_steps and s_done < 1.0:
+                report.message = (f"{report.newton_steps} Newton steps spent before the full "
+                                  f"drive (reached s = {s_done:.4g})")
+                break
+        report.drive_reached = s_done
+        if s_done >= 1.0:
+            report.status = "steady"
+        elif x_done is None:
+            report.status = "diverged"
+            report.message = report.message or "no drive value converged"
+        report.wall_time_s = time.perf_counter() - start
+        return (x_done if x_done is not None else self._dirichlet(
+            np.zeros(self.n_u + self.n_p), 0.0)), report
