@@ -103,13 +103,13 @@ def wall_profiles(run: FeRun) -> dict:
         ub = _midpoint_basis(flow.mesh, flow.u_basis.elem, facets)
         pb = _midpoint_basis(flow.mesh, ElementTriP1(), facets)
         u = ub.interpolate(flow.velocity(run.state))
-        p = pb.interpolate(flow.pressure(run.state)).value[:, 0]
+        p = np.asarray(pb.interpolate(flow.pressure(run.state)))[:, 0]
         g = u.grad[:, :, :, 0]                         # (2, 2, facets): du_i/dx_j
         n_in = -ub.normals[:, :, 0]                    # into the fluid
         strain = g + g.transpose(1, 0, 2)
         scale = rho * nu * run.velocity_m_s / run.length_m
         shear = scale * np.einsum("ijf,jf->if", strain, n_in).T
-        centres = ub.global_coordinates().value[:, :, 0].T * run.length_m
+        centres = np.asarray(ub.global_coordinates())[:, :, 0].T * run.length_m
         lengths = np.linalg.norm(np.diff(flow.mesh.p[:, flow.mesh.facets[:, facets]], axis=1),
                                  axis=0)[0] * run.length_m
         out[name] = profile_of_faces(centres, lengths * channel.depth_m,
@@ -136,8 +136,8 @@ def inlet_flow_rate(run: FeRun) -> float:
     flow = run.flow
     fb = FacetBasis(flow.mesh, flow.u_basis.elem, facets=flow.mesh.boundaries["inlet"],
                     intorder=4)
-    u = fb.interpolate(flow.velocity(run.state))
-    q = float(np.sum(-(u.value[0] * fb.normals[0] + u.value[1] * fb.normals[1]) * fb.dx))
+    u = np.asarray(fb.interpolate(flow.velocity(run.state)))
+    q = float(np.sum(-(u[0] * fb.normals[0] + u[1] * fb.normals[1]) * fb.dx))
     return q * run.velocity_m_s * run.length_m * run.channel.depth_m
 
 

@@ -1,7 +1,7 @@
 """What the workflow's rules call: one function per rule, reading only the paths it is given,
 in one module per stage (:mod:`.shapes`, :mod:`.mesh`, :mod:`.solve`, :mod:`.post`,
-:mod:`.compare`, :mod:`.tables`), with a step's log (:mod:`.log`) and the code a rule runs
-(:mod:`.code`, from the modules' real imports).
+:mod:`.compare`, :mod:`.tables`; :mod:`.fe_cfd`, the second CFD code's run), with a step's
+log (:mod:`.log`) and the code a rule runs (:mod:`.code`, from the modules' real imports).
 
 Each step writes its outputs last (summaries after the data they describe), so a step that
 stops half-way leaves Snakemake an incomplete output it removes and redoes.
@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # what the lazy names are (for readers, type checkers and .code's scan)
     from pipeline.steps.code import code_digest_step, code_files  # noqa: F401
     from pipeline.steps.compare import compare_step  # noqa: F401
+    from pipeline.steps.fe_cfd import fe_solve_step  # noqa: F401
     from pipeline.steps.log import die_with_the_workflow, logged  # noqa: F401
     from pipeline.steps.mesh import REFUSALS, main, mesh_step  # noqa: F401
     from pipeline.steps.post import MACH_LIMIT, REYNOLDS_LIMIT, SPEED_OF_SOUND_M_S  # noqa: F401
@@ -35,6 +36,7 @@ _HOMES = {
     "post": ("post_step", "validity_warnings", "judged_validity", "MACH_LIMIT",
              "REYNOLDS_LIMIT", "SPEED_OF_SOUND_M_S"),
     "compare": ("compare_step",),
+    "fe_cfd": ("fe_solve_step",),
     "tables": ("verify_tables", "gci_rows", "gci_step", "uncertainty_step", "bfs_step",
                "GCI_METRICS", "BFS_COLUMNS"),
     "code": ("code_files", "code_digest_step"),

@@ -68,6 +68,7 @@ STUDY_CODE = rule_code("reduced_model.studies.sweep")
 PAPER_CODE = rule_code("verification.paper_figures")
 MATERIALS_CODE = rule_code("verification.materials")
 INVITRO_CODE = rule_code("verification.invitro")
+FE_SOLVE_CODE = rule_code("pipeline.steps.fe_cfd")
 
 wildcard_constraints:
     level="small|medium|fine",

@@ -1,0 +1,119 @@
+"""The second CFD code (pipeline/fe_cfd/): its equations against closed-form flows, its
+convergence order, and the laminar step against Erturk (2008)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from skfem import Functional, MeshTri
+from skfem.helpers import dot
+
+from channel_format import load_channel
+from pipeline.benchmarks import ERTURK_2008_REATTACHMENT_S, reattachment_length
+from pipeline.fe_cfd.newton import SteadyFlow
+from pipeline.fe_cfd.run import build, outputs
+from pipeline.settings import mesh_settings
+
+CHANNELS = Path(__file__).resolve().parents[1] / "cases" / "channels"
+
+#: Kovasznay (1948) flow at Re = 40, an exact solution of the steady Navier-Stokes equations.
+KOVASZNAY_RE = 40.0
+LAMBDA = KOVASZNAY_RE / 2 - np.sqrt(KOVASZNAY_RE**2 / 4 + 4 * np.pi**2)
+
+
+def kovasznay_velocity(x):
+    e = np.exp(LAMBDA * x[0])
+    return np.array([1 - e * np.cos(2 * np.pi * x[1]),
+                     LAMBDA / (2 * np.pi) * e * np.sin(2 * np.pi * x[1])])
+
+
+def kovasznay_pressure(x):
+    return 0.5 * (1 - np.exp(2 * LAMBDA * x[0]))
+
+
+def kovasznay_errors(n: int) -> tuple[float, float, int]:
+    """L2 errors of velocity and pressure on [-0.5, 1] x [-0.5, 1.5] with n x n squares cut
+    in two, the velocity prescribed on the whole boundary, the pressure pinned at a corner;
+    and Newton's iterations."""
+    square = MeshTri.init_tensor(np.linspace(-0.5, 1.0, n + 1), np.linspace(-0.5, 1.5, n + 1))
+    mesh = MeshTri(square.p, square.t).with_boundaries(
+        {"all": lambda x: np.ones(x.shape[1], dtype=bool)})
+    corner = np.array([-0.5, -0.5])
+    flow = SteadyFlow(mesh, 1 / KOVASZNAY_RE, [("all", (0, 1), kovasznay_velocity)],
+                      pin_pressure=(corner, float(kovasznay_pressure(corner))))
+    state, report = flow.solve()
+    assert report.status == "steady", report
+    uh = flow.u_basis.interpolate(flow.velocity(state))
+    ph = flow.p_basis.interpolate(flow.pressure(state))
+    eu = Functional(lambda w: dot(w["uh"] - kovasznay_velocity(w.x),
+                                  w["uh"] - kovasznay_velocity(w.x)))
+    ep = Functional(lambda w: (w["ph"] - kovasznay_pressure(w.x)) ** 2)
+    return (float(np.sqrt(eu.assemble(flow.u_basis, uh=uh))),
+            float(np.sqrt(ep.assemble(flow.p_basis, ph=ph))), report.newton_steps)
+
+
+def test_the_navier_stokes_discretization_converges_at_taylor_hood_s_orders():
+    """Taylor-Hood P2-P1: velocity O(h^3), pressure O(h^2) in L2 (Brezzi & Fortin 1991);
+    measured 3.07/3.00 and 2.09/2.21 from n = 8, 16, 32. Newton's method from the Stokes flow
+    converges in a few iterations (quadratically)."""
+    (u8, p8, _), (u16, p16, _), (u32, p32, steps) = (kovasznay_errors(n) for n in (8, 16, 32))
+    assert np.log2(u8 / u16) > 2.8 and np.log2(u16 / u32) > 2.8
+    assert np.log2(p8 / p16) > 1.8 and np.log2(p16 / p32) > 1.8
+    assert steps <= 6
+
+
+def channel(tmp_path, **changes):
+    """The Poiseuille channel (2 mm gap, 30 mm long), with ``changes``."""
+    data = yaml.safe_load((CHANNELS / "poiseuille.yaml").read_text())
+    data.update(changes)
+    for key in [k for k, v in changes.items() if v is None]:
+        data.pop(key)
+    path = tmp_path / "channel.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load_channel(path)
+
+
+def test_plane_poiseuille_flow_is_exact_to_round_off(tmp_path):
+    """A parabolic inflow stays parabolic; P2 holds it and P1 the linear pressure exactly:
+    dp = 12 mu Q L / (w h^3) (0.243 Pa here) and Q to round-off."""
+    ch = channel(tmp_path)
+    run = build(ch, "small", mesh_settings({}))
+    run.state, report = run.flow.solve()
+    results, _ = outputs(run)
+    mu = ch.density_kg_m3 * ch.kinematic_viscosity_m2_s
+    exact = 12 * mu * ch.flow_rate_m3s * (ch.x_outlet - ch.x_inlet) / (ch.depth_m
+                                                                       * ch.min_gap_m**3)
+    assert report.status == "steady"
+    assert results["pressure_drop_pa"] == pytest.approx(exact, rel=1e-12)
+    assert results["flow_rate_m3s"] == pytest.approx(ch.flow_rate_m3s, rel=1e-12)
+    assert results["walls"]["lower"]["separation_m"] == []
+
+
+def test_a_total_pressure_inlet_drives_the_poiseuille_flow_of_its_drop(tmp_path):
+    """A prescribed pressure drop (total pressure at the inlet) in the Stokes limit (Re ~
+    0.001: the inlet's dynamic pressure 1e-8 of the drop): the Poiseuille flow of the whole
+    domain, Q = dp w h^3 / (12 mu L_domain), L_domain = 2 h + 30 mm + 8 h (the extensions)."""
+    dp = 1e-5
+    ch = channel(tmp_path, flow_rate_m3s=None, pressure_drop_pa=dp)
+    run = build(ch, "small", mesh_settings({}))
+    run.state, report = run.flow.solve()
+    results, _ = outputs(run)
+    mu = ch.density_kg_m3 * ch.kinematic_viscosity_m2_s
+    length = (ch.x_outlet - ch.x_inlet) + 10 * ch.min_gap_m
+    assert report.status == "steady"
+    assert results["flow_rate_m3s"] == pytest.approx(
+        dp * ch.depth_m * ch.min_gap_m**3 / (12 * mu * length), rel=1e-6)
+
+
+@pytest.mark.slow
+def test_the_laminar_step_at_re_100_reattaches_where_erturk_finds_it():
+    """Expansion ratio 2, Re = U H / nu = 100: x_r / S = 2.922 (Erturk 2008, Table 1) within
+    1 % at level small (measured -0.12 %)."""
+    ch = load_channel(CHANNELS / "bfs_re100.yaml")
+    run = build(ch, "small", mesh_settings({}))
+    run.state, report = run.flow.solve()
+    results, _ = outputs(run)
+    assert report.status == "steady"
+    x_r = reattachment_length(results, ch)
+    assert x_r == pytest.approx(ERTURK_2008_REATTACHMENT_S[100], rel=0.01)
