@@ -15,7 +15,9 @@ and its exact derivative in (u, p): the convective term's derivative is
 
 from __future__ import annotations
 
-from skfem import BilinearForm, LinearForm
+import numpy as np
+from scipy import sparse
+from skfem import Basis, BilinearForm, ElementTriP2, LinearForm
 from skfem.helpers import dot, grad
 
 
@@ -61,3 +63,59 @@ def total_pressure_residual(v, w):
 def total_pressure_jacobian(du, v, w):
     """−∫ (w·δu) v·n ds: the derivative of the total-pressure term at w."""
     return -dot(w["w"], du) * dot(v, w.n)
+
+
+class Convection:
+    """The convective term and its derivative on a P2 velocity, assembled at once over all
+    elements with numpy (the same integrals as :func:`convection_residual` and
+    :func:`convection_jacobian`, a test holds them equal, in a fraction of the time: one
+    einsum per block instead of one call of the form per pair of basis functions).
+
+    ``u_basis``: the vector P2 basis; its two components' dofs are those of the scalar P2
+    basis on the same mesh and quadrature (:meth:`skfem.Basis.split_indices`)."""
+
+    def __init__(self, u_basis: Basis):
+        scalar = Basis(u_basis.mesh, ElementTriP2(), quadrature=u_basis.quadrature)
+        self.components = u_basis.split_indices()
+        self.n = u_basis.N
+        self.dofs = scalar.element_dofs                                  # (6, elements)
+        self.phi = np.array([np.asarray(b[0]) for b in scalar.basis])      # (6, e, q)
+        self.dphi = np.array([np.asarray(b[0].grad) for b in scalar.basis])  # (6, 2, e, q)
+        self.dx = np.asarray(scalar.dx)                                    # (e, q)
+        shape = (6, 6, self.dofs.shape[1])
+        component_dofs = [c[self.dofs] for c in self.components]          # (6, e) each
+        self.rows = [np.broadcast_to(d[:, None, :], shape).ravel() for d in component_dofs]
+        self.cols = [np.broadcast_to(d[None, :, :], shape).ravel() for d in component_dofs]
+
+    def _fields(self, u: np.ndarray):
+        coefficients = [u[c][self.dofs] for c in self.components]         # (6, e) each
+        w = np.array([np.einsum("ae,aeq->eq", a, self.phi) for a in coefficients])
+        dw = np.array([np.einsum("ae,adeq->deq", a, self.dphi) for a in coefficients])
+        return w, dw                             # w (2, e, q); dw[i, j] = d w_i / d x_j
+
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        """((w·∇)w, v) for every velocity basis function v, w = ``u``."""
+        w, dw = self._fields(u)
+        out = np.zeros(self.n)
+        for i in range(2):
+            c = w[0] * dw[i, 0] + w[1] * dw[i, 1]
+            np.add.at(out, self.components[i][self.dofs],
+                      np.einsum("aeq,eq->ae", self.phi, c * self.dx))
+        return out
+
+    def jacobian(self, u: np.ndarray) -> sparse.csr_matrix:
+        """((w·∇)δu + (δu·∇)w, v) as a matrix (rows v, columns δu), w = ``u``."""
+        w, dw = self._fields(u)
+        advect = np.einsum("deq,bdeq->beq", w, self.dphi)                # w·∇φ_b
+        data, rows, cols = [], [], []
+        for i in range(2):
+            for j in range(2):
+                weight = (dw[i, j] * self.dx)[None] * self.phi           # φ_b ∂_j w_i dx
+                if i == j:
+                    weight = weight + advect * self.dx[None]
+                data.append(np.einsum("aeq,beq->abe", self.phi, weight).ravel())
+                rows.append(self.rows[i])
+                cols.append(self.cols[j])
+        return sparse.coo_matrix((np.concatenate(data), (np.concatenate(rows),
+                                                         np.concatenate(cols))),
+                                 shape=(self.n, self.n)).tocsr()

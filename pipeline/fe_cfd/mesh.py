@@ -1,12 +1,15 @@
 """The finite-element mesh of a channel: the OpenFOAM reference's structured blocks
 (:func:`pipeline.mesh.structured_blocks`: the same walls, extensions, grading toward both
-walls and the throat, and levels of ratio 2), meshed in two dimensions by gmsh, each of its
-quadrilaterals cut into two triangles, the boundary named as the OpenFOAM patches are. The
-P2 velocity then has a node at every vertex of the reference's cells and between them.
+walls and the throat, and levels of ratio 2) with half their cells in each direction, meshed
+in two dimensions by gmsh, each quadrilateral cut into two triangles, the boundary named as
+the OpenFOAM patches are. A quadratic element spans two of the reference's cells each way, so
+the P2 velocity's nodes sit about where the reference's cell vertices do at the same level:
+the two codes resolve the flow on about the same points.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import gmsh
@@ -14,7 +17,7 @@ import numpy as np
 from skfem import MeshTri
 
 from channel_format import Channel
-from pipeline.blocks import SmoothWall
+from pipeline.blocks import Column, Row, SmoothWall
 from pipeline.mesh import column_surfaces, structured_blocks
 from pipeline.settings import MeshSettings
 from reduced_model.fem.mesh import gmsh_session
@@ -33,10 +36,25 @@ class ChannelMesh:
     upper: np.ndarray
 
 
+def coarsened(column: Column) -> Column:
+    """A column with half its cells each way: along x every other cell edge (the last one
+    kept), across each row half its cells (rounded up) graded by the square of its ratio."""
+    if column.x_split >= 2:
+        x_nodes, x_split = column.x_nodes, column.x_split // 2
+    else:
+        x_nodes, x_split = column.x_nodes[::2], 1
+        if x_nodes[-1] != column.x_nodes[-1]:
+            x_nodes = np.append(x_nodes, column.x_nodes[-1])
+    rows = [Row(max(1, math.ceil(r.cells / 2)), r.ratio**2) for r in column.rows]
+    return Column(column.x0, column.x1, x_nodes, list(column.etas), rows,
+                  list(column.face_rows), x_split)
+
+
 def channel_mesh(channel: Channel, level: str, settings: MeshSettings) -> ChannelMesh:
     """The triangles of ``channel`` at ``level`` (module docstring). Raises
     :class:`pipeline.blocks.NotBlockable` where the walls cannot be blocked."""
     lower, upper, _, _, columns = structured_blocks(channel, level, settings)
+    columns = [coarsened(c) for c in columns]
     with gmsh_session():
         gmsh.model.add(channel.name)
         _, roles = column_surfaces(gmsh.model.geo, columns, SmoothWall(lower),

@@ -67,6 +67,7 @@ class SteadyFlow:
         viscous = forms.viscous.assemble(self.u_basis)
         div = forms.divergence.assemble(self.u_basis, self.p_basis)
         self.stokes = sparse.bmat([[self.nu * viscous, div.T], [div, None]], format="csr")
+        self.convection = forms.Convection(self.u_basis)
         self.inlet_basis = None
         if total_pressure_on is not None:
             self.inlet_basis = FacetBasis(mesh, self.u_basis.elem,
@@ -75,6 +76,9 @@ class SteadyFlow:
         self.inlet_p0 = float(inlet_p0)
         self.fixed, self.fixed_values = self._fixed(prescribed, pin_pressure)
         self.free = np.setdiff1d(np.arange(self.n_u + self.n_p), self.fixed)
+        keep = np.ones(self.n_u + self.n_p)
+        keep[self.fixed] = 0.0
+        self._keep, self._pin = sparse.diags(keep), sparse.diags(1.0 - keep)
 
     def _fixed(self, prescribed, pin_pressure):
         dofs, values = [], []
@@ -101,9 +105,8 @@ class SteadyFlow:
         return x[self.n_u:]
 
     def residual(self, x: np.ndarray, s: float) -> np.ndarray:
-        u = self.u_basis.interpolate(self.velocity(x))
         r = self.stokes @ x
-        r[:self.n_u] += forms.convection_residual.assemble(self.u_basis, w=u)
+        r[:self.n_u] += self.convection.residual(self.velocity(x))
         if self.inlet_basis is not None:
             w = self.inlet_basis.interpolate(self.velocity(x))
             r[:self.n_u] += forms.total_pressure_residual.assemble(
@@ -111,8 +114,7 @@ class SteadyFlow:
         return r
 
     def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
-        u = self.u_basis.interpolate(self.velocity(x))
-        block = forms.convection_jacobian.assemble(self.u_basis, w=u)
+        block = self.convection.jacobian(self.velocity(x))
         if self.inlet_basis is not None:
             w = self.inlet_basis.interpolate(self.velocity(x))
             block = block + forms.total_pressure_jacobian.assemble(self.inlet_basis, w=w)
@@ -127,7 +129,7 @@ class SteadyFlow:
             zero = self.inlet_basis.interpolate(np.zeros(self.n_u))
             rhs[:self.n_u] -= forms.total_pressure_residual.assemble(
                 self.inlet_basis, w=zero, p0=s * self.inlet_p0)
-        x[self.free] = sparse_solve(self.stokes[self.free][:, self.free], rhs[self.free])
+        x[self.free] = self._solve_free(self.stokes, rhs)[self.free]
         return x
 
     def _dirichlet(self, x: np.ndarray, s: float) -> np.ndarray:
@@ -137,6 +139,12 @@ class SteadyFlow:
         x[self.fixed] = s * self.fixed_values
         return x
 
+    def _solve_free(self, matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
+        """The solution of ``matrix`` δ = ``rhs`` over the free unknowns, δ = 0 on the fixed
+        ones (their rows replaced by the identity's)."""
+        system = (self._keep @ matrix + self._pin).tocsr()
+        return sparse_solve(system, rhs * self._keep.diagonal())
+
     def reference_norm(self, s: float) -> float:
         """The residual's norm (free unknowns) of the zero field at drive s."""
         r = self.residual(self._dirichlet(np.zeros(self.n_u + self.n_p), s), s)
@@ -145,32 +153,44 @@ class SteadyFlow:
     def newton(self, x: np.ndarray, s: float, tolerance: float, max_iterations: int
                ) -> tuple[bool, np.ndarray, int, float]:
         """Newton's method at drive s from ``x``: (converged, state, iterations, relative
-        residual)."""
+        residual). It gives up early once the residual has grown in two iterations running
+        (outside Newton's basin: a shorter continuation step is cheaper than more
+        iterations)."""
         x = self._dirichlet(x, s)
         scale = self.reference_norm(s)
-        relative = float(np.linalg.norm(self.residual(x, s)[self.free])) / scale
+        r = self.residual(x, s)
+        relative = float(np.linalg.norm(r[self.free])) / scale
+        growing = 0
         for iteration in range(1, max_iterations + 1):
+            x += self._solve_free(self.jacobian(x), -r)
             r = self.residual(x, s)
-            j = self.jacobian(x)
-            step = sparse_solve(j[self.free][:, self.free], -r[self.free])
-            x[self.free] += step
-            relative = float(np.linalg.norm(self.residual(x, s)[self.free])) / scale
-            if not np.isfinite(relative) or relative > 1e6:
-                return False, x, iteration, relative
+            previous, relative = relative, float(np.linalg.norm(r[self.free])) / scale
             if relative <= tolerance:
                 return True, x, iteration, relative
+            growing = growing + 1 if relative > previous else 0
+            if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
+                return False, x, iteration, relative
         return False, x, max_iterations, relative
 
     def solve(self, tolerance: float = 1e-10, max_iterations: int = 12,
-              min_step: float = 1.0 / 1024, max_newton_steps: int = 200,
+              first_step: float = 1.0, min_step: float = 1.0 / 1024,
+              max_newton_steps: int = 200,
               progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
-        """Continuation in the drive from Stokes flow to s = 1 (the module docstring)."""
+        """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
+        first step ``first_step``; each step's initial guess the secant extrapolation of the
+        last two converged states (the last one alone after the first)."""
         start = time.perf_counter()
         report = NewtonReport(status="not_converged")
-        s_done, step, x_done = 0.0, 1.0, None
+        s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
         while s_done < 1.0:
             s_try = min(1.0, s_done + step)
-            guess = self.stokes_solution(s_try) if x_done is None else x_done
+            if x_done is None:
+                guess = self.stokes_solution(s_try)
+            elif previous is None:
+                guess = x_done
+            else:
+                s_prev, x_prev = previous
+                guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
             ok, x, iterations, relative = self.newton(guess, s_try, tolerance, max_iterations)
             report.newton_steps += iterations
             report.history.append((s_try, iterations, relative))
@@ -178,6 +198,7 @@ class SteadyFlow:
                 progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "
                          f"Newton steps, residual {relative:.2e}")
             if ok:
+                previous = (s_done, x_done) if x_done is not None else None
                 s_done, x_done, report.residual = s_try, x, relative
                 report.continuation_steps += 1
                 if iterations <= 4:

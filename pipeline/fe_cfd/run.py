@@ -22,6 +22,7 @@ from skfem import ElementTriP1, FacetBasis, MeshTri
 from channel_format import Channel
 from pipeline.fe_cfd.mesh import ChannelMesh, channel_mesh
 from pipeline.fe_cfd.newton import NewtonReport, SteadyFlow
+from pipeline.foam.case import sizing_flow_rate
 from pipeline.post import profile_of_faces, wall_summary
 from pipeline.settings import MeshSettings
 
@@ -57,6 +58,23 @@ def inlet_velocity(channel: Channel, length_m: float, velocity_m_s: float):
         s = np.clip((x[1] - y0) / h, 0.0, 1.0)
         return np.vstack([6 * mean * s * (1 - s), np.zeros(x.shape[1])])
     return values
+
+
+#: The Reynolds number (q/ν) Newton's method reaches from Stokes flow in one step on these
+#: channels: on the expansion-ratio-2 step at level small q/ν = 50 converged from the Stokes
+#: flow in 5 iterations, q/ν = 100 did not.
+FIRST_REYNOLDS = 50.0
+
+
+def first_drive_step(channel: Channel) -> float:
+    """The continuation's first step: the drive fraction that brings q/ν to about
+    :data:`FIRST_REYNOLDS` (the flow rate, or the pressure drop, whose flow grows about as
+    its square root once inertia rules, sized as the OpenFOAM case sizes it)."""
+    reynolds = channel.reynolds_number(abs(sizing_flow_rate(channel)))
+    if reynolds <= FIRST_REYNOLDS:
+        return 1.0
+    ratio = FIRST_REYNOLDS / reynolds
+    return ratio if channel.flow_rate_m3s is not None else ratio**2
 
 
 def zero(x: np.ndarray) -> np.ndarray:
