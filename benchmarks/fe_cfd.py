@@ -1,0 +1,85 @@
+"""Both CFD codes on the same laminar channels at one level: OpenFOAM (SIMPLE, mesh to summary)
+against the finite-element Newton code (mesh to outputs), their wall times and the ratio, and
+how far their answers are apart.
+
+    .venv/bin/python benchmarks/fe_cfd.py [--level small] [--json [PATH]] [CHANNEL ...]
+
+CHANNEL: names of cases/channels/ files; default the laminar ones (poiseuille,
+cosine_bump_re100, cosine_bump_re300, bfs_re100). One run at a time, nothing else running. The
+bar: the finite-element code at least 5 times faster at level small on the laminar channels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from benchmarks.cfd_steady_small import run as openfoam_run  # noqa: E402
+from benchmarks.report import Report  # noqa: E402
+from pipeline import steps  # noqa: E402
+from pipeline.channels import channel_path  # noqa: E402
+from pipeline.params import channel_mesh_config  # noqa: E402
+from pipeline.settings import load_config  # noqa: E402
+
+LAMINAR = ["poiseuille", "cosine_bump_re100", "cosine_bump_re300", "bfs_re100"]
+
+
+def fe_run(channel_file: Path, level: str, work: Path, config: dict) -> dict:
+    start = time.perf_counter()
+    steps.fe_solve_step(channel_file, level, work / "summary.json", work / "walls.csv",
+                        work / "fields.vtu", config)
+    summary = json.loads((work / "summary.json").read_text())
+    summary["total_s"] = time.perf_counter() - start
+    return summary
+
+
+def relative(a: dict, b: dict, key: str) -> float | None:
+    return a[key] / b[key] - 1 if a.get(key) is not None and b.get(key) else None
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("channels", nargs="*", default=LAMINAR)
+    parser.add_argument("--level", default="small", choices=["small", "medium", "fine"])
+    parser.add_argument("--json", nargs="?", const="", default=None, metavar="PATH")
+    args = parser.parse_args(argv)
+    report = Report("fe_cfd", f"The two CFD codes at level {args.level}: wall time")
+    base = load_config()
+    print(f"{'channel':22s} {'code':9s} {'status':14s} {'cells':>7s} {'iters':>6s} "
+          f"{'total s':>8s} {'Q diff':>9s} {'dp diff':>9s}")
+    ratios = []
+    for name in args.channels:
+        config = {**base, "mesh": channel_mesh_config(base, name)}
+        channel_file = channel_path(name)
+        with tempfile.TemporaryDirectory() as foam_dir, tempfile.TemporaryDirectory() as fe_dir:
+            if args.level != "small":
+                raise SystemExit("the OpenFOAM side of this benchmark runs level small")
+            foam = openfoam_run(channel_file, 2, Path(foam_dir), config)
+            fe = fe_run(channel_file, args.level, Path(fe_dir), config)
+        for code, s in (("openfoam", foam), ("fe_newton", fe)):
+            dq, dp = relative(fe, foam, "flow_rate_m3s"), relative(fe, foam, "pressure_drop_pa")
+            print(f"{name:22s} {code:9s} {s['status']:14s} {s.get('cells', 0):7d} "
+                  f"{s.get('iterations', 0):6d} {s['total_s']:8.2f} "
+                  + (f"{dq:+9.2e} {dp:+9.2e}" if code == "fe_newton" and dq is not None
+                     and dp is not None else f"{'':9s} {'':9s}"), flush=True)
+        ratio = foam["total_s"] / fe["total_s"]
+        ratios.append(ratio)
+        report.add(f"{name}: OpenFOAM, mesh to summary", foam["total_s"], "s")
+        report.add(f"{name}: finite elements, mesh to summary", fe["total_s"], "s")
+        report.add(f"{name}: OpenFOAM's time over the finite elements'", ratio, "x", bar=5.0,
+                   bar_kind="min")
+    print(f"ratio OpenFOAM / finite elements: {', '.join(f'{r:.1f}' for r in ratios)} "
+          "(bar: at least 5)")
+    report.write(args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
