@@ -357,11 +357,12 @@ def test_a_channel_gmsh_cannot_mesh_is_a_failed_run_not_a_crash(tmp_path, monkey
     """A valid channel whose meshing raises: mesh.json says mesh_kind failed with the reason,
     the run is status failed with that message, and its comparison row says so (no numbers)."""
     from pipeline import steps
+    from pipeline.steps import mesh as mesh_stage
 
     def broken(*args, **kwargs):
         raise RuntimeError("gmsh: could not recombine")
 
-    monkeypatch.setattr(steps, "mesh_channel", broken)
+    monkeypatch.setattr(mesh_stage, "mesh_channel", broken)
     channel_file = CHANNELS / "poiseuille.yaml"
     config = load_config()
     w = tmp_path
