@@ -124,6 +124,7 @@ def _column_widths(msh: Path, channel) -> tuple[np.ndarray, np.ndarray]:
     return widths[inside & upstream], widths[inside & ~upstream]
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_upstream_cells_follow_the_local_gap_only_when_asked(tmp_path):
     """By default the cut at the channel's inlet is sized as the throat's (at most 2 minimum
     gaps over cells_along_gap); with upstream_cap_min_gaps null the cells upstream of the

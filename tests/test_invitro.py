@@ -138,6 +138,7 @@ def test_the_enclosed_water_keeps_its_volume_and_a_reservoir_its_pressure():
     assert np.ptp(areas) > 1e-4 * areas[0]
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_time_step_convergence_of_the_ring_run():
     """The flow series against rtol = 1e-5's: measured 0.97, 0.30, 0.060 % of its peak at
     rtol 1e-2, 1e-3, 1e-4 (a decade buys 3.2x and 5.1x)."""
@@ -150,6 +151,7 @@ def test_time_step_convergence_of_the_ring_run():
     assert errors[1] < 0.01
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_mesh_convergence_of_the_ring_run():
     """The flow series on meshes of h = 0.6, 0.3, 0.15 mm: their differences shrink 4x per
     halving (measured: 3.3 % then 0.8 % of the peak; the default h = 0.15 mm is 0.53 % from
@@ -266,6 +268,7 @@ def test_the_invitro_report_draws_and_tabulates(tmp_path, monkeypatch):
         assert (tmp_path / name).stat().st_size > 0
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_the_ring_meets_the_wall_with_the_exact_contact():
     """A ring 10 um above the wall driven to 4 kPa closes the channel and touches the wall:
     no face vertex ever crosses it (gap >= 0, exactly 0 where the contact holds it)."""

@@ -4,6 +4,7 @@ coarse runs and a small assumptions grid: the bookkeeping and the drawing, not t
 
 import csv
 
+import pytest
 import yaml
 
 from verification.paper_figures import OURS, SWEEPS, paper_step
@@ -12,6 +13,7 @@ from verification.paper_figures import OURS, SWEEPS, paper_step
 QUICK = ["drive.duration_s=0.03", "velum.mesh_size_m=0.002"]
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_the_paper_step_draws_both_figures_and_tabulates_every_assumption(tmp_path):
     grid = yaml.safe_load(SWEEPS["assumptions_sweep"].read_text())
     grid["base"] = str((SWEEPS["assumptions_sweep"].parent / grid["base"]).resolve())

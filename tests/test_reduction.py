@@ -107,6 +107,7 @@ def _sampled(run, model, times):
     return flow, u_tip
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 @pytest.mark.parametrize("youngs_modulus_pa", [1e4, 3e4, 1e5, 3e5, 1e6, 3e6])
 def test_the_reduced_velum_follows_the_full_one_on_the_stiffness_sweep(youngs_modulus_pa):
     # Issue #12's bar: tip displacement and flow within 1 % of their peaks, same verdict, on
