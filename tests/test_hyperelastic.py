@@ -164,6 +164,7 @@ def quarter_annulus(inner, outer, segments):
     return np.vstack([outer_arc, inner_arc])
 
 
+@pytest.mark.slow  # a long solve: make test runs it, make check does not
 def test_pressurized_thick_tube_follower_pressure():
     """An incompressible neo-Hookean tube, plane strain, inner radius A -> a, outer B -> b
     (b^2 = a^2 + B^2 - A^2), needs the inner pressure p = mu int_a^b (l^2 - l^-2) dr / r,

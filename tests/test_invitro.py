@@ -49,8 +49,11 @@ def test_a_hole_that_is_not_one_is_refused(hole, message):
         ElasticBody(circle, 1.0, 0.3, 0.1, holes=[hole(circle)])
 
 
-@pytest.mark.parametrize("material, pressure_pa", [("linear", 1500.0), ("neo_hookean", 1500.0),
-                                                   ("neo_hookean", 8000.0)])
+@pytest.mark.parametrize("material, pressure_pa", [
+    ("linear", 1500.0),
+    # the finite-strain rings are long solves: make test runs them, make check does not
+    pytest.param("neo_hookean", 1500.0, marks=pytest.mark.slow),
+    pytest.param("neo_hookean", 8000.0, marks=pytest.mark.slow)])
 def test_the_inflated_thin_ring_against_its_closed_forms(material, pressure_pa):
     """The published ring (R 12.5 mm, t 0.3 mm, E 1.68 MPa, nu 0.499) inflated, free (a
     quarter held by symmetry), one element through its wall: the mid-surface's hoop stretch

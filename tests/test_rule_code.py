@@ -135,6 +135,7 @@ def test_the_rules_code_follows_what_they_run():
     assert not [f for f in tables if f.startswith("reduced_model/flow/")]
 
 
+@pytest.mark.slow  # runs Snakemake: make test runs it, make check does not
 def test_the_workflow_s_code_inputs_are_the_scan_s():
     """The digest jobs of the workflow read exactly the files the scan finds for the modules
     their rules call (workflow/rules/common.smk), with the step's log."""

@@ -255,6 +255,7 @@ def test_the_dry_run_lists_each_rules_code_once():
         assert not [f for f in inputs if f.endswith(".py")], (head.group(1), inputs)
 
 
+@pytest.mark.slow  # runs Snakemake: make test runs it, make check does not
 @pytest.mark.parametrize("bad, reason", [
     ("kinematic_viscosity_m2_s: 1.5e-5", "greater than the maximum"),  # centistokes typed as SI
     ("depth_m: 0.03", "its run need about"),  # a mesh beyond mesh.max_memory_mb
