@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
+from pathlib import Path
 
 
 def die_with_parent(signum: int = signal.SIGKILL) -> None:
@@ -37,7 +38,7 @@ def terminate_as_interrupt() -> None:
 def process_parent(pid: int) -> int | None:
     """The parent PID of process ``pid`` (/proc/PID/stat field 4), or None."""
     try:
-        stat = open(f"/proc/{pid}/stat").read()
+        stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
         return None
     return int(stat.rsplit(")", 1)[-1].split()[1])
@@ -45,7 +46,7 @@ def process_parent(pid: int) -> int | None:
 
 def process_name(pid: int) -> str:
     try:
-        return open(f"/proc/{pid}/comm").read().strip()
+        return Path(f"/proc/{pid}/comm").read_text().strip()
     except OSError:
         return ""
 
@@ -91,6 +92,6 @@ def process_start(pid: int) -> str | None:
     """The start time of process ``pid`` (clock ticks since boot, /proc/PID/stat field 22):
     with the PID, what tells a live process from a later one that reuses its number."""
     try:
-        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[-1].split()[19]
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[-1].split()[19]
     except OSError:
         return None
