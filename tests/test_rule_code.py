@@ -152,3 +152,18 @@ def test_the_workflow_s_code_inputs_are_the_scan_s():
     for group, entry in (("mesh", "pipeline.steps.__main__"),
                          ("compare", "pipeline.steps.compare")):
         assert planned[group] == code_files(["pipeline.steps.log", entry], root=ROOT), group
+
+
+def test_the_steps_lazy_names_are_the_ones_their_type_checking_imports_declare():
+    """pipeline/steps/__init__.py says twice where each name lives (the TYPE_CHECKING imports
+    the scan reads, the table __getattr__ loads from): the two agree, and every name loads."""
+    import ast
+
+    from pipeline import steps
+
+    tree = ast.parse((ROOT / "pipeline" / "steps" / "__init__.py").read_text())
+    declared = {alias.name: node.module.rsplit(".", 1)[-1] for node in ast.walk(tree)
+                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                    "pipeline.steps.") for alias in node.names}
+    assert declared == steps._HOME_OF
+    assert all(getattr(steps, name) is not None for name in steps.__all__)
