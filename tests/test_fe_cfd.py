@@ -6,16 +6,51 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from skfem import Functional, MeshTri
-from skfem.helpers import dot
+from skfem import (Basis, BilinearForm, ElementTriP2, ElementVector, Functional, LinearForm,
+                   MeshTri)
+from skfem.helpers import dot, grad
 
 from channel_format import load_channel
 from pipeline.benchmarks import ERTURK_2008_REATTACHMENT_S, reattachment_length
+from pipeline.fe_cfd.forms import Convection
 from pipeline.fe_cfd.newton import SteadyFlow
 from pipeline.fe_cfd.run import build, outputs
 from pipeline.settings import mesh_settings
 
 CHANNELS = Path(__file__).resolve().parents[1] / "cases" / "channels"
+
+
+def _convect(a, grad_b):
+    """(a·∇)b: component i is a_j ∂b_i/∂x_j."""
+    return [a[0] * grad_b[i][0] + a[1] * grad_b[i][1] for i in range(2)]
+
+
+@LinearForm
+def convection_residual(v, w):
+    """((w·∇)w, v), as a scikit-fem form: the oracle of Convection.residual."""
+    c = _convect(w["w"], w["w"].grad)
+    return c[0] * v[0] + c[1] * v[1]
+
+
+@BilinearForm
+def convection_jacobian(du, v, w):
+    """((w·∇)δu + (δu·∇)w, v), as a scikit-fem form: the oracle of Convection.jacobian."""
+    a = _convect(w["w"], grad(du))
+    b = _convect(du, w["w"].grad)
+    return (a[0] + b[0]) * v[0] + (a[1] + b[1]) * v[1]
+
+
+def test_the_numpy_convection_is_the_forms_integrals():
+    """The convective term and its Jacobian, assembled at once with numpy, equal scikit-fem's
+    assembly of the same forms to round-off (on a random velocity, 128 triangles)."""
+    basis = Basis(MeshTri().refined(3), ElementVector(ElementTriP2()), intorder=4)
+    u = np.random.default_rng(1).standard_normal(basis.N)
+    convection = Convection(basis)
+    w = basis.interpolate(u)
+    assert np.allclose(convection.residual(u), convection_residual.assemble(basis, w=w),
+                       rtol=0, atol=1e-14)
+    difference = convection.jacobian(u) - convection_jacobian.assemble(basis, w=w)
+    assert abs(difference).max() < 1e-14
 
 #: Kovasznay (1948) flow at Re = 40, an exact solution of the steady Navier-Stokes equations.
 KOVASZNAY_RE = 40.0

@@ -33,26 +33,6 @@ def divergence(u, q, _):
     return -q * (grad(u)[0][0] + grad(u)[1][1])
 
 
-def _convect(a, grad_b):
-    """(a·∇)b: component i is a_j ∂b_i/∂x_j."""
-    return [a[0] * grad_b[i][0] + a[1] * grad_b[i][1] for i in range(2)]
-
-
-@LinearForm
-def convection_residual(v, w):
-    """((w·∇)w, v) at the current velocity w."""
-    c = _convect(w["w"], w["w"].grad)
-    return c[0] * v[0] + c[1] * v[1]
-
-
-@BilinearForm
-def convection_jacobian(du, v, w):
-    """((w·∇)δu + (δu·∇)w, v): the derivative of the convective term at w."""
-    a = _convect(w["w"], grad(du))
-    b = _convect(du, w["w"].grad)
-    return (a[0] + b[0]) * v[0] + (a[1] + b[1]) * v[1]
-
-
 @LinearForm
 def total_pressure_residual(v, w):
     """∫ (p̂₀ − ½|w|²) v·n ds on the total-pressure inlet (w["p0"]: p̂₀)."""
@@ -67,8 +47,8 @@ def total_pressure_jacobian(du, v, w):
 
 class Convection:
     """The convective term and its derivative on a P2 velocity, assembled at once over all
-    elements with numpy (the same integrals as :func:`convection_residual` and
-    :func:`convection_jacobian`, a test holds them equal, in a fraction of the time: one
+    elements with numpy (the same integrals as scikit-fem forms of them, which
+    tests/test_fe_cfd.py holds them equal to, in a fraction of the time: one
     einsum per block instead of one call of the form per pair of basis functions).
 
     ``u_basis``: the vector P2 basis; its two components' dofs are those of the scalar P2
