@@ -37,20 +37,50 @@ def reattachment_length(summary: dict, channel: Channel) -> float | None:
     return (min(points) - x_step) / height if points else None
 
 
-def bfs_rows(channel_files: list[Path], summary_files: list[Path]) -> list[dict]:
+def bfs_rows(runs: list[tuple[str, Path, Path]]) -> list[dict]:
+    """A row per run ``(code, channel file, summary.json)``: its reattachment length against
+    Erturk's."""
     rows = []
-    for channel_file, summary_file in zip(channel_files, summary_files):
+    for code, channel_file, summary_file in runs:
         channel = load_channel(channel_file)
         summary = json.loads(Path(summary_file).read_text())
         reynolds = round(channel.flow_rate_m3s / (channel.depth_m * channel.inlet_height_m)
                          * (channel.inlet_height_m + step_of(channel)[1])
                          / channel.kinematic_viscosity_m2_s)
-        x_r = reattachment_length(summary, channel)
+        x_r = reattachment_length(summary, channel) if summary["converged"] else None
         reference = ERTURK_2008_REATTACHMENT_S.get(reynolds)
-        rows.append({"channel": channel.name, "level": summary.get("level"),
+        rows.append({"channel": channel.name, "code": code, "level": summary.get("level"),
                      "reynolds": reynolds, "status": summary["status"],
                      "converged": summary["converged"], "cells": summary["cells"],
                      "iterations": summary["iterations"], "wall_time_s": summary["wall_time_s"],
+                     "h_m": (summary.get("mesh") or {}).get("representative_size_m"),
                      "x_r_over_s": x_r, "erturk_2008": reference,
                      "error": (x_r - reference) / reference if x_r and reference else None})
     return rows
+
+
+def attach_grid_convergence(rows: list[dict], safety_factor: float,
+                            fallback_safety_factor: float) -> None:
+    """Each code's three-level study of each channel's x_r/S (Celik et al. 2008,
+    :func:`pipeline.uncertainty.grid_convergence`): the observed order, the Richardson
+    extrapolation and its error against Erturk's, and the fine level's GCI, on every row of
+    that code and channel (empty where a level is missing or did not converge)."""
+    from pipeline.uncertainty import grid_convergence
+
+    groups: dict[tuple[str, str], dict[str, dict]] = {}
+    for row in rows:
+        groups.setdefault((row["code"], row["channel"]), {})[row["level"]] = row
+    for levels in groups.values():
+        study = [levels.get(lv) for lv in ("fine", "medium", "small")]
+        if any(r is None or r["x_r_over_s"] is None or not r["h_m"] for r in study):
+            continue
+        result = grid_convergence([r["h_m"] for r in study], [r["x_r_over_s"] for r in study],
+                                  safety_factor, fallback_safety_factor)
+        extrapolated, reference = result["extrapolated"], study[0]["erturk_2008"]
+        for row in levels.values():
+            row.update({"convergence": result["convergence"],
+                        "observed_order": result["observed_order"],
+                        "x_r_extrapolated": extrapolated,
+                        "extrapolated_error": (extrapolated - reference) / reference
+                        if extrapolated is not None and reference else None,
+                        "gci_fine": result["gci_fine"]})

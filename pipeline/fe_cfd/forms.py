@@ -8,9 +8,20 @@ Nondimensional (lengths over L, velocities over U, kinematic pressure over U², 
 for every v vanishing where u is prescribed and every q. The boundary term is a total
 pressure p̂₀ on an inlet Γp (OpenFOAM's ``totalPressure``: p = p₀ − ½|u|² on inflow), n the
 outward normal; elsewhere the natural condition is do-nothing, ν̂ ∂u/∂n − p n = 0 (an outlet
-at zero pressure where the flow leaves fully developed). Newton's method needs the residual
-and its exact derivative in (u, p): the convective term's derivative is
-((w·∇)δu + (δu·∇)w, v) at the current velocity w, the total pressure's −∫ (w·δu) v·n ds.
+at zero pressure where the flow leaves fully developed). Where a recirculation reaches the
+outlet, fluid re-enters through it, and do-nothing lets that inflow carry kinetic energy into
+the domain with nothing to balance it (steady solutions stop existing or Newton's method
+stalls); the outlet then carries the directional do-nothing condition
+
+    ν̂ ∂u/∂n − p n = ½ (u·n)₋ u,   (u·n)₋ = min(u·n, 0)
+
+(Bruneau & Fabrie 1996; Braack & Mucha 2014), the same as do-nothing wherever the flow
+leaves, and dissipating the energy that inflow would bring (OpenFOAM's ``inletOutlet``
+instead sets u = 0 on the inflowing faces: both keep the backflow from driving the flow).
+Newton's method needs the residual and its exact derivative in (u, p): the convective term's
+derivative is ((w·∇)δu + (δu·∇)w, v) at the current velocity w, the total pressure's
+−∫ (w·δu) v·n ds, the backflow term's
+−½ ∫ [H(−w·n) (δu·n) (w·v) + (w·n)₋ (δu·v)] ds (H the unit step).
 """
 
 from __future__ import annotations
@@ -43,6 +54,20 @@ def total_pressure_residual(v, w):
 def total_pressure_jacobian(du, v, w):
     """−∫ (w·δu) v·n ds: the derivative of the total-pressure term at w."""
     return -dot(w["w"], du) * dot(v, w.n)
+
+
+@LinearForm
+def backflow_residual(v, w):
+    """−½ ∫ (w·n)₋ (w·v) ds on the outlet: the directional do-nothing condition's term."""
+    return -0.5 * np.minimum(dot(w["w"], w.n), 0.0) * dot(w["w"], v)
+
+
+@BilinearForm
+def backflow_jacobian(du, v, w):
+    """The derivative of :func:`backflow_residual` at w."""
+    normal = dot(w["w"], w.n)
+    return -0.5 * ((normal < 0) * dot(du, w.n) * dot(w["w"], v)
+                   + np.minimum(normal, 0.0) * dot(du, v))
 
 
 class Convection:

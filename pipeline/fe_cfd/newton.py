@@ -1,13 +1,19 @@
-"""Newton's method with natural-parameter continuation for the steady Navier–Stokes equations
-of :mod:`.forms` on a triangular mesh (Taylor–Hood P2–P1).
+"""Newton's method with continuation for the steady Navier–Stokes equations of :mod:`.forms`
+on a triangular mesh (Taylor–Hood P2–P1).
 
 The drive (the prescribed inflow's size, or the inlet's total pressure) is scaled by s, from a
-Stokes solution up to s = 1; each step is a Newton solve with the exact Jacobian and a sparse
-direct solve, the step doubled after a quick convergence and halved after a failure. A solve
-has converged when the residual's norm (over the free unknowns) falls below ``tolerance``
-times that of the zero field at the same drive (the Stokes problem's size); the run is
-``steady`` when s reaches 1, ``not_converged`` when the step falls below ``min_step`` or the
-Newton budget is spent (the last converged state kept and said).
+Stokes solution up to s = 1. Natural-parameter continuation first: each step a Newton solve
+at a given s with the exact Jacobian and a sparse direct solve, from the secant predictor,
+the step doubled after a quick convergence and halved after a failure. Where it fails twice
+running, the steady branch may turn back in s (a fold, where the Jacobian is singular and
+no solution exists just beyond it): the run goes on by Keller's pseudo-arclength
+continuation (Keller 1977; Seydel, *Practical Bifurcation and Stability Analysis*, 2010,
+§4.5), which follows the branch by its length in (x, s), passes folds, and stops where the
+branch crosses s = 1 (a last Newton solve at exactly s = 1). A solve has converged when the
+residual's norm (over the free unknowns) falls below ``tolerance`` times that of the zero
+field at the same drive (the Stokes problem's size); the run is ``steady`` when s = 1 has
+converged, ``not_converged`` when the step falls below its floor or the Newton budget is
+spent (the last converged state kept and said).
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ class NewtonReport:
     continuation_steps: int = 0    # drive values solved
     drive_reached: float = 0.0     # the last s solved (1 when steady)
     residual: float | None = None  # the last solve's relative residual
+    turning_points: list = field(default_factory=list)  # s where the branch turned back
     wall_time_s: float = 0.0
     message: str = ""
     history: list = field(default_factory=list)  # (s, Newton iterations, relative residual)
@@ -55,11 +62,14 @@ class SteadyFlow:
     """Taylor–Hood P2–P1 discretization of :mod:`.forms` on ``mesh`` with viscosity ``nu``
     (1/Re), velocities ``prescribed`` on boundaries, a total pressure ``inlet_p0`` on the
     boundary named ``total_pressure_on`` (if any), and the pressure pinned at one node to
-    ``pin_pressure`` (for a problem whose velocity is prescribed everywhere)."""
+    ``pin_pressure`` (for a problem whose velocity is prescribed everywhere), and the
+    directional do-nothing condition of :mod:`.forms` on the boundary named ``outflow_on``
+    (if any; elsewhere a free boundary is do-nothing)."""
 
     def __init__(self, mesh: MeshTri, nu: float, prescribed: list[Prescribed],
                  total_pressure_on: str | None = None, inlet_p0: float = 0.0,
-                 pin_pressure: tuple[np.ndarray, float] | None = None):
+                 pin_pressure: tuple[np.ndarray, float] | None = None,
+                 outflow_on: str | None = None):
         self.mesh, self.nu = mesh, float(nu)
         self.u_basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
         self.p_basis = Basis(mesh, ElementTriP1(), intorder=4)
@@ -74,6 +84,10 @@ class SteadyFlow:
                                           facets=mesh.boundaries[total_pressure_on],
                                           intorder=4)
         self.inlet_p0 = float(inlet_p0)
+        self.outlet_basis = None
+        if outflow_on is not None:
+            self.outlet_basis = FacetBasis(mesh, self.u_basis.elem,
+                                           facets=mesh.boundaries[outflow_on], intorder=4)
         self.fixed, self.fixed_values = self._fixed(prescribed, pin_pressure)
         self.free = np.setdiff1d(np.arange(self.n_u + self.n_p), self.fixed)
         keep = np.ones(self.n_u + self.n_p)
@@ -111,6 +125,9 @@ class SteadyFlow:
             w = self.inlet_basis.interpolate(self.velocity(x))
             r[:self.n_u] += forms.total_pressure_residual.assemble(
                 self.inlet_basis, w=w, p0=s * self.inlet_p0)
+        if self.outlet_basis is not None:
+            w = self.outlet_basis.interpolate(self.velocity(x))
+            r[:self.n_u] += forms.backflow_residual.assemble(self.outlet_basis, w=w)
         return r
 
     def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
@@ -118,8 +135,22 @@ class SteadyFlow:
         if self.inlet_basis is not None:
             w = self.inlet_basis.interpolate(self.velocity(x))
             block = block + forms.total_pressure_jacobian.assemble(self.inlet_basis, w=w)
+        if self.outlet_basis is not None:
+            w = self.outlet_basis.interpolate(self.velocity(x))
+            block = block + forms.backflow_jacobian.assemble(self.outlet_basis, w=w)
         return (self.stokes + sparse.block_diag(
             (block, sparse.csr_matrix((self.n_p, self.n_p))), format="csr")).tocsr()
+
+    def drive_derivative(self, x: np.ndarray) -> np.ndarray:
+        """∂R/∂s at fixed x: the total pressure's ∫ p̂₀ v·n ds (the residual is linear in
+        it); zero for a prescribed flow, whose drive enters through the fixed values."""
+        out = np.zeros(self.n_u + self.n_p)
+        if self.inlet_basis is not None:
+            w = self.inlet_basis.interpolate(self.velocity(x))
+            out[:self.n_u] = (
+                forms.total_pressure_residual.assemble(self.inlet_basis, w=w, p0=self.inlet_p0)
+                - forms.total_pressure_residual.assemble(self.inlet_basis, w=w, p0=0.0))
+        return out
 
     def stokes_solution(self, s: float) -> np.ndarray:
         """The Stokes flow (no convective term) at drive s: the continuation's start."""
@@ -172,17 +203,120 @@ class SteadyFlow:
                 return False, x, iteration, relative
         return False, x, max_iterations, relative
 
+    def _distance(self, dx: np.ndarray, ds: float) -> float:
+        """The arclength metric: ‖(δx, δs)‖ = √(|δx|²/N + δs²), N the number of unknowns
+        (velocities of order 1 in these units, so the state and the drive weigh alike)."""
+        return float(np.sqrt(dx @ dx / dx.size + ds * ds))
+
+    def arclength_newton(self, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
+                         tangent: tuple[float, np.ndarray], length: float, tolerance: float,
+                         max_iterations: int) -> tuple[bool, np.ndarray, float, int, float]:
+        """Newton's method on the extended system R(x, s) = 0 (the prescribed values
+        x_f = s g on the fixed rows) and ṫₓ·(x − x₀)/N + ṫₛ (s − s₀) = ``length``, from
+        (x, s): (converged, x, s, iterations, relative residual). The bordered matrix
+        [[∂R/∂x, ∂R/∂s], [ṫₓᵀ/N, ṫₛ]] stays regular at a fold, where ∂R/∂x is singular."""
+        (s0, x0), (ts, tx) = anchor, tangent
+        n = x.size
+        g = np.zeros(n)
+        g[self.fixed] = self.fixed_values
+        fixed_rows = np.zeros(n, dtype=bool)
+        fixed_rows[self.fixed] = True
+        x = x.copy()
+
+        def extended(x, s):
+            r = self.residual(x, s)
+            r[fixed_rows] = x[fixed_rows] - s * g[fixed_rows]
+            return r, float(tx @ (x - x0) / n + ts * (s - s0) - length)
+
+        r, arc = extended(x, s)
+        relative = float(np.linalg.norm(r[self.free])) / self.reference_norm(s)
+        growing = 0
+        for iteration in range(1, max_iterations + 1):
+            column = self.drive_derivative(x)
+            column[fixed_rows] = -g[fixed_rows]
+            matrix = sparse.bmat([[self._keep @ self.jacobian(x) + self._pin, column[:, None]],
+                                  [tx[None, :] / n, np.array([[ts]])]], format="csr")
+            step = sparse_solve(matrix, -np.append(r, arc))
+            x, s = x + step[:n], s + float(step[n])
+            r, arc = extended(x, s)
+            previous = relative
+            relative = float(np.linalg.norm(r[self.free])) / self.reference_norm(s)
+            if relative <= tolerance and np.max(np.abs(r[fixed_rows]), initial=0.0) <= 1e-12:
+                return True, x, s, iteration, relative
+            growing = growing + 1 if relative > previous else 0
+            if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
+                break
+        return False, x, s, iteration, relative
+
+    def _arclength(self, points: list, report: NewtonReport, tolerance: float,
+                   max_iterations: int, min_length: float, max_newton_steps: int,
+                   progress) -> tuple[float, np.ndarray]:
+        """Pseudo-arclength continuation from the last two converged ``points`` [(s, x), …]
+        until the branch crosses s = 1 (returns (1, x)) or the step or the budget runs out
+        (returns the last converged (s, x), s < 1)."""
+        (s_a, x_a), (s_b, x_b) = points[-2:]
+        length = self._distance(x_b - x_a, s_b - s_a)
+        while report.newton_steps < max_newton_steps:
+            (s_a, x_a), (s_b, x_b) = points[-2:]
+            chord = self._distance(x_b - x_a, s_b - s_a)
+            tangent = ((s_b - s_a) / chord, (x_b - x_a) / chord)
+            guess_s, guess_x = s_b + length * tangent[0], x_b + length * tangent[1]
+            ok, x, s, iterations, relative = self.arclength_newton(
+                guess_x, guess_s, (s_b, x_b), tangent, length, tolerance, max_iterations)
+            report.newton_steps += iterations
+            report.history.append((s, iterations, relative))
+            if progress:
+                progress(f"arclength {length:.3g}: s = {s:.5g} "
+                         f"{'converged' if ok else 'failed'} in {iterations} Newton steps, "
+                         f"residual {relative:.2e}")
+            if ok and s >= 1.0:
+                guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
+                ok_end, x_end, iterations, relative = self.newton(guess, 1.0, tolerance,
+                                                                  max_iterations)
+                report.newton_steps += iterations
+                report.history.append((1.0, iterations, relative))
+                if ok_end:
+                    report.continuation_steps += 1
+                    report.residual = relative
+                    return 1.0, x_end
+                ok = False
+            if ok:
+                if (s - s_b) * (s_b - s_a) < 0:
+                    report.turning_points.append(s_b)
+                points.append((s, x))
+                del points[:-2]
+                report.continuation_steps += 1
+                report.residual = relative
+                if iterations <= 4:
+                    length *= 2.0
+            else:
+                length *= 0.5
+                if length < min_length:
+                    report.message = (f"the arclength continuation stalled at s = {s_b:.4g} "
+                                      f"of the drive (step below {min_length:g})")
+                    return points[-1]
+        report.message = (f"{report.newton_steps} Newton steps spent before the full drive "
+                          f"(reached s = {points[-1][0]:.4g})")
+        return points[-1]
+
     def solve(self, tolerance: float = 1e-10, max_iterations: int = 12,
               first_step: float = 1.0, min_step: float = 1.0 / 1024,
-              max_newton_steps: int = 200,
+              max_newton_steps: int = 300, min_arclength: float = 1e-5,
               progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
         """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
-        first step ``first_step``; each step's initial guess the secant extrapolation of the
-        last two converged states (the last one alone after the first)."""
+        first step ``first_step``; each natural step's initial guess the secant extrapolation
+        of the last two converged states (the last one alone after the first)."""
         start = time.perf_counter()
         report = NewtonReport(status="not_converged")
         s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
+        failures = 0
         while s_done < 1.0:
+            if failures >= 2 and x_done is not None:
+                start_point = previous or (0.0, self._dirichlet(np.zeros_like(x_done), 0.0))
+                s_done, x_done = self._arclength(
+                    [start_point, (s_done, x_done)], report, tolerance, max_iterations,
+                    min_arclength, max_newton_steps, progress)
+                break
             s_try = min(1.0, s_done + step)
             if x_done is None:
                 guess = self.stokes_solution(s_try)
@@ -201,9 +335,11 @@ class SteadyFlow:
                 previous = (s_done, x_done) if x_done is not None else None
                 s_done, x_done, report.residual = s_try, x, relative
                 report.continuation_steps += 1
+                failures = 0
                 if iterations <= 4:
                     step *= 2.0
             else:
+                failures += 1
                 step *= 0.5
                 if step < min_step:
                     report.message = (f"the continuation stalled at s = {s_done:.4g} of the "

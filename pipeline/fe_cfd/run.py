@@ -94,11 +94,12 @@ def build(channel: Channel, level: str, settings: MeshSettings) -> FeRun:
     walls = [("lowerWall", (0, 1), zero), ("upperWall", (0, 1), zero)]
     if channel.flow_rate_m3s is not None:
         flow = SteadyFlow(mesh, nu, [("inlet", (0, 1), inlet_velocity(channel, length,
-                                                                        velocity)), *walls])
+                                                                        velocity)), *walls],
+                          outflow_on="outlet")
     else:
         p0 = channel.pressure_drop_pa / channel.density_kg_m3 / velocity**2
         flow = SteadyFlow(mesh, nu, [("inlet", (1,), zero), *walls],
-                          total_pressure_on="inlet", inlet_p0=p0)
+                          total_pressure_on="inlet", inlet_p0=p0, outflow_on="outlet")
     return FeRun(channel, cm, flow, np.zeros(flow.n_u + flow.n_p),
                  NewtonReport(status="not_run"), length, velocity)
 

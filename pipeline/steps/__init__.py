@@ -25,6 +25,7 @@ if TYPE_CHECKING:  # what the lazy names are (for readers, type checkers and .co
     from pipeline.steps.shapes import reduced_baseline_step  # noqa: F401
     from pipeline.steps.solve import REFERENCES, case_step, solve_step  # noqa: F401
     from pipeline.steps.tables import BFS_COLUMNS, GCI_METRICS, bfs_step  # noqa: F401
+    from pipeline.steps.tables import crosscode_step  # noqa: F401
     from pipeline.steps.tables import gci_rows, gci_step, uncertainty_step  # noqa: F401
     from pipeline.steps.tables import verify_tables  # noqa: F401
 
@@ -38,7 +39,7 @@ _HOMES = {
     "compare": ("compare_step",),
     "fe_cfd": ("fe_solve_step",),
     "tables": ("verify_tables", "gci_rows", "gci_step", "uncertainty_step", "bfs_step",
-               "GCI_METRICS", "BFS_COLUMNS"),
+               "crosscode_step", "GCI_METRICS", "BFS_COLUMNS"),
     "code": ("code_files", "code_digest_step"),
 }
 _HOME_OF = {name: stage for stage, names in _HOMES.items() for name in names}

@@ -75,24 +75,57 @@ def uncertainty_step(comparison_files: list[Path], gci_csv: Path, out_csv: Path,
     tables.write_error_tables(rows, out_csv, out_md, with_uncertainty=True)
 
 
-BFS_COLUMNS = ["channel", "level", "reynolds", "status", "converged", "cells", "iterations",
-               "wall_time_s", "x_r_over_s", "erturk_2008", "error"]
+BFS_COLUMNS = ["channel", "code", "level", "reynolds", "status", "converged", "cells",
+               "iterations", "wall_time_s", "x_r_over_s", "erturk_2008", "error",
+               "convergence", "observed_order", "x_r_extrapolated", "extrapolated_error",
+               "gci_fine"]
 
 
-def bfs_step(channel_files: list[Path], summary_files: list[Path], out_csv: Path,
+def bfs_step(runs: list[tuple[str, Path, Path]], config: dict, out_csv: Path,
              out_md: Path) -> None:
-    """The backward-facing steps' reattachment lengths against Erturk (2008)."""
-    from pipeline.benchmarks import bfs_rows
+    """The backward-facing steps' reattachment lengths against Erturk (2008), a row per
+    ``(code, channel file, summary.json)``, with each code's three-level study where it has
+    one."""
+    from pipeline.benchmarks import attach_grid_convergence, bfs_rows
 
-    rows = bfs_rows(channel_files, summary_files)
+    rows = bfs_rows(runs)
+    factors = gci_settings(config)
+    attach_grid_convergence(rows, factors.safety_factor, factors.fallback_safety_factor)
     tables.write_csv(rows, BFS_COLUMNS, out_csv)
     lines = ["# Laminar backward-facing step (expansion ratio 2) against Erturk (2008)", "",
              "x_r / S: reattachment length of the primary vortex in step heights; error: "
-             "relative to Erturk's. Unconverged runs are marked **NO**.", "",
+             "relative to Erturk's. code: `openfoam` (simpleFoam, SIMPLE) or `fe_newton` "
+             "(finite elements, Newton's method). Where a code ran all three levels: the "
+             "observed order of x_r/S, its Richardson extrapolation and that one's error, and "
+             "the fine level's GCI (Celik et al. 2008). A run that did not converge is marked "
+             "**NO** and has no x_r/S.", "",
              "| " + " | ".join(BFS_COLUMNS) + " |", "|" + "---|" * len(BFS_COLUMNS)]
     for row in rows:
         cells = [tables.fmt(row.get(k)) for k in BFS_COLUMNS]
         if not row["converged"]:
-            cells[0] = f"**{cells[0]}**"
+            cells[BFS_COLUMNS.index("converged")] = "**NO**"
         lines.append("| " + " | ".join(cells) + " |")
     out_md.write_text("\n".join(lines) + "\n")
+
+
+def crosscode_step(channels: dict[str, Path], runs: dict[tuple[str, str, str], Path],
+                   levels: list[str], config: dict, out_csv: Path, out_md: Path) -> None:
+    """The two CFD codes against each other (pipeline.crosscode) on ``channels`` (name ->
+    channel file) at ``levels``; ``runs``: (code, name, level) -> the run's folder (its
+    summary.json and walls.csv), all three levels of both codes for the grid uncertainty."""
+    from pipeline import crosscode
+    from pipeline.post import read_wall_csv
+
+    factors = gci_settings(config)
+    rows = []
+    for name, channel_file in channels.items():
+        channel = load_channel(channel_file)
+        summaries = {(code, lv): json.loads((folder / "summary.json").read_text())
+                     for (code, n, lv), folder in runs.items() if n == name}
+        walls = {(code, lv): read_wall_csv(folder / "walls.csv")
+                 for (code, n, lv), folder in runs.items() if n == name}
+        rows += crosscode.rows_for_channel(channel, summaries, walls, levels,
+                                           factors.safety_factor,
+                                           factors.fallback_safety_factor)
+    tables.write_csv(rows, crosscode.COLUMNS, out_csv)
+    out_md.write_text(crosscode.markdown(rows))

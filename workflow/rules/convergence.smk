@@ -68,20 +68,29 @@ rule model_form_table:
 
 
 rule bfs_table:
-    """The backward-facing steps' reattachment against Erturk (2008) (results/benchmarks/bfs.*)."""
+    """The backward-facing steps' reattachment against Erturk (2008), both CFD codes
+    (results/benchmarks/bfs.*): OpenFOAM at bfs_level, the finite-element code at every level."""
     input:
-        channels=[str(channel_path(n)) for n in config["bfs_channels"]],
-        summaries=expand("results/cfd/{name}/{level}/summary.json",
-                         name=config["bfs_channels"], level=config["bfs_level"]),
+        channels=sorted({str(channel_path(n))
+                         for n in config["bfs_channels"] + config["bfs_fe_channels"]}),
+        openfoam=expand("results/cfd/{name}/{level}/summary.json",
+                        name=config["bfs_channels"], level=config["bfs_level"]),
+        fe=expand("results/fe_cfd/{name}/{level}/summary.json",
+                  name=config["bfs_fe_channels"], level=LEVELS),
         code=code_digest("tables", TABLE_CODE),
     output:
         csv=report("results/benchmarks/bfs.csv", caption="../report/bfs.rst",
                    category="Validation", labels={"table": "backward-facing step vs Erturk"}),
         md="results/benchmarks/bfs.md",
+    params:
+        settings={"gci": config["gci"]},
     log:
         "results/logs/bfs_table.log",
     run:
         with steps.logged(log[0]):
-            steps.bfs_step([Path(f) for f in input.channels],
-                           [Path(f) for f in input.summaries], Path(output.csv),
-                           Path(output.md))
+            runs = [("openfoam", channel_path(n), Path(f"results/cfd/{n}/{config['bfs_level']}"
+                                                      "/summary.json"))
+                    for n in config["bfs_channels"]]
+            runs += [("fe_newton", channel_path(n), Path(f"results/fe_cfd/{n}/{lv}/summary.json"))
+                     for n in config["bfs_fe_channels"] for lv in LEVELS]
+            steps.bfs_step(runs, params.settings, Path(output.csv), Path(output.md))

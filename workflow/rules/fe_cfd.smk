@@ -43,3 +43,34 @@ use rule compare as compare_fe with:
                                 "reference": "fe_newton"}),
     log:
         "results/logs/fe_cfd/{name}/{level}/compare.log",
+
+
+CROSSCODE = list(config["crosscode_channels"])
+
+
+rule crosscode_table:
+    """OpenFOAM against the finite-element code on the laminar channels, each code's grid
+    uncertainty beside the difference (results/crosscode/errors.*)."""
+    input:
+        channels=lambda wildcards: [channel_file_named(n) for n in CROSSCODE],
+        openfoam=expand("results/cfd/{name}/{level}/{file}", name=CROSSCODE, level=LEVELS,
+                        file=["summary.json", "walls.csv"]),
+        fe=expand("results/fe_cfd/{name}/{level}/{file}", name=CROSSCODE, level=LEVELS,
+                  file=["summary.json", "walls.csv"]),
+        code=code_digest("tables", TABLE_CODE),
+    output:
+        csv=report("results/crosscode/errors.csv", caption="../report/crosscode.rst",
+                   category="Error tables", labels={"table": "OpenFOAM vs finite elements"}),
+        md="results/crosscode/errors.md",
+    params:
+        settings={"gci": config["gci"]},
+        levels=list(config["crosscode_levels"]),
+    log:
+        "results/logs/crosscode_table.log",
+    run:
+        with steps.logged(log[0]):
+            runs = {(code, n, lv): Path(f"results/{folder}/{n}/{lv}")
+                    for code, folder in (("openfoam", "cfd"), ("fe_newton", "fe_cfd"))
+                    for n in CROSSCODE for lv in LEVELS}
+            steps.crosscode_step({n: channel_path(n) for n in CROSSCODE}, runs, params.levels,
+                                 params.settings, Path(output.csv), Path(output.md))

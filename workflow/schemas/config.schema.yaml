@@ -72,7 +72,29 @@ properties:
     type: array
     items: {type: string}
     default: [bfs_re100, bfs_re200, bfs_re300, bfs_re400]
-  bfs_level: {enum: [small, medium, fine], default: medium}
+  bfs_level:
+    description: the level of the OpenFOAM runs of `bfs_channels`
+    enum: [small, medium, fine]
+    default: medium
+  bfs_fe_channels:
+    description: >
+      the steps the finite-element Newton code runs at all three levels in `snakemake bfs`
+      (its three-level study of each; Erturk 2008 reports steady solutions to Re 3000)
+    type: array
+    items: {type: string}
+    default: [bfs_re100, bfs_re200, bfs_re300, bfs_re400, bfs_re500, bfs_re600, bfs_re800]
+  crosscode_channels:
+    description: >
+      the laminar channels `snakemake crosscode` runs through both CFD codes at all three
+      levels (results/crosscode/errors.*); ring_tT are the in-vitro ring's shapes
+    type: array
+    items: {type: string}
+    default: [poiseuille, cosine_bump_re100, cosine_bump_re300, ring_t0.0625, ring_t0.1250]
+  crosscode_levels:
+    description: the levels the cross-code table compares at
+    type: array
+    items: {enum: [small, medium, fine]}
+    default: [medium, fine]
   verify_channels:
     description: channels of `snakemake verify`, files in cases/channels/ by name
     type: array
