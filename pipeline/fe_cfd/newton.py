@@ -35,9 +35,10 @@ Prescribed = tuple[str, tuple[int, ...], Callable[[np.ndarray], np.ndarray]]
 
 
 def sparse_solve(matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
-    """A sparse direct solve: Intel MKL's PARDISO (pypardiso) where installed, about ten times
-    faster than SciPy's SuperLU on these saddle-point systems (benchmarks/fe_cfd.py), else
-    SuperLU."""
+    """A sparse direct solve: Intel MKL's PARDISO (pypardiso, in the lock) where installed,
+    else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
+    systems); PARDISO took 0.28 s against SuperLU's 0.73 s on the 14,267 unknowns of the
+    cosine bump at level small."""
     try:
         import pypardiso
     except ImportError:
@@ -305,23 +306,21 @@ class SteadyFlow:
               progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
         """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
         first step ``first_step``; each natural step's initial guess the secant extrapolation
-        of the last two converged states (the last one alone after the first)."""
+        of the last two converged states (the rest state at s = 0 the first of them: a flow
+        scaled with its drive, the prescribed inflow's values already in place)."""
         start = time.perf_counter()
         report = NewtonReport(status="not_converged")
         s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
         failures = 0
         while s_done < 1.0:
             if failures >= 2 and x_done is not None:
-                start_point = previous or (0.0, self._dirichlet(np.zeros_like(x_done), 0.0))
                 s_done, x_done = self._arclength(
-                    [start_point, (s_done, x_done)], report, tolerance, max_iterations,
+                    [previous, (s_done, x_done)], report, tolerance, max_iterations,
                     min_arclength, max_newton_steps, progress)
                 break
             s_try = min(1.0, s_done + step)
             if x_done is None:
                 guess = self.stokes_solution(s_try)
-            elif previous is None:
-                guess = x_done
             else:
                 s_prev, x_prev = previous
                 guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
@@ -332,7 +331,8 @@ class SteadyFlow:
                 progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "
                          f"Newton steps, residual {relative:.2e}")
             if ok:
-                previous = (s_done, x_done) if x_done is not None else None
+                previous = (s_done, x_done if x_done is not None else
+                            self._dirichlet(np.zeros_like(x), 0.0))
                 s_done, x_done, report.residual = s_try, x, relative
                 report.continuation_steps += 1
                 failures = 0
