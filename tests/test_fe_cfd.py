@@ -1,6 +1,8 @@
 """The second CFD code (pipeline/fe_cfd/): its equations against closed-form flows, its
 convergence order, and the laminar step against Erturk (2008)."""
 
+import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -152,3 +154,32 @@ def test_the_laminar_step_at_re_100_reattaches_where_erturk_finds_it():
     assert report.status == "steady"
     x_r = reattachment_length(results, ch)
     assert x_r == pytest.approx(ERTURK_2008_REATTACHMENT_S[100], rel=0.01)
+
+
+@pytest.mark.slow
+def test_both_codes_give_the_re_100_bump_the_same_pressure_drop_and_separation():
+    """The cosine bump at Re 100, level small, through the workflow's own rules for both
+    codes: the pressure drops within 1 % (measured: finite elements 0.31 % below OpenFOAM)
+    and the first separation past the throat within 0.1 minimum gaps (measured 0.02), about
+    the two codes' discretization error at this level (OpenFOAM's medium level moves its
+    pressure drop by 0.02 % and its separation by 0.004 gaps)."""
+    import subprocess
+    import sys
+
+    from pipeline.tables import first_separation_after
+
+    if shutil.which("simpleFoam") is None:
+        pytest.skip("OpenFOAM is not installed")
+    root = CHANNELS.parents[1]
+    targets = [f"results/{folder}/cosine_bump_re100/small/summary.json"
+               for folder in ("cfd", "fe_cfd")]
+    proc = subprocess.run([sys.executable, "-m", "snakemake", *targets, "--cores", "2",
+                           "--config", "threads_per_case=2", "--quiet", "all"], cwd=root,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    foam, fe = (json.loads((root / t).read_text()) for t in targets)
+    assert foam["status"] == "steady" and fe["status"] == "steady"
+    assert fe["pressure_drop_pa"] == pytest.approx(foam["pressure_drop_pa"], rel=0.01)
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    x_fe, x_foam = (first_separation_after(s, ch.x_throat_m) for s in (fe, foam))
+    assert abs(x_fe - x_foam) < 0.1 * ch.min_gap_m

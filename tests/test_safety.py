@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from channel_format import load_channel
 from reduced_model.cli import main
 from reduced_model.io.output import RESULT_MARKER, lock_holder_alive, process_start
 
@@ -258,6 +259,24 @@ def test_a_cfd_result_of_the_wrong_sign_or_outside_validity_is_no_reference():
     assert outside["status"] == "outside_validity" and outside["converged"] is False
     assert judged_validity(channel, {**steady, "pressure_drop_pa": 5.0,
                                      "validity_warnings": []}) == {}
+
+
+def test_a_widening_channel_may_recover_pressure_but_not_more_than_its_kinetic_energy():
+    """The step at Re 500 (inlet 5 mm, outlet 10 mm, 30 mm deep, Q = 1.125e-4 m3/s: U_in =
+    0.75 m/s, U_out = 0.375 m/s): the finite-element code's steady drop of -0.075 Pa is a
+    recovery within rho (U_in^2 - U_out^2) = 0.506 Pa, a result; a rise of 1 Pa is not."""
+    from pipeline.steps import judged_validity
+    from pipeline.steps.post import recoverable_rise_pa
+
+    step = load_channel(Path(__file__).resolve().parents[1] / "cases" / "channels"
+                        / "bfs_re500.yaml")
+    assert recoverable_rise_pa(step, step.flow_rate_m3s) == pytest.approx(
+        1.2 * (0.75**2 - 0.375**2), rel=1e-12)
+    steady = {"status": "steady", "converged": True, "flow_rate_m3s": step.flow_rate_m3s,
+              "validity_warnings": []}
+    assert judged_validity(step, {**steady, "pressure_drop_pa": -0.07483}) == {}
+    assert judged_validity(step, {**steady, "pressure_drop_pa": -1.0})["status"] == "wrong_sign"
+    assert recoverable_rise_pa(_channel(), 1e-4) == 0.0  # a channel that does not widen
 
 
 def test_a_job_dies_with_the_workflow_even_behind_a_shell(tmp_path):

@@ -101,6 +101,7 @@ VERIFICATION_SECTIONS = (
     ("Grid convergence of the reference", "snakemake convergence",
      ["convergence/gci.md"]),
     ("The two CFD references", "snakemake model_form", ["model_form/errors.md"]),
+    ("Code to code", "snakemake crosscode", ["crosscode/errors.md"]),
     ("Validation: the laminar backward-facing step", "snakemake bfs",
      ["benchmarks/bfs.md"]),
     ("The elastic body against closed forms", "make verify",
@@ -122,7 +123,7 @@ VERIFICATION_SECTIONS = (
 #: The calibrated flow model's installed fit, shown in its section.
 CALIBRATION = CALIBRATION_FILE
 #: Long result tables are folded (Material's collapsible admonition).
-FOLDED = {"verify/errors.md", "model_form/errors.md"}
+FOLDED = {"verify/errors.md", "model_form/errors.md", "benchmarks/bfs.md"}
 
 
 def verification_markdown(results: Path, figures: Path, figures_link: str,

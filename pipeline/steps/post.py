@@ -81,16 +81,30 @@ def validity_warnings(channel: Channel, flow_rate_m3s: float | None) -> list[str
     return out
 
 
+def recoverable_rise_pa(channel: Channel, flow_rate_m3s: float) -> float:
+    """The most static pressure a widening channel can recover: ρ (U_in² − U_out²) with U the
+    mean velocities of its end sections, twice the uniform flow's ½ρ(U_in² − U_out²) (the
+    mechanical energy balance, dissipation ≥ 0, with kinetic-energy coefficients up to 2); 0
+    for a channel that does not widen, whose forward flow can only lose pressure. A backward-
+    facing step at Re 500 recovers more than its friction costs: a pressure rise is physics
+    there, not a sign error."""
+    u_in = abs(flow_rate_m3s) / (channel.depth_m * channel.inlet_height_m)
+    u_out = abs(flow_rate_m3s) / (channel.depth_m * channel.outlet_height_m)
+    return max(0.0, channel.density_kg_m3 * (u_in**2 - u_out**2))
+
+
 def judged_validity(channel: Channel, summary: dict) -> dict:
     """A solved run that is no reference whatever its residuals say: a pressure drop of the
-    wrong sign for its flow (flow driven forward by a pressure that rises along it), or a run
+    wrong sign for its flow (flow driven forward by a pressure that rises along it by more
+    than the channel's widening can recover, :func:`recoverable_rise_pa`), or a run
     outside what the models claim (``validity_warnings``). Such a run gets the status
     ``wrong_sign`` or ``outside_validity`` and ``converged`` false, its solver status kept in
     ``solver_status``; every table then marks it and nothing uses it as a reference."""
     if summary.get("status") not in ("steady", "time_averaged"):
         return {}
     q, dp = summary.get("flow_rate_m3s"), summary.get("pressure_drop_pa")
-    if q is not None and dp is not None and q * dp <= 0:
+    if q is not None and dp is not None and q * dp <= 0 and abs(dp) >= recoverable_rise_pa(
+            channel, q):
         return {"solver_status": summary["status"], "status": "wrong_sign", "converged": False,
                 "status_message": f"pressure drop {dp:.4g} Pa for a flow of {q:.4g} m3/s: the "
                 "wrong sign (or zero) for a flow driven by it; not a result"}
