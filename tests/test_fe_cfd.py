@@ -15,7 +15,8 @@ from skfem.helpers import dot, grad
 from channel_format import load_channel
 from pipeline.benchmarks import ERTURK_2008_REATTACHMENT_S, reattachment_length
 from pipeline.fe_cfd.forms import Convection
-from pipeline.fe_cfd.newton import SteadyFlow
+from pipeline.fe_cfd.discrete import SteadyFlow
+from pipeline.fe_cfd.newton import solve
 from pipeline.fe_cfd.run import build, outputs
 from pipeline.settings import mesh_settings
 
@@ -79,7 +80,7 @@ def kovasznay_errors(n: int) -> tuple[float, float, int]:
     corner = np.array([-0.5, -0.5])
     flow = SteadyFlow(mesh, 1 / KOVASZNAY_RE, [("all", (0, 1), kovasznay_velocity)],
                       pin_pressure=(corner, float(kovasznay_pressure(corner))))
-    state, report = flow.solve()
+    state, report = solve(flow)
     assert report.status == "steady", report
     uh = flow.u_basis.interpolate(flow.velocity(state))
     ph = flow.p_basis.interpolate(flow.pressure(state))
@@ -116,7 +117,7 @@ def test_plane_poiseuille_flow_is_exact_to_round_off(tmp_path):
     dp = 12 mu Q L / (w h^3) (0.243 Pa here) and Q to round-off."""
     ch = channel(tmp_path)
     run = build(ch, "small", mesh_settings({}))
-    run.state, report = run.flow.solve()
+    run.state, report = solve(run.flow)
     results, _ = outputs(run)
     mu = ch.density_kg_m3 * ch.kinematic_viscosity_m2_s
     exact = 12 * mu * ch.flow_rate_m3s * (ch.x_outlet - ch.x_inlet) / (ch.depth_m
@@ -134,7 +135,7 @@ def test_a_total_pressure_inlet_drives_the_poiseuille_flow_of_its_drop(tmp_path)
     dp = 1e-5
     ch = channel(tmp_path, flow_rate_m3s=None, pressure_drop_pa=dp)
     run = build(ch, "small", mesh_settings({}))
-    run.state, report = run.flow.solve()
+    run.state, report = solve(run.flow)
     results, _ = outputs(run)
     mu = ch.density_kg_m3 * ch.kinematic_viscosity_m2_s
     length = (ch.x_outlet - ch.x_inlet) + 10 * ch.min_gap_m
@@ -149,7 +150,7 @@ def test_the_laminar_step_at_re_100_reattaches_where_erturk_finds_it():
     1 % at level small (measured -0.12 %)."""
     ch = load_channel(CHANNELS / "bfs_re100.yaml")
     run = build(ch, "small", mesh_settings({}))
-    run.state, report = run.flow.solve()
+    run.state, report = solve(run.flow)
     results, _ = outputs(run)
     assert report.status == "steady"
     x_r = reattachment_length(results, ch)

@@ -1,5 +1,5 @@
-"""Newton's method with continuation for the steady Navier–Stokes equations of :mod:`.forms`
-on a triangular mesh (Taylor–Hood P2–P1).
+"""Newton's method with continuation for the discretized steady Navier–Stokes equations
+(:class:`.discrete.SteadyFlow`).
 
 The drive (the prescribed inflow's size, or the inlet's total pressure) is scaled by s, from a
 Stokes solution up to s = 1. Natural-parameter continuation first: each step a Newton solve
@@ -24,26 +24,8 @@ from typing import Callable
 
 import numpy as np
 from scipy import sparse
-from scipy.sparse.linalg import splu
-from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis, MeshTri
 
-from pipeline.fe_cfd import forms
-
-#: A velocity prescribed on a boundary: (boundary name, components (0 = x, 1 = y), the
-#: values at points ``x`` of shape (2, N) as an array (2, N), for a drive scale of 1).
-Prescribed = tuple[str, tuple[int, ...], Callable[[np.ndarray], np.ndarray]]
-
-
-def sparse_solve(matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
-    """A sparse direct solve: Intel MKL's PARDISO (pypardiso, in the lock) where installed,
-    else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
-    systems); PARDISO took 0.28 s against SuperLU's 0.73 s on the 14,267 unknowns of the
-    cosine bump at level small."""
-    try:
-        import pypardiso
-    except ImportError:
-        return splu(sparse.csc_matrix(matrix)).solve(rhs)
-    return pypardiso.spsolve(sparse.csr_matrix(matrix), rhs)
+from pipeline.fe_cfd.discrete import SteadyFlow, sparse_solve
 
 
 @dataclass
@@ -59,303 +41,181 @@ class NewtonReport:
     history: list = field(default_factory=list)  # (s, Newton iterations, relative residual)
 
 
-class SteadyFlow:
-    """Taylor–Hood P2–P1 discretization of :mod:`.forms` on ``mesh`` with viscosity ``nu``
-    (1/Re), velocities ``prescribed`` on boundaries, a total pressure ``inlet_p0`` on the
-    boundary named ``total_pressure_on`` (if any), and the pressure pinned at one node to
-    ``pin_pressure`` (for a problem whose velocity is prescribed everywhere), and the
-    directional do-nothing condition of :mod:`.forms` on the boundary named ``outflow_on``
-    (if any; elsewhere a free boundary is do-nothing)."""
 
-    def __init__(self, mesh: MeshTri, nu: float, prescribed: list[Prescribed],
-                 total_pressure_on: str | None = None, inlet_p0: float = 0.0,
-                 pin_pressure: tuple[np.ndarray, float] | None = None,
-                 outflow_on: str | None = None):
-        self.mesh, self.nu = mesh, float(nu)
-        self.u_basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=4)
-        self.p_basis = Basis(mesh, ElementTriP1(), intorder=4)
-        self.n_u, self.n_p = self.u_basis.N, self.p_basis.N
-        viscous = forms.viscous.assemble(self.u_basis)
-        div = forms.divergence.assemble(self.u_basis, self.p_basis)
-        self.stokes = sparse.bmat([[self.nu * viscous, div.T], [div, None]], format="csr")
-        self.convection = forms.Convection(self.u_basis)
-        self.inlet_basis = None
-        if total_pressure_on is not None:
-            self.inlet_basis = FacetBasis(mesh, self.u_basis.elem,
-                                          facets=mesh.boundaries[total_pressure_on],
-                                          intorder=4)
-        self.inlet_p0 = float(inlet_p0)
-        self.outlet_basis = None
-        if outflow_on is not None:
-            self.outlet_basis = FacetBasis(mesh, self.u_basis.elem,
-                                           facets=mesh.boundaries[outflow_on], intorder=4)
-        self.fixed, self.fixed_values = self._fixed(prescribed, pin_pressure)
-        self.free = np.setdiff1d(np.arange(self.n_u + self.n_p), self.fixed)
-        keep = np.ones(self.n_u + self.n_p)
-        keep[self.fixed] = 0.0
-        self._keep, self._pin = sparse.diags(keep), sparse.diags(1.0 - keep)
+def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iterations: int
+           ) -> tuple[bool, np.ndarray, int, float]:
+    """Newton's method at drive s from ``x``: (converged, state, iterations, relative
+    residual). It gives up early once the residual has grown in two iterations running
+    (outside Newton's basin: a shorter continuation step is cheaper than more
+    iterations)."""
+    x = flow.with_prescribed(x, s)
+    scale = flow.reference_norm(s)
+    r = flow.residual(x, s)
+    relative = float(np.linalg.norm(r[flow.free])) / scale
+    growing = 0
+    for iteration in range(1, max_iterations + 1):
+        x += flow.solve_free(flow.jacobian(x), -r)
+        r = flow.residual(x, s)
+        previous, relative = relative, float(np.linalg.norm(r[flow.free])) / scale
+        if relative <= tolerance:
+            return True, x, iteration, relative
+        growing = growing + 1 if relative > previous else 0
+        if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
+            return False, x, iteration, relative
+    return False, x, max_iterations, relative
 
-    def _fixed(self, prescribed, pin_pressure):
-        dofs, values = [], []
-        for name, components, values_at in prescribed:
-            view = self.u_basis.get_dofs(self.mesh.boundaries[name])
-            for c in components:
-                d = view.all([f"u^{c + 1}"])
-                dofs.append(d)
-                values.append(values_at(self.u_basis.doflocs[:, d])[c])
-        if pin_pressure is not None:
-            point, value = pin_pressure
-            node = int(np.argmin(np.linalg.norm(self.mesh.p - np.asarray(point)[:, None],
-                                                axis=0)))
-            dofs.append(np.array([self.n_u + node]))
-            values.append(np.array([value]))
-        dofs, values = np.concatenate(dofs), np.concatenate(values)
-        first = np.unique(dofs, return_index=True)[1]  # a corner shared by two boundaries
-        return dofs[first], values[first]
+def distance(dx: np.ndarray, ds: float) -> float:
+    """The arclength metric: ‖(δx, δs)‖ = √(|δx|²/N + δs²), N the number of unknowns
+    (velocities of order 1 in these units, so the state and the drive weigh alike)."""
+    return float(np.sqrt(dx @ dx / dx.size + ds * ds))
 
-    def velocity(self, x: np.ndarray) -> np.ndarray:
-        return x[:self.n_u]
+def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
+                     tangent: tuple[float, np.ndarray], length: float, tolerance: float,
+                     max_iterations: int) -> tuple[bool, np.ndarray, float, int, float]:
+    """Newton's method on the extended system R(x, s) = 0 (the prescribed values
+    x_f = s g on the fixed rows) and ṫₓ·(x − x₀)/N + ṫₛ (s − s₀) = ``length``, from
+    (x, s): (converged, x, s, iterations, relative residual). The bordered matrix
+    [[∂R/∂x, ∂R/∂s], [ṫₓᵀ/N, ṫₛ]] stays regular at a fold, where ∂R/∂x is singular."""
+    (s0, x0), (ts, tx) = anchor, tangent
+    n = x.size
+    g = np.zeros(n)
+    g[flow.fixed] = flow.fixed_values
+    fixed_rows = np.zeros(n, dtype=bool)
+    fixed_rows[flow.fixed] = True
+    x = x.copy()
 
-    def pressure(self, x: np.ndarray) -> np.ndarray:
-        return x[self.n_u:]
+    def extended(x, s):
+        r = flow.residual(x, s)
+        r[fixed_rows] = x[fixed_rows] - s * g[fixed_rows]
+        return r, float(tx @ (x - x0) / n + ts * (s - s0) - length)
 
-    def residual(self, x: np.ndarray, s: float) -> np.ndarray:
-        r = self.stokes @ x
-        r[:self.n_u] += self.convection.residual(self.velocity(x))
-        if self.inlet_basis is not None:
-            w = self.inlet_basis.interpolate(self.velocity(x))
-            r[:self.n_u] += forms.total_pressure_residual.assemble(
-                self.inlet_basis, w=w, p0=s * self.inlet_p0)
-        if self.outlet_basis is not None:
-            w = self.outlet_basis.interpolate(self.velocity(x))
-            r[:self.n_u] += forms.backflow_residual.assemble(self.outlet_basis, w=w)
-        return r
-
-    def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
-        block = self.convection.jacobian(self.velocity(x))
-        if self.inlet_basis is not None:
-            w = self.inlet_basis.interpolate(self.velocity(x))
-            block = block + forms.total_pressure_jacobian.assemble(self.inlet_basis, w=w)
-        if self.outlet_basis is not None:
-            w = self.outlet_basis.interpolate(self.velocity(x))
-            block = block + forms.backflow_jacobian.assemble(self.outlet_basis, w=w)
-        return (self.stokes + sparse.block_diag(
-            (block, sparse.csr_matrix((self.n_p, self.n_p))), format="csr")).tocsr()
-
-    def drive_derivative(self, x: np.ndarray) -> np.ndarray:
-        """∂R/∂s at fixed x: the total pressure's ∫ p̂₀ v·n ds (the residual is linear in
-        it); zero for a prescribed flow, whose drive enters through the fixed values."""
-        out = np.zeros(self.n_u + self.n_p)
-        if self.inlet_basis is not None:
-            w = self.inlet_basis.interpolate(self.velocity(x))
-            out[:self.n_u] = (
-                forms.total_pressure_residual.assemble(self.inlet_basis, w=w, p0=self.inlet_p0)
-                - forms.total_pressure_residual.assemble(self.inlet_basis, w=w, p0=0.0))
-        return out
-
-    def stokes_solution(self, s: float) -> np.ndarray:
-        """The Stokes flow (no convective term) at drive s: the continuation's start."""
-        x = self._dirichlet(np.zeros(self.n_u + self.n_p), s)
-        rhs = -(self.stokes @ x)
-        if self.inlet_basis is not None:
-            zero = self.inlet_basis.interpolate(np.zeros(self.n_u))
-            rhs[:self.n_u] -= forms.total_pressure_residual.assemble(
-                self.inlet_basis, w=zero, p0=s * self.inlet_p0)
-        x[self.free] = self._solve_free(self.stokes, rhs)[self.free]
-        return x
-
-    def _dirichlet(self, x: np.ndarray, s: float) -> np.ndarray:
-        """``x`` with its prescribed velocities at drive s (a prescribed flow scales with s;
-        the tangential zero of a total-pressure inlet and the walls' zero do not change)."""
-        x = x.copy()
-        x[self.fixed] = s * self.fixed_values
-        return x
-
-    def _solve_free(self, matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
-        """The solution of ``matrix`` δ = ``rhs`` over the free unknowns, δ = 0 on the fixed
-        ones (their rows replaced by the identity's)."""
-        system = (self._keep @ matrix + self._pin).tocsr()
-        return sparse_solve(system, rhs * self._keep.diagonal())
-
-    def reference_norm(self, s: float) -> float:
-        """The residual's norm (free unknowns) of the zero field at drive s."""
-        r = self.residual(self._dirichlet(np.zeros(self.n_u + self.n_p), s), s)
-        return float(np.linalg.norm(r[self.free])) or 1.0
-
-    def newton(self, x: np.ndarray, s: float, tolerance: float, max_iterations: int
-               ) -> tuple[bool, np.ndarray, int, float]:
-        """Newton's method at drive s from ``x``: (converged, state, iterations, relative
-        residual). It gives up early once the residual has grown in two iterations running
-        (outside Newton's basin: a shorter continuation step is cheaper than more
-        iterations)."""
-        x = self._dirichlet(x, s)
-        scale = self.reference_norm(s)
-        r = self.residual(x, s)
-        relative = float(np.linalg.norm(r[self.free])) / scale
-        growing = 0
-        for iteration in range(1, max_iterations + 1):
-            x += self._solve_free(self.jacobian(x), -r)
-            r = self.residual(x, s)
-            previous, relative = relative, float(np.linalg.norm(r[self.free])) / scale
-            if relative <= tolerance:
-                return True, x, iteration, relative
-            growing = growing + 1 if relative > previous else 0
-            if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
-                return False, x, iteration, relative
-        return False, x, max_iterations, relative
-
-    def _distance(self, dx: np.ndarray, ds: float) -> float:
-        """The arclength metric: ‖(δx, δs)‖ = √(|δx|²/N + δs²), N the number of unknowns
-        (velocities of order 1 in these units, so the state and the drive weigh alike)."""
-        return float(np.sqrt(dx @ dx / dx.size + ds * ds))
-
-    def arclength_newton(self, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
-                         tangent: tuple[float, np.ndarray], length: float, tolerance: float,
-                         max_iterations: int) -> tuple[bool, np.ndarray, float, int, float]:
-        """Newton's method on the extended system R(x, s) = 0 (the prescribed values
-        x_f = s g on the fixed rows) and ṫₓ·(x − x₀)/N + ṫₛ (s − s₀) = ``length``, from
-        (x, s): (converged, x, s, iterations, relative residual). The bordered matrix
-        [[∂R/∂x, ∂R/∂s], [ṫₓᵀ/N, ṫₛ]] stays regular at a fold, where ∂R/∂x is singular."""
-        (s0, x0), (ts, tx) = anchor, tangent
-        n = x.size
-        g = np.zeros(n)
-        g[self.fixed] = self.fixed_values
-        fixed_rows = np.zeros(n, dtype=bool)
-        fixed_rows[self.fixed] = True
-        x = x.copy()
-
-        def extended(x, s):
-            r = self.residual(x, s)
-            r[fixed_rows] = x[fixed_rows] - s * g[fixed_rows]
-            return r, float(tx @ (x - x0) / n + ts * (s - s0) - length)
-
+    r, arc = extended(x, s)
+    relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)
+    growing = 0
+    for iteration in range(1, max_iterations + 1):
+        column = flow.drive_derivative(x)
+        column[fixed_rows] = -g[fixed_rows]
+        matrix = sparse.bmat([[flow.free_system(flow.jacobian(x)), column[:, None]],
+                              [tx[None, :] / n, np.array([[ts]])]], format="csr")
+        step = sparse_solve(matrix, -np.append(r, arc))
+        x, s = x + step[:n], s + float(step[n])
         r, arc = extended(x, s)
-        relative = float(np.linalg.norm(r[self.free])) / self.reference_norm(s)
-        growing = 0
-        for iteration in range(1, max_iterations + 1):
-            column = self.drive_derivative(x)
-            column[fixed_rows] = -g[fixed_rows]
-            matrix = sparse.bmat([[self._keep @ self.jacobian(x) + self._pin, column[:, None]],
-                                  [tx[None, :] / n, np.array([[ts]])]], format="csr")
-            step = sparse_solve(matrix, -np.append(r, arc))
-            x, s = x + step[:n], s + float(step[n])
-            r, arc = extended(x, s)
-            previous = relative
-            relative = float(np.linalg.norm(r[self.free])) / self.reference_norm(s)
-            if relative <= tolerance and np.max(np.abs(r[fixed_rows]), initial=0.0) <= 1e-12:
-                return True, x, s, iteration, relative
-            growing = growing + 1 if relative > previous else 0
-            if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
-                break
-        return False, x, s, iteration, relative
+        previous = relative
+        relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)
+        if relative <= tolerance and np.max(np.abs(r[fixed_rows]), initial=0.0) <= 1e-12:
+            return True, x, s, iteration, relative
+        growing = growing + 1 if relative > previous else 0
+        if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
+            break
+    return False, x, s, iteration, relative
 
-    def _arclength(self, points: list, report: NewtonReport, tolerance: float,
-                   max_iterations: int, min_length: float, max_newton_steps: int,
-                   progress) -> tuple[float, np.ndarray]:
-        """Pseudo-arclength continuation from the last two converged ``points`` [(s, x), …]
-        until the branch crosses s = 1 (returns (1, x)) or the step or the budget runs out
-        (returns the last converged (s, x), s < 1)."""
+def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: float,
+               max_iterations: int, min_length: float, max_newton_steps: int,
+               progress) -> tuple[float, np.ndarray]:
+    """Pseudo-arclength continuation from the last two converged ``points`` [(s, x), …]
+    until the branch crosses s = 1 (returns (1, x)) or the step or the budget runs out
+    (returns the last converged (s, x), s < 1)."""
+    (s_a, x_a), (s_b, x_b) = points[-2:]
+    length = distance(x_b - x_a, s_b - s_a)
+    while report.newton_steps < max_newton_steps:
         (s_a, x_a), (s_b, x_b) = points[-2:]
-        length = self._distance(x_b - x_a, s_b - s_a)
-        while report.newton_steps < max_newton_steps:
-            (s_a, x_a), (s_b, x_b) = points[-2:]
-            chord = self._distance(x_b - x_a, s_b - s_a)
-            tangent = ((s_b - s_a) / chord, (x_b - x_a) / chord)
-            guess_s, guess_x = s_b + length * tangent[0], x_b + length * tangent[1]
-            ok, x, s, iterations, relative = self.arclength_newton(
-                guess_x, guess_s, (s_b, x_b), tangent, length, tolerance, max_iterations)
+        chord = distance(x_b - x_a, s_b - s_a)
+        tangent = ((s_b - s_a) / chord, (x_b - x_a) / chord)
+        guess_s, guess_x = s_b + length * tangent[0], x_b + length * tangent[1]
+        ok, x, s, iterations, relative = arclength_newton(
+            flow, guess_x, guess_s, (s_b, x_b), tangent, length, tolerance, max_iterations)
+        report.newton_steps += iterations
+        report.history.append((s, iterations, relative))
+        if progress:
+            progress(f"arclength {length:.3g}: s = {s:.5g} "
+                     f"{'converged' if ok else 'failed'} in {iterations} Newton steps, "
+                     f"residual {relative:.2e}")
+        if ok and s >= 1.0:
+            guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
+            ok_end, x_end, iterations, relative = newton(flow, guess, 1.0, tolerance,
+                                                              max_iterations)
             report.newton_steps += iterations
-            report.history.append((s, iterations, relative))
-            if progress:
-                progress(f"arclength {length:.3g}: s = {s:.5g} "
-                         f"{'converged' if ok else 'failed'} in {iterations} Newton steps, "
-                         f"residual {relative:.2e}")
-            if ok and s >= 1.0:
-                guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
-                ok_end, x_end, iterations, relative = self.newton(guess, 1.0, tolerance,
-                                                                  max_iterations)
-                report.newton_steps += iterations
-                report.history.append((1.0, iterations, relative))
-                if ok_end:
-                    report.continuation_steps += 1
-                    report.residual = relative
-                    return 1.0, x_end
-                ok = False
-            if ok:
-                if (s - s_b) * (s_b - s_a) < 0:
-                    report.turning_points.append(s_b)
-                points.append((s, x))
-                del points[:-2]
+            report.history.append((1.0, iterations, relative))
+            if ok_end:
                 report.continuation_steps += 1
                 report.residual = relative
-                if iterations <= 4:
-                    length *= 2.0
-            else:
-                length *= 0.5
-                if length < min_length:
-                    report.message = (f"the arclength continuation stalled at s = {s_b:.4g} "
-                                      f"of the drive (step below {min_length:g})")
-                    return points[-1]
-        report.message = (f"{report.newton_steps} Newton steps spent before the full drive "
-                          f"(reached s = {points[-1][0]:.4g})")
-        return points[-1]
+                return 1.0, x_end
+            ok = False
+        if ok:
+            if (s - s_b) * (s_b - s_a) < 0:
+                report.turning_points.append(s_b)
+            points.append((s, x))
+            del points[:-2]
+            report.continuation_steps += 1
+            report.residual = relative
+            if iterations <= 4:
+                length *= 2.0
+        else:
+            length *= 0.5
+            if length < min_length:
+                report.message = (f"the arclength continuation stalled at s = {s_b:.4g} "
+                                  f"of the drive (step below {min_length:g})")
+                return points[-1]
+    report.message = (f"{report.newton_steps} Newton steps spent before the full drive "
+                      f"(reached s = {points[-1][0]:.4g})")
+    return points[-1]
 
-    def solve(self, tolerance: float = 1e-10, max_iterations: int = 12,
-              first_step: float = 1.0, min_step: float = 1.0 / 1024,
-              max_newton_steps: int = 300, min_arclength: float = 1e-5,
-              progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
-        """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
-        first step ``first_step``; each natural step's initial guess the secant extrapolation
-        of the last two converged states (the rest state at s = 0 the first of them: a flow
-        scaled with its drive, the prescribed inflow's values already in place)."""
-        start = time.perf_counter()
-        report = NewtonReport(status="not_converged")
-        s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
-        failures = 0
-        while s_done < 1.0:
-            if failures >= 2 and x_done is not None:
-                s_done, x_done = self._arclength(
-                    [previous, (s_done, x_done)], report, tolerance, max_iterations,
-                    min_arclength, max_newton_steps, progress)
+def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
+          first_step: float = 1.0, min_step: float = 1.0 / 1024,
+          max_newton_steps: int = 300, min_arclength: float = 1e-5,
+          progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
+    """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
+    first step ``first_step``; each natural step's initial guess the secant extrapolation
+    of the last two converged states (the rest state at s = 0 the first of them: a flow
+    scaled with its drive, the prescribed inflow's values already in place)."""
+    start = time.perf_counter()
+    report = NewtonReport(status="not_converged")
+    s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
+    failures = 0
+    while s_done < 1.0:
+        if failures >= 2 and x_done is not None:
+            s_done, x_done = arclength(flow, [previous, (s_done, x_done)], report, tolerance,
+                                       max_iterations, min_arclength, max_newton_steps,
+                                       progress)
+            break
+        s_try = min(1.0, s_done + step)
+        if x_done is None:
+            guess = flow.stokes_solution(s_try)
+        else:
+            s_prev, x_prev = previous
+            guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
+        ok, x, iterations, relative = newton(flow, guess, s_try, tolerance, max_iterations)
+        report.newton_steps += iterations
+        report.history.append((s_try, iterations, relative))
+        if progress:
+            progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "
+                     f"Newton steps, residual {relative:.2e}")
+        if ok:
+            previous = (s_done, x_done if x_done is not None else
+                        flow.with_prescribed(np.zeros_like(x), 0.0))
+            s_done, x_done, report.residual = s_try, x, relative
+            report.continuation_steps += 1
+            failures = 0
+            if iterations <= 4:
+                step *= 2.0
+        else:
+            failures += 1
+            step *= 0.5
+            if step < min_step:
+                report.message = (f"the continuation stalled at s = {s_done:.4g} of the "
+                                  f"drive: Newton failed at s = {s_try:.4g} with steps "
+                                  f"down to {min_step:g}")
                 break
-            s_try = min(1.0, s_done + step)
-            if x_done is None:
-                guess = self.stokes_solution(s_try)
-            else:
-                s_prev, x_prev = previous
-                guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
-            ok, x, iterations, relative = self.newton(guess, s_try, tolerance, max_iterations)
-            report.newton_steps += iterations
-            report.history.append((s_try, iterations, relative))
-            if progress:
-                progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "
-                         f"Newton steps, residual {relative:.2e}")
-            if ok:
-                previous = (s_done, x_done if x_done is not None else
-                            self._dirichlet(np.zeros_like(x), 0.0))
-                s_done, x_done, report.residual = s_try, x, relative
-                report.continuation_steps += 1
-                failures = 0
-                if iterations <= 4:
-                    step *= 2.0
-            else:
-                failures += 1
-                step *= 0.5
-                if step < min_step:
-                    report.message = (f"the continuation stalled at s = {s_done:.4g} of the "
-                                      f"drive: Newton failed at s = {s_try:.4g} with steps "
-                                      f"down to {min_step:g}")
-                    break
-            if report.newton_steps >= max_newton_steps and s_done < 1.0:
-                report.message = (f"{report.newton_steps} Newton steps spent before the full "
-                                  f"drive (reached s = {s_done:.4g})")
-                break
-        report.drive_reached = s_done
-        if s_done >= 1.0:
-            report.status = "steady"
-        elif x_done is None:
-            report.status = "diverged"
-            report.message = report.message or "no drive value converged"
-        report.wall_time_s = time.perf_counter() - start
-        return (x_done if x_done is not None else self._dirichlet(
-            np.zeros(self.n_u + self.n_p), 0.0)), report
+        if report.newton_steps >= max_newton_steps and s_done < 1.0:
+            report.message = (f"{report.newton_steps} Newton steps spent before the full "
+                              f"drive (reached s = {s_done:.4g})")
+            break
+    report.drive_reached = s_done
+    if s_done >= 1.0:
+        report.status = "steady"
+    elif x_done is None:
+        report.status = "diverged"
+        report.message = report.message or "no drive value converged"
+    report.wall_time_s = time.perf_counter() - start
+    return (x_done if x_done is not None else flow.with_prescribed(
+        np.zeros(flow.n_u + flow.n_p), 0.0)), report

@@ -21,7 +21,8 @@ from skfem import ElementTriP1, FacetBasis, MeshTri
 
 from channel_format import Channel
 from pipeline.fe_cfd.mesh import ChannelMesh, channel_mesh
-from pipeline.fe_cfd.newton import NewtonReport, SteadyFlow
+from pipeline.fe_cfd.discrete import SteadyFlow
+from pipeline.fe_cfd.newton import NewtonReport
 from pipeline.foam.case import sizing_flow_rate
 from pipeline.post import profile_of_faces, wall_summary
 from pipeline.settings import MeshSettings

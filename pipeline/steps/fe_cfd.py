@@ -12,7 +12,7 @@ import numpy as np
 
 from channel_format import load_channel
 from pipeline.blocks import NotBlockable
-from pipeline.fe_cfd.newton import NewtonReport
+from pipeline.fe_cfd.newton import NewtonReport, solve
 from pipeline.fe_cfd.run import FeRun, build, first_drive_step, outputs
 from pipeline.post import write_wall_csv
 from pipeline.settings import mesh_settings
@@ -55,9 +55,8 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
                         "mesh": {"cells": run.mesh.cells, "representative_size_m": float(
                             np.sqrt(_area(run) / run.mesh.cells)), "sizes_m": {}}})
         try:
-            run.state, report = run.flow.solve(tolerance=tolerance,
-                                               first_step=first_drive_step(channel),
-                                               progress=print)
+            run.state, report = solve(run.flow, tolerance=tolerance,
+                                      first_step=first_drive_step(channel), progress=print)
         except Exception as exc:  # a singular or failed linear solve: a failure, no crash
             traceback.print_exc()
             report = NewtonReport(status="diverged", message=f"{type(exc).__name__}: {exc}")
