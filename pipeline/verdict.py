@@ -15,8 +15,12 @@ uncertainty u at that channel:
 - ``fail``: |e| > a and |e| > u.
 
 The reference's uncertainty u combines, in quadrature, its grid uncertainty (the three-grid
-study's at the row's level where it ran, else the two-grid estimate below) and the spread of
-its two models (2D kOmegaSST against 2D laminar time-averaged) where that was measured.
+study's at the row's level where it ran, else the two-grid estimate below), the spread of
+its two models (2D kOmegaSST against 2D laminar time-averaged) where that was measured, and
+its code uncertainty on the laminar channels where ``snakemake crosscode`` ran: the
+difference between OpenFOAM and the finite-element Newton code at the row's level (flow
+rate, or the pressure drop where the flow is prescribed, as for the grid uncertainty; the
+separation point in gaps; the wall pressure's RMS over dp).
 
 Two-grid estimate (Roache 1998, the GCI on two grids): u = Fs |phi_level - phi_coarser| /
 (r^p - 1), with r = 2 (every cell halves from one level to the next), p = 2 (the formal order
@@ -200,6 +204,25 @@ def model_form_spreads(rows: list[dict]) -> dict[str, dict]:
     return out
 
 
+def code_differences(rows: list[dict], level: str, prescribed_flow: dict[str, bool]
+                     ) -> dict[str, dict]:
+    """Per channel, the two CFD codes' difference at ``level`` (results/crosscode/
+    errors.csv) as an uncertainty of the reference: |Δp difference| where the channel
+    prescribes its flow (``prescribed_flow``), else |flow-rate difference|."""
+    out = {}
+    for row in rows:
+        if row.get("level") != level:
+            continue
+        flow = _number(row.get("pressure_drop_diff" if prescribed_flow.get(row["channel"])
+                               else "flow_rate_diff"))
+        sep, wall = _number(row.get("separation_diff")), _number(
+            row.get("wall_pressure_rms_diff"))
+        out[row["channel"]] = {"flow_rate": abs(flow) if flow is not None else None,
+                               "separation": abs(sep) if sep is not None else None,
+                               "wall_pressure": wall}
+    return out
+
+
 def combined(*parts: float | None) -> float | None:
     """Root sum of squares of the known parts; None if none is known."""
     known = [p for p in parts if p is not None]
@@ -232,8 +255,9 @@ class Judged:
 
 
 def judge(rows: list[dict], aims: list[Aim], uncertainty: dict[str, dict],
-          spread: dict[str, dict]) -> list[Judged]:
+          spread: dict[str, dict], code: dict[str, dict] | None = None) -> list[Judged]:
     """Every (channel, flow model, aim) of the error rows, judged."""
+    code = code or {}
     out = []
     for row in rows:
         channel = row["channel"]
@@ -242,7 +266,8 @@ def judge(rows: list[dict], aims: list[Aim], uncertainty: dict[str, dict],
             u = None
             if kind:
                 u = combined(uncertainty.get(channel, {}).get(kind),
-                             spread.get(channel, {}).get(kind))
+                             spread.get(channel, {}).get(kind),
+                             code.get(channel, {}).get(kind))
             error = _number(row.get(aim.column))
             out.append(Judged(channel, row["flow_model"], aim, error, u,
                               cell_verdict(error, aim.limit, u, _true(row.get("converged")))))
@@ -413,13 +438,17 @@ def envelope_lines(envelope_rows: list[dict], aims: list[Aim]) -> list[str]:
 def verdict_markdown(rows: list[dict], aims: list[Aim], groups: list[dict],
                      uncertainty: dict[str, dict], spread: dict[str, dict],
                      collapse: tuple[list[dict], float] | None = None,
-                     envelope_rows: list[dict] | None = None, level: str = "") -> str:
-    judged = judge(rows, aims, uncertainty, spread)
+                     envelope_rows: list[dict] | None = None, level: str = "",
+                     code: dict[str, dict] | None = None) -> str:
+    code = code or {}
+    judged = judge(rows, aims, uncertainty, spread, code)
     channels = list(dict.fromkeys(r["channel"] for r in rows))
     meta = {r["channel"]: r for r in rows}
     sources = {c: uncertainty.get(c, {}).get("source", "none") for c in channels}
     if spread:
         sources = {c: s + (" + model form" if c in spread else "") for c, s in sources.items()}
+    if code:
+        sources = {c: s + (" + code" if c in code else "") for c, s in sources.items()}
     lines = ["# Verdict: which reduced flow model to trust where", "",
              f"Every reduced flow model against the CFD reference at level {level or '?'} "
              "(`results/verify/errors.csv`), each error judged against its aim "
@@ -428,7 +457,9 @@ def verdict_markdown(rows: list[dict], aims: list[Aim], groups: list[dict],
              "answer from that model; **bold**: the line's smallest error. The reference "
              "uncertainty is its grid uncertainty (two-grid: this level against the next "
              "coarser, Fs = 3, p = 2; three-grid where `snakemake convergence` ran) combined "
-             "with the spread of its two models where `snakemake model_form` ran.", "",
+             "with the spread of its two models where `snakemake model_form` ran and the "
+             "difference of its two codes (OpenFOAM, finite elements) where `snakemake "
+             "crosscode` ran.", "",
              "## Aims", "", "| use | aim | meaning |", "|---|---|---|"]
     lines += [f"| {a.name} | {a.bar} | {a.meaning} |" for a in aims]
     lines += ["", "## Which model where", ""]
@@ -465,9 +496,11 @@ def verdict_step(errors_csv: Path, channel_files: dict[str, Path],
                  level_walls: dict[str, Path] | None = None,
                  coarser_walls: dict[str, Path] | None = None, gci_csv: Path | None = None,
                  model_form_csv: Path | None = None, collapse_csv: Path | None = None,
-                 envelope_csv: Path | None = None) -> None:
+                 envelope_csv: Path | None = None, crosscode_csv: Path | None = None
+                 ) -> None:
     """results/verify/verdict.md and verdict.csv from the verification table and what the
-    config's ``verdict_with`` adds (grid study, model-form spread, collapse, envelope)."""
+    config's ``verdict_with`` adds (grid study, model-form spread, code difference, collapse,
+    envelope)."""
     from channel_format import load_channel
     from pipeline.post import read_wall_csv
 
@@ -494,9 +527,14 @@ def verdict_step(errors_csv: Path, channel_files: dict[str, Path],
         collapse = (read_csv(collapse_csv),
                     initial_gap(Path(coupled["case"]), coupled.get("overrides", ())))
     envelope_rows = read_csv(envelope_csv) if envelope_csv else None
+    code = {}
+    if crosscode_csv:
+        prescribed = {name: load_channel(f).flow_rate_m3s is not None
+                      for name, f in channel_files.items()}
+        code = code_differences(read_csv(crosscode_csv), config["verify_level"], prescribed)
     text = verdict_markdown(rows, aims, config["verdict_groups"], uncertainty, spread,
-                            collapse, envelope_rows, level=config["verify_level"])
-    judged = judge(rows, aims, uncertainty, spread)
+                            collapse, envelope_rows, level=config["verify_level"], code=code)
+    judged = judge(rows, aims, uncertainty, spread, code)
     out_csv.parent.mkdir(parents=True, exist_ok=True)
     with open(out_csv, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=VERDICT_COLUMNS)

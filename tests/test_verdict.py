@@ -101,3 +101,29 @@ def test_a_channel_no_group_names_is_summarised_on_its_own():
 def test_separation_is_shown_in_minimum_gaps():
     aim = Aim("separation", "separation_error_gaps", 0.5, "Separation point", in_gaps=True)
     assert aim.show(0.617) == "+0.62 gaps" and aim.bar == "0.50 gaps"
+
+
+def test_the_two_codes_difference_joins_the_reference_uncertainty_in_quadrature():
+    """A prescribed-flow bump whose codes differ by 3 % in dp (the flow rate's uncertainty
+    there: Q is exact, the reduced model is judged at the CFD's dp) and 0.4 gaps in the
+    separation point, with a 4 % grid uncertainty: u = 5 % (3-4-5), so a 4.5 % flow error
+    is not resolved, where the grid uncertainty alone fails it against a 4 % aim; the fine
+    level's row is not read for the medium level's verdict."""
+    from pipeline.verdict import code_differences
+
+    rows = [{"channel": "cosine_bump_re100", "level": "medium", "flow_rate_diff": "0.0",
+             "pressure_drop_diff": "-0.03", "separation_diff": "0.4",
+             "wall_pressure_rms_diff": "0.02"},
+            {"channel": "cosine_bump_re100", "level": "fine", "pressure_drop_diff": "0.5"}]
+    code = code_differences(rows, "medium", {"cosine_bump_re100": True})
+    assert code["cosine_bump_re100"] == {"flow_rate": pytest.approx(0.03),
+                                         "separation": pytest.approx(0.4),
+                                         "wall_pressure": pytest.approx(0.02)}
+    assert code_differences(rows, "medium", {})["cosine_bump_re100"]["flow_rate"] == 0.0
+    aim = Aim("flow_rate", "flow_rate_error", 0.04, "")
+    grid = {"cosine_bump_re100": {"flow_rate": 0.04}}
+    error_rows = [row("cosine_bump_re100", "paper", 0.045)]
+    alone = judge(error_rows, [aim], grid, {})[0]
+    with_code = judge(error_rows, [aim], grid, {}, code)[0]
+    assert alone.verdict == "fail"
+    assert with_code.uncertainty == pytest.approx(0.05) and with_code.verdict == "not resolved"

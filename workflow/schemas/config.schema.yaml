@@ -36,9 +36,10 @@ properties:
   verdict_with:
     description: >
       studies the verdict also reads (and so runs): convergence (three-grid uncertainty),
-      model_form (the two references' spread), coupled (the collapse effort), envelope
+      model_form (the two references' spread), crosscode (the two CFD codes' difference on
+      the laminar channels), coupled (the collapse effort), envelope
     type: array
-    items: {enum: [convergence, model_form, coupled, envelope]}
+    items: {enum: [convergence, model_form, crosscode, coupled, envelope]}
     uniqueItems: true
     default: []
   threads_per_case:
