@@ -157,6 +157,7 @@ def test_the_laminar_step_at_re_100_reattaches_where_erturk_finds_it():
     assert x_r == pytest.approx(ERTURK_2008_REATTACHMENT_S[100], rel=0.01)
 
 
+@pytest.mark.skipif(shutil.which("simpleFoam") is None, reason="OpenFOAM is not installed")
 @pytest.mark.slow
 def test_both_codes_give_the_re_100_bump_the_same_pressure_drop_and_separation():
     """The cosine bump at Re 100, level small, through the workflow's own rules for both
@@ -169,8 +170,6 @@ def test_both_codes_give_the_re_100_bump_the_same_pressure_drop_and_separation()
 
     from pipeline.tables import first_separation_after
 
-    if shutil.which("simpleFoam") is None:
-        pytest.skip("OpenFOAM is not installed")
     root = CHANNELS.parents[1]
     targets = [f"results/{folder}/cosine_bump_re100/small/summary.json"
                for folder in ("cfd", "fe_cfd")]
