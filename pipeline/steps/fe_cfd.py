@@ -56,7 +56,8 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
                             np.sqrt(_area(run) / run.mesh.cells)), "sizes_m": {}}})
         try:
             run.state, report = solve(run.flow, tolerance=tolerance,
-                                      first_step=first_drive_step(channel), progress=print)
+                                      first_step=first_drive_step(channel),
+                                      progress=_progress)
         except Exception as exc:  # a singular or failed linear solve: a failure, no crash
             traceback.print_exc()
             report = NewtonReport(status="diverged", message=f"{type(exc).__name__}: {exc}")
@@ -78,6 +79,11 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
     summary["validity_warnings"] = validity_warnings(channel, summary.get("flow_rate_m3s"))
     summary.update(judged_validity(channel, summary))
     summary_json.write_text(json.dumps(summary, indent=2, default=float))
+
+
+def _progress(message: str) -> None:
+    """A continuation step's line, into the step's log as it happens."""
+    print(message, flush=True)
 
 
 def _area(run: FeRun) -> float:
