@@ -18,10 +18,9 @@ import numpy as np
 
 from channel_format import Channel
 from pipeline.tables import first_separation_after
-from pipeline.uncertainty import grid_convergence, level_uncertainties
+from pipeline.uncertainty import LEVELS_FINE_TO_COARSE, grid_convergence, level_uncertainties
 
 CODES = ("openfoam", "fe_newton")
-LEVELS_FINE_TO_COARSE = ("fine", "medium", "small")
 #: metric -> (how its difference is taken, what it is called in the columns)
 METRICS = {"flow_rate_m3s": "flow_rate", "pressure_drop_pa": "pressure_drop",
            "x_sep_m": "separation"}
@@ -129,7 +128,7 @@ COLUMNS = ["channel", "level", "openfoam_status", "fe_status"] + [
 def markdown(rows: list[dict]) -> str:
     """The table as Markdown: a row per channel and level, then each disagreement beyond
     the combined uncertainty listed."""
-    from pipeline.tables import fmt
+    from pipeline.tables import fmt, markdown_table
 
     shown = ["channel", "level", "openfoam_status", "fe_status"]
     for label in METRICS.values():
@@ -141,10 +140,8 @@ def markdown(rows: list[dict]) -> str:
              "over the pressure drop. `_u_combined`: √(u_openfoam² + u_fe²) of the two codes' "
              "own grid uncertainties at that level (three levels each, Celik et al. 2008); "
              "empty where a code has no three converged levels. A run that did not converge "
-             "has no values.", "",
-             "| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
-    for row in rows:
-        lines.append("| " + " | ".join(fmt(row.get(k)) for k in shown) + " |")
+             "has no values.", ""]
+    lines += markdown_table(shown, ([fmt(row.get(k)) for k in shown] for row in rows))
     disagreements = [(row, label) for row in rows for label in METRICS.values()
                      if row.get(f"{label}_agree") is False]
     lines += ["", "## Beyond the combined uncertainty", ""]

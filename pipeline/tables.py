@@ -49,6 +49,12 @@ def fmt(value) -> str:
     return str(value)
 
 
+def markdown_table(columns: list[str], cell_rows) -> list[str]:
+    """A Markdown table's lines: the header of ``columns``, then a line per row of cells."""
+    return (["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+            + ["| " + " | ".join(cells) + " |" for cells in cell_rows])
+
+
 def write_csv(rows: list[dict], columns: list[str], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:

@@ -98,13 +98,10 @@ def bfs_step(runs: list[tuple[str, Path, Path]], config: dict, out_csv: Path,
              "(finite elements, Newton's method). Where a code ran all three levels: the "
              "observed order of x_r/S, its Richardson extrapolation and that one's error, and "
              "the fine level's GCI (Celik et al. 2008). A run that did not converge is marked "
-             "**NO** and has no x_r/S.", "",
-             "| " + " | ".join(BFS_COLUMNS) + " |", "|" + "---|" * len(BFS_COLUMNS)]
-    for row in rows:
-        cells = [tables.fmt(row.get(k)) for k in BFS_COLUMNS]
-        if not row["converged"]:
-            cells[BFS_COLUMNS.index("converged")] = "**NO**"
-        lines.append("| " + " | ".join(cells) + " |")
+             "**NO** and has no x_r/S.", ""]
+    lines += tables.markdown_table(BFS_COLUMNS, (
+        [tables.fmt(row.get(k)) if k != "converged" or row["converged"] else "**NO**"
+         for k in BFS_COLUMNS] for row in rows))
     out_md.write_text("\n".join(lines) + "\n")
 
 
