@@ -5,6 +5,9 @@ the boundary conditions, and the sparse linear solves (the solvers are in :mod:`
 
 from __future__ import annotations
 
+import os
+import sys
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -19,16 +22,101 @@ from pipeline.fe_cfd import forms
 Prescribed = tuple[str, tuple[int, ...], Callable[[np.ndarray], np.ndarray]]
 
 
-def sparse_solve(matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
-    """A sparse direct solve: Intel MKL's PARDISO (pypardiso, in the lock) where installed,
-    else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
-    systems); PARDISO took 0.28 s against SuperLU's 0.73 s on the 14,267 unknowns of the
-    cosine bump at level small."""
+def _pardiso_solver():
+    """A PARDISO solver (pypardiso), or None where it is not installed. pypardiso looks for
+    MKL's runtime by a recursive glob of the environment (0.7 s); its usual place is given
+    first."""
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        found = sorted(Path(sys.prefix).glob("lib/libmkl_rt.so*"))
+        if found:
+            os.environ["PYPARDISO_MKL_RT"] = str(found[0])
     try:
-        import pypardiso
+        from pypardiso import PyPardisoSolver
     except ImportError:
-        return splu(sparse.csc_matrix(matrix)).solve(rhs)
-    return pypardiso.spsolve(sparse.csr_matrix(matrix), rhs)
+        return None
+    return PyPardisoSolver(mtype=11)
+
+
+class DirectSolver:
+    """Sparse LU solves with matrices that share one sparsity pattern (a Newton run's
+    Jacobians): Intel MKL's PARDISO (pypardiso, in the lock) where installed, its analysis
+    (the fill-reducing ordering and symbolic factorization, 0.14 s of a 0.25 s solve on the
+    14,267 unknowns of the cosine bump at level small) done once per pattern, the numerical
+    factorization once per matrix (0.09 s) and each back-substitution reusing it (0.015 s);
+    else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
+    systems: 0.40 s a factorization there)."""
+
+    def __init__(self):
+        self._pardiso = _pardiso_solver()
+        self._pattern: tuple[np.ndarray, np.ndarray] | None = None
+        self._matrix: sparse.csr_matrix | None = None
+        self._lu = None
+
+    def factorize(self, matrix: sparse.spmatrix) -> None:
+        a = sparse.csr_matrix(matrix, copy=True)
+        a.sort_indices()
+        if self._pardiso is None:
+            self._lu = splu(a.tocsc())
+            return
+        same = (self._pattern is not None and np.array_equal(a.indptr, self._pattern[0])
+                and np.array_equal(a.indices, self._pattern[1]))
+        self._pardiso.set_phase(22 if same else 12)
+        self._pardiso._call_pardiso(a, np.zeros((a.shape[0], 1)))
+        self._pattern, self._matrix = (a.indptr, a.indices), a
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """The solution with the last factorized matrix."""
+        if self._pardiso is None:
+            return self._lu.solve(rhs)
+        self._pardiso.set_phase(33)
+        return self._pardiso._call_pardiso(self._matrix, np.asfortranarray(rhs, dtype=float))
+
+    def release(self) -> None:
+        """Free PARDISO's memory (its factors live outside Python's)."""
+        if self._pardiso is not None and self._pattern is not None:
+            self._pardiso.free_memory(everything=True)
+            self._pattern = self._matrix = None
+
+    def __del__(self):
+        try:
+            self.release()
+        except Exception:  # noqa: BLE001 - at interpreter exit MKL may be gone already
+            pass
+
+
+def sparse_solve(matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
+    """One sparse direct solve (:class:`DirectSolver`)."""
+    solver = DirectSolver()
+    solver.factorize(matrix)
+    try:
+        return solver.solve(rhs)
+    finally:
+        solver.release()
+
+
+class Pattern:
+    """A sparsity pattern fixed once (CSR) and the slot of each of a list of (row, column)
+    entries in it: a matrix of that pattern is then one bincount of the entries' values,
+    and its pattern never changes with them (zeros stay; PARDISO's analysis is kept)."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, n: int):
+        keys = rows.astype(np.int64) * n + cols
+        unique, self.slots = np.unique(keys, return_inverse=True)
+        self.n, self.nnz = n, unique.size
+        self.rows = (unique // n).astype(np.int32)
+        self.indices = (unique % n).astype(np.int32)
+        self.indptr = np.searchsorted(self.rows, np.arange(n + 1)).astype(np.int32)
+
+    def matrix(self, values: np.ndarray) -> sparse.csr_matrix:
+        return self.with_data(np.bincount(self.slots, weights=values, minlength=self.nnz))
+
+    def with_data(self, data: np.ndarray) -> sparse.csr_matrix:
+        return sparse.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+
+    def holds(self, matrix: sparse.spmatrix) -> bool:
+        return (sparse.isspmatrix_csr(matrix) and matrix.nnz == self.nnz
+                and np.array_equal(matrix.indptr, self.indptr)
+                and np.array_equal(matrix.indices, self.indices))
 
 
 class SteadyFlow:
@@ -66,6 +154,36 @@ class SteadyFlow:
         keep = np.ones(self.n_u + self.n_p)
         keep[self.fixed] = 0.0
         self._keep, self._pin = sparse.diags(keep), sparse.diags(1.0 - keep)
+        self._jacobian_pattern()
+        self.linear_solver = DirectSolver()
+
+    def _jacobian_pattern(self) -> None:
+        """The Jacobian's entries in a fixed order (Stokes, convection, the inlet's and the
+        outlet's boundary terms, the fixed rows' diagonal) and their :class:`Pattern`."""
+        stokes = self.stokes.tocoo()
+        self._stokes_values = stokes.data
+        rows, cols = [stokes.row], [stokes.col]
+        conv_rows, conv_cols = self.convection.entries
+        rows.append(conv_rows)
+        cols.append(conv_cols)
+        zero = np.zeros(self.n_u)
+        for basis, form in self._boundary_jacobians():
+            entries = form.coo_data(basis, w=basis.interpolate(zero)).indices
+            rows.append(entries[0])
+            cols.append(entries[1])
+        rows.append(self.fixed)
+        cols.append(self.fixed)
+        self.pattern = Pattern(np.concatenate(rows), np.concatenate(cols), self.n_u + self.n_p)
+        fixed_row = np.zeros(self.n_u + self.n_p, dtype=bool)
+        fixed_row[self.fixed] = True
+        self._free_slots = ~fixed_row[self.pattern.rows]
+        self._fixed_diagonal = self.pattern.slots[-len(self.fixed):]
+
+    def _boundary_jacobians(self):
+        if self.inlet_basis is not None:
+            yield self.inlet_basis, forms.total_pressure_jacobian
+        if self.outlet_basis is not None:
+            yield self.outlet_basis, forms.backflow_jacobian
 
     def _fixed(self, prescribed, pin_pressure):
         dofs, values = [], []
@@ -104,15 +222,13 @@ class SteadyFlow:
         return r
 
     def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
-        block = self.convection.jacobian(self.velocity(x))
-        if self.inlet_basis is not None:
-            w = self.inlet_basis.interpolate(self.velocity(x))
-            block = block + forms.total_pressure_jacobian.assemble(self.inlet_basis, w=w)
-        if self.outlet_basis is not None:
-            w = self.outlet_basis.interpolate(self.velocity(x))
-            block = block + forms.backflow_jacobian.assemble(self.outlet_basis, w=w)
-        return (self.stokes + sparse.block_diag(
-            (block, sparse.csr_matrix((self.n_p, self.n_p))), format="csr")).tocsr()
+        """∂R/∂x at x, on the fixed :attr:`pattern`."""
+        u = self.velocity(x)
+        values = [self._stokes_values, self.convection.jacobian_entries(u)]
+        for basis, form in self._boundary_jacobians():
+            values.append(form.coo_data(basis, w=basis.interpolate(u)).data)
+        values.append(np.zeros(len(self.fixed)))
+        return self.pattern.matrix(np.concatenate(values))
 
     def drive_derivative(self, x: np.ndarray) -> np.ndarray:
         """∂R/∂s at fixed x: the total pressure's ∫ p̂₀ v·n ds (the residual is linear in
@@ -133,7 +249,8 @@ class SteadyFlow:
             zero = self.inlet_basis.interpolate(np.zeros(self.n_u))
             rhs[:self.n_u] -= forms.total_pressure_residual.assemble(
                 self.inlet_basis, w=zero, p0=s * self.inlet_p0)
-        x[self.free] = self.solve_free(self.stokes, rhs)[self.free]
+        # the Jacobian at rest is the Stokes matrix, on the pattern every later solve has
+        x[self.free] = self.solve_free(self.jacobian(np.zeros_like(x)), rhs)[self.free]
         return x
 
     def with_prescribed(self, x: np.ndarray, s: float) -> np.ndarray:
@@ -146,10 +263,25 @@ class SteadyFlow:
     def solve_free(self, matrix: sparse.spmatrix, rhs: np.ndarray) -> np.ndarray:
         """The solution of ``matrix`` δ = ``rhs`` over the free unknowns, δ = 0 on the fixed
         ones (their rows replaced by the identity's)."""
-        return sparse_solve(self.free_system(matrix), rhs * self._keep.diagonal())
+        self.factorize_free(matrix)
+        return self.solve_factorized(rhs)
+
+    def factorize_free(self, matrix: sparse.spmatrix) -> None:
+        """Factorize ``matrix``'s free system (:meth:`free_system`) for
+        :meth:`solve_factorized`; the analysis of its pattern is kept from the last."""
+        self.linear_solver.factorize(self.free_system(matrix))
+
+    def solve_factorized(self, rhs: np.ndarray) -> np.ndarray:
+        """δ with the last factorized free system, δ = 0 on the fixed unknowns."""
+        return self.linear_solver.solve(rhs * self._keep.diagonal())
 
     def free_system(self, matrix: sparse.spmatrix) -> sparse.csr_matrix:
-        """``matrix`` with the fixed unknowns' rows replaced by the identity's."""
+        """``matrix`` with the fixed unknowns' rows replaced by the identity's (on the
+        Jacobian's pattern where ``matrix`` has it)."""
+        if self.pattern.holds(matrix):
+            data = np.where(self._free_slots, matrix.data, 0.0)
+            data[self._fixed_diagonal] = 1.0
+            return self.pattern.with_data(data)
         return (self._keep @ matrix + self._pin).tocsr()
 
     def reference_norm(self, s: float) -> float:

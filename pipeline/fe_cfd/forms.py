@@ -108,19 +108,27 @@ class Convection:
                       np.einsum("aeq,eq->ae", self.phi, c * self.dx))
         return out
 
-    def jacobian(self, u: np.ndarray) -> sparse.csr_matrix:
-        """((w·∇)δu + (δu·∇)w, v) as a matrix (rows v, columns δu), w = ``u``."""
+    def jacobian_entries(self, u: np.ndarray) -> np.ndarray:
+        """The values of ((w·∇)δu + (δu·∇)w, v) at the (row, column) pairs
+        :attr:`entries` (duplicates summed in the matrix), w = ``u``."""
         w, dw = self._fields(u)
         advect = np.einsum("deq,bdeq->beq", w, self.dphi)                # w·∇φ_b
-        data, rows, cols = [], [], []
+        data = []
         for i in range(2):
             for j in range(2):
                 weight = (dw[i, j] * self.dx)[None] * self.phi           # φ_b ∂_j w_i dx
                 if i == j:
                     weight = weight + advect * self.dx[None]
                 data.append(np.einsum("aeq,beq->abe", self.phi, weight).ravel())
-                rows.append(self.rows[i])
-                cols.append(self.cols[j])
-        return sparse.coo_matrix((np.concatenate(data), (np.concatenate(rows),
-                                                         np.concatenate(cols))),
+        return np.concatenate(data)
+
+    @property
+    def entries(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, columns) of :meth:`jacobian_entries`: v's and δu's dofs, block by block."""
+        return (np.concatenate([self.rows[i] for i in range(2) for _ in range(2)]),
+                np.concatenate([self.cols[j] for _ in range(2) for j in range(2)]))
+
+    def jacobian(self, u: np.ndarray) -> sparse.csr_matrix:
+        """((w·∇)δu + (δu·∇)w, v) as a matrix (rows v, columns δu), w = ``u``."""
+        return sparse.coo_matrix((self.jacobian_entries(u), self.entries),
                                  shape=(self.n, self.n)).tocsr()

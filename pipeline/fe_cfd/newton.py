@@ -42,26 +42,43 @@ class NewtonReport:
 
 
 
+#: The backtracking line search's smallest step fraction, and Armijo's sufficient decrease:
+#: a Newton step x + λδ is accepted when ‖R‖ falls by at least a fraction 10⁻⁴ λ of itself
+#: (Dennis & Schnabel 1996, §6.3; Kelley 2003, §1.6), λ halved from 1 down to this floor.
+MIN_STEP_FRACTION = 1.0 / 64
+SUFFICIENT_DECREASE = 1e-4
+
+
 def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iterations: int
            ) -> tuple[bool, np.ndarray, int, float]:
-    """Newton's method at drive s from ``x``: (converged, state, iterations, relative
-    residual). It gives up early once the residual has grown in two iterations running
-    (outside Newton's basin: a shorter continuation step is cheaper than more
-    iterations)."""
+    """Newton's method at drive s from ``x`` with a backtracking line search on the
+    residual's norm (damped Newton: the step x + λδ with the largest λ = 1, ½, ¼, … that
+    decreases ‖R‖ enough): (converged, state, iterations, relative residual). Where no λ
+    down to :data:`MIN_STEP_FRACTION` decreases it, ``x`` is outside any basin this drive
+    can reach and it gives up (a shorter continuation step is cheaper than more
+    iterations). Near the solution λ = 1 and the convergence is quadratic."""
     x = flow.with_prescribed(x, s)
     scale = flow.reference_norm(s)
-    r = flow.residual(x, s)
-    relative = float(np.linalg.norm(r[flow.free])) / scale
-    growing = 0
+
+    def relative_norm(state):
+        r = flow.residual(state, s)
+        return r, float(np.linalg.norm(r[flow.free])) / scale
+
+    r, relative = relative_norm(x)
     for iteration in range(1, max_iterations + 1):
-        x += flow.solve_free(flow.jacobian(x), -r)
-        r = flow.residual(x, s)
-        previous, relative = relative, float(np.linalg.norm(r[flow.free])) / scale
+        step = flow.solve_free(flow.jacobian(x), -r)
+        fraction = 1.0
+        while True:
+            r_try, relative_try = relative_norm(x + fraction * step)
+            if np.isfinite(relative_try) and \
+                    relative_try <= (1 - SUFFICIENT_DECREASE * fraction) * relative:
+                break
+            fraction *= 0.5
+            if fraction < MIN_STEP_FRACTION:
+                return False, x, iteration, relative
+        x, r, relative = x + fraction * step, r_try, relative_try
         if relative <= tolerance:
             return True, x, iteration, relative
-        growing = growing + 1 if relative > previous else 0
-        if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
-            return False, x, iteration, relative
     return False, x, max_iterations, relative
 
 def distance(dx: np.ndarray, ds: float) -> float:
