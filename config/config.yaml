@@ -8,6 +8,13 @@
 verify_level: medium
 verify_channels: [poiseuille, cosine_bump_re100, cosine_bump_re300, cosine_bump_re2000]
 
+# Channels meshed otherwise than the mesh section says. The Re 300 bump's recirculation zones
+# reach 16 channel heights past its end (both codes at level small, docs/theory/cfd.md): with
+# the default 8 the outlet cuts through them (the finite-element code's Newton run then stalls);
+# 30 keeps them inside.
+mesh_by_channel:
+  cosine_bump_re300: {outlet_extension_heights: 30.0}
+
 # Grid convergence (snakemake convergence): the gated channels (cases/tolerances.yaml: gaps of
 # 5.0, 4.8 and 2.7 mm in an 11 mm airway, and the laminar cosine bump) and the 1.1 mm shape.
 convergence_channels: [baseline_t0.0025, baseline_t0.0075, baseline_t0.0175, baseline_t0.0200,

@@ -163,3 +163,21 @@ def test_the_ring_shapes_are_meshed_with_their_own_mesh_settings():
     assert ring["max_growth"] == velum["max_growth"] == 1.1  # the rest of the section holds
     with pytest.raises(Exception, match="upstream_cap_min_gaps"):
         mesh_settings(complete({"mesh": {"upstream_cap_min_gaps": -1.0}}))
+
+
+def test_a_channel_s_own_mesh_settings_apply_to_it_alone_and_are_checked():
+    from pipeline.params import channel_mesh_config
+    from pipeline.settings import load_config
+
+    config = load_config()  # the production config: the Re 300 bump's longer outlet
+    own, other = (channel_mesh_config(config, n) for n in ("cosine_bump_re300",
+                                                            "cosine_bump_re100"))
+    assert own["outlet_extension_heights"] == config["mesh_by_channel"]["cosine_bump_re300"][
+        "outlet_extension_heights"] != other["outlet_extension_heights"]
+    assert own["cells_across_throat"] == other["cells_across_throat"]
+    bad = {**config, "mesh_by_channel": {"cosine_bump_re300": {"outlet_extension_heights": -1}}}
+    with pytest.raises(ValueError, match=r"mesh_by_channel\.cosine_bump_re300.*minimum"):
+        channel_mesh_config(bad, "cosine_bump_re300")
+    with pytest.raises(ValueError, match="cosine_bump_re300"):
+        channel_mesh_config({**config, "mesh_by_channel": {"cosine_bump_re300": {"cels": 1}}},
+                            "cosine_bump_re300")

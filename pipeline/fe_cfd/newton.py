@@ -86,6 +86,31 @@ def distance(dx: np.ndarray, ds: float) -> float:
     (velocities of order 1 in these units, so the state and the drive weigh alike)."""
     return float(np.sqrt(dx @ dx / dx.size + ds * ds))
 
+def bordered_step(flow: SteadyFlow, jacobian: sparse.csr_matrix, column: np.ndarray,
+                  row: np.ndarray, corner: float, r: np.ndarray, arc: float
+                  ) -> tuple[np.ndarray, float]:
+    """(δx, δs) of [[A, c], [bᵀ, d]] (δx, δs) = −(r, a), A the free system of ``jacobian``:
+    by Keller's block elimination, δx = z₁ + δs z₂ with A z₁ = −r, A z₂ = −c, and
+    δs = −(a + b·z₁) / (d + b·z₂), two back-substitutions on A's factorization (its pattern's
+    analysis kept); the whole bordered matrix solved instead where that elimination breaks
+    down (A singular to working precision at a fold, or a small denominator)."""
+    matrix = flow.free_system(jacobian)
+    try:
+        flow.linear_solver.factorize(matrix)
+        z = flow.linear_solver.solve(np.column_stack([-r, -column]))
+        denominator = corner + row @ z[:, 1]
+        ds = -(arc + row @ z[:, 0]) / denominator
+        if np.all(np.isfinite(z)) and abs(denominator) > 1e-8 * (abs(corner) + np.abs(
+                row) @ np.abs(z[:, 1])):
+            return z[:, 0] + ds * z[:, 1], float(ds)
+    except Exception:  # noqa: BLE001 - a singular A: the bordered solve below
+        pass
+    bordered = sparse.bmat([[matrix, column[:, None]], [row[None, :], np.array([[corner]])]],
+                           format="csr")
+    step = sparse_solve(bordered, -np.append(r, arc))
+    return step[:-1], float(step[-1])
+
+
 def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
                      tangent: tuple[float, np.ndarray], length: float, tolerance: float,
                      max_iterations: int) -> tuple[bool, np.ndarray, float, int, float]:
@@ -112,10 +137,8 @@ def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[fl
     for iteration in range(1, max_iterations + 1):
         column = flow.drive_derivative(x)
         column[fixed_rows] = -g[fixed_rows]
-        matrix = sparse.bmat([[flow.free_system(flow.jacobian(x)), column[:, None]],
-                              [tx[None, :] / n, np.array([[ts]])]], format="csr")
-        step = sparse_solve(matrix, -np.append(r, arc))
-        x, s = x + step[:n], s + float(step[n])
+        dx, ds = bordered_step(flow, flow.jacobian(x), column, tx / n, ts, r, arc)
+        x, s = x + dx, s + ds
         r, arc = extended(x, s)
         previous = relative
         relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)

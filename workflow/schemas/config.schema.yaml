@@ -234,6 +234,14 @@ properties:
         minItems: 1
         items: {type: number, exclusiveMinimum: 0}
         default: [1.5, 3.0]
+  mesh_by_channel:
+    description: >
+      per channel (its name), mesh settings over the mesh section's (its keys and ranges), for
+      both CFD codes and every rule that meshes it: e.g. a longer outlet extension where a
+      channel's recirculation would otherwise reach the outlet (docs/theory/cfd.md)
+    type: object
+    additionalProperties: {type: object}
+    default: {}
   mesh:
     description: >
       sizes at level small; each finer level halves them all (pipeline/mesh.py). Structured
