@@ -4,8 +4,9 @@ how far their answers are apart.
 
     .venv/bin/python benchmarks/fe_cfd.py [--level small] [--json [PATH]] [CHANNEL ...]
 
-CHANNEL: names of cases/channels/ files; default the laminar ones (poiseuille,
-cosine_bump_re100, cosine_bump_re300, bfs_re100). One run at a time, nothing else running. The
+CHANNEL: names of channel files; default the laminar ones (poiseuille, cosine_bump_re100,
+cosine_bump_re300, bfs_re100, and the in-vitro ring's shapes where results/channels/ has
+them). A channel only one code solves has no ratio: its bar is not met. One run at a time, nothing else running. The
 bar: the finite-element code at least 5 times faster at level small on the laminar channels.
 """
 
@@ -31,6 +32,11 @@ from pipeline.settings import load_config  # noqa: E402
 LAMINAR = ["poiseuille", "cosine_bump_re100", "cosine_bump_re300", "bfs_re100"]
 
 
+def laminar_channels() -> list[str]:
+    """:data:`LAMINAR` and the in-vitro ring's shapes where the pipeline has written them."""
+    return LAMINAR + sorted(p.stem for p in (ROOT / "results" / "channels").glob("ring_t*.yaml"))
+
+
 def fe_run(channel_file: Path, level: str, work: Path, config: dict) -> dict:
     start = time.perf_counter()
     steps.fe_solve_step(channel_file, level, work / "summary.json", work / "walls.csv",
@@ -46,10 +52,11 @@ def relative(a: dict, b: dict, key: str) -> float | None:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("channels", nargs="*", default=LAMINAR)
+    parser.add_argument("channels", nargs="*", default=None)
     parser.add_argument("--level", default="small", choices=["small", "medium", "fine"])
     parser.add_argument("--json", nargs="?", const="", default=None, metavar="PATH")
     args = parser.parse_args(argv)
+    args.channels = args.channels or laminar_channels()
     report = Report("fe_cfd", f"The two CFD codes at level {args.level}: wall time")
     base = load_config()
     print(f"{'channel':22s} {'code':9s} {'status':14s} {'cells':>7s} {'iters':>6s} "
@@ -69,14 +76,22 @@ def main(argv=None) -> int:
                   f"{s.get('iterations', 0):6d} {s['total_s']:8.2f} "
                   + (f"{dq:+9.2e} {dp:+9.2e}" if code == "fe_newton" and dq is not None
                      and dp is not None else f"{'':9s} {'':9s}"), flush=True)
-        ratio = foam["total_s"] / fe["total_s"]
-        ratios.append(ratio)
-        report.add(f"{name}: OpenFOAM, mesh to summary", foam["total_s"], "s")
-        report.add(f"{name}: finite elements, mesh to summary", fe["total_s"], "s")
-        report.add(f"{name}: OpenFOAM's time over the finite elements'", ratio, "x", bar=5.0,
-                   bar_kind="min")
-    print(f"ratio OpenFOAM / finite elements: {', '.join(f'{r:.1f}' for r in ratios)} "
-          "(bar: at least 5)")
+        statuses = f"OpenFOAM {foam['status']}, finite elements {fe['status']}"
+        report.add(f"{name}: OpenFOAM, mesh to summary", foam["total_s"], "s",
+                   note=foam["status"])
+        report.add(f"{name}: finite elements, mesh to summary", fe["total_s"], "s",
+                   note=fe["status"])
+        if foam["status"] == fe["status"] == "steady":
+            ratio = foam["total_s"] / fe["total_s"]
+            ratios.append(f"{name} {ratio:.1f}")
+            report.add(f"{name}: OpenFOAM's time over the finite elements'", ratio, "x",
+                       bar=5.0, bar_kind="min")
+        else:  # a time to an answer only one code gives is no speed-up: the bar is not met
+            ratios.append(f"{name} none ({statuses})")
+            report.figures.append({"name": f"{name}: OpenFOAM's time over the finite "
+                                   "elements'", "value": None, "unit": "x", "bar": 5.0,
+                                   "bar_kind": "min", "met": False, "note": statuses})
+    print(f"ratio OpenFOAM / finite elements: {'; '.join(ratios)} (bar: at least 5)")
     report.write(args.json)
     return 0
 

@@ -57,9 +57,12 @@ def test_the_performance_page_reads_the_benchmarks_json(tmp_path):
         "benchmark": "x", "title": "A benchmark", "command": "benchmarks/x.py --json",
         "finished": "now", "machine": {"cpus": 2, "platform": "p", "python": "3"},
         "figures": [{"name": "solver", "value": 0.5, "unit": "s", "note": "best of 5",
-                     "bar": 0.1, "bar_kind": "max", "met": False}]}))
+                     "bar": 0.1, "bar_kind": "max", "met": False},
+                    {"name": "ratio", "value": None, "unit": "x", "note": "one code failed",
+                     "bar": 5.0, "bar_kind": "min", "met": False}]}))
     page = docs_pages.performance_markdown(tmp_path)
     assert "| solver | 0.5 s | ≤ 0.1 s: **not met** | best of 5 |" in page
+    assert "| ratio | none | ≥ 5 x: **not met** | one code failed |" in page
 
 
 def test_the_verification_page_includes_what_the_workflow_wrote(tmp_path):

@@ -200,7 +200,7 @@ def calibration_markdown(calibration: Path) -> str:
 
 def _figure_value(figure: dict) -> tuple[str, str]:
     value, unit = figure["value"], figure["unit"]
-    text = f"{value:.3g} {unit}"
+    text = "none" if value is None else f"{value:.3g} {unit}"
     if "bar" in figure:
         sign = "≤" if figure.get("bar_kind", "max") == "max" else "≥"
         mark = "met" if figure["met"] else "**not met**"
