@@ -183,3 +183,78 @@ def test_both_codes_give_the_re_100_bump_the_same_pressure_drop_and_separation()
     ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
     x_fe, x_foam = (first_separation_after(s, ch.x_throat_m) for s in (fe, foam))
     assert abs(x_fe - x_foam) < 0.1 * ch.min_gap_m
+
+
+def _flowing_state(flow, s, seed=0):
+    """The Stokes flow at drive s with a random perturbation (a state with backflow at the
+    outlet and every term of the residual active), its prescribed values in place."""
+    rng = np.random.default_rng(seed)
+    x = flow.stokes_solution(s)
+    return flow.with_prescribed(x + 0.3 * np.abs(x).max() * rng.standard_normal(x.size), s)
+
+
+@pytest.mark.parametrize("drive", ["flow_rate", "pressure_drop"])
+def test_the_jacobian_is_the_residual_s_derivative(tmp_path, drive):
+    """Central differences of R along a random direction against J v (their error O(eps^2)
+    plus round-off: below 1e-8 relative at eps = 1e-5), for both inlets, with the outlet's
+    backflow term active; the Jacobian's pattern is the same whatever the state."""
+    changes = {} if drive == "flow_rate" else {"flow_rate_m3s": None, "pressure_drop_pa": 0.05}
+    run = build(channel(tmp_path, **changes), "small", mesh_settings({}))
+    flow = run.flow
+    x = _flowing_state(flow, 0.7)
+    w = flow.outlet_basis.interpolate(flow.velocity(x))
+    assert np.any(dot(w, flow.outlet_basis.normals) < 0)  # the backflow term is active
+    v = np.random.default_rng(1).standard_normal(x.size)
+    v[flow.fixed] = 0.0
+    eps = 1e-5
+    numeric = (flow.residual(x + eps * v, 0.7) - flow.residual(x - eps * v, 0.7)) / (2 * eps)
+    exact = flow.jacobian(x) @ v
+    assert np.linalg.norm(numeric - exact) <= 1e-8 * np.linalg.norm(exact)
+    assert flow.pattern.holds(flow.jacobian(x)) and flow.pattern.holds(
+        flow.jacobian(np.zeros_like(x)))
+
+
+def test_the_kept_factorization_and_the_block_elimination_solve_as_a_fresh_lu(tmp_path):
+    """Two Jacobians of one pattern through one DirectSolver (the second reusing the first's
+    analysis) against SciPy's SuperLU, and the bordered arclength system by Keller's block
+    elimination against the whole bordered matrix: equal to round-off."""
+    from scipy import sparse
+    from scipy.sparse.linalg import splu
+
+    from pipeline.fe_cfd.newton import bordered_step
+
+    flow = build(channel(tmp_path), "small", mesh_settings({})).flow
+    rng = np.random.default_rng(2)
+    for seed in (3, 4):
+        jacobian = flow.jacobian(_flowing_state(flow, 0.5, seed))
+        rhs = rng.standard_normal(jacobian.shape[0])
+        mine = flow.solve_free(jacobian, rhs)
+        fresh = splu(sparse.csc_matrix(flow.free_system(jacobian))).solve(
+            rhs * flow._keep.diagonal())
+        assert np.allclose(mine, fresh, rtol=0, atol=1e-10 * np.abs(fresh).max())
+    n = jacobian.shape[0]
+    column, row = rng.standard_normal(n), rng.standard_normal(n) / n
+    r, arc = rng.standard_normal(n), 0.3
+    dx, ds = bordered_step(flow, jacobian, column, row, 0.7, r, arc)
+    whole = sparse.bmat([[flow.free_system(jacobian), column[:, None]],
+                         [row[None, :], np.array([[0.7]])]], format="csc")
+    step = splu(whole).solve(-np.append(r, arc))
+    assert np.allclose(np.append(dx, ds), step, rtol=0, atol=1e-9 * np.abs(step).max())
+
+
+def test_the_line_search_takes_newton_from_stokes_flow_where_full_steps_diverge():
+    """The cosine bump at q/nu = 50 at level small (the continuation's first step on the Re
+    300 bump): full Newton steps from the Stokes flow diverge (the residual above 1 after 8
+    iterations, measured 2.2), the damped method converges within 10 (measured 6)."""
+    from pipeline.fe_cfd.newton import newton
+
+    ch = load_channel(CHANNELS / "cosine_bump_re300.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    s = 50.0 / 300.0
+    x = flow.stokes_solution(s)
+    full = x.copy()
+    for _ in range(8):
+        full = full + flow.solve_free(flow.jacobian(full), -flow.residual(full, s))
+    assert np.linalg.norm(flow.residual(full, s)[flow.free]) > flow.reference_norm(s)
+    converged, _, iterations, relative = newton(flow, x, s, 1e-10, 10)
+    assert converged and relative <= 1e-10 and iterations <= 10
