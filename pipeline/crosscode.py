@@ -99,7 +99,10 @@ def rows_for_channel(channel: Channel, summaries: dict[tuple[str, str], dict],
         fe, foam = summaries.get(("fe_newton", level), {}), summaries.get(("openfoam", level), {})
         row = {"channel": channel.name, "level": level,
                "openfoam_status": foam.get("status", "missing"),
-               "fe_status": fe.get("status", "missing")}
+               "fe_status": fe.get("status", "missing"),
+               "openfoam_message": "" if foam.get("converged") else foam.get(
+                   "status_message", ""),
+               "fe_message": "" if fe.get("converged") else fe.get("status_message", "")}
         for name, label in METRICS.items():
             diff = difference(metric(fe, channel, name), metric(foam, channel, name), name,
                               channel)
@@ -122,7 +125,7 @@ def rows_for_channel(channel: Channel, summaries: dict[tuple[str, str], dict],
 COLUMNS = ["channel", "level", "openfoam_status", "fe_status"] + [
     f"{label}_{part}" for label in METRICS.values()
     for part in ("diff", "u_openfoam", "u_fe", "u_combined", "agree")] + [
-    "wall_pressure_rms_diff"]
+    "wall_pressure_rms_diff", "openfoam_message", "fe_message"]
 
 
 def markdown(rows: list[dict]) -> str:
@@ -151,4 +154,14 @@ def markdown(rows: list[dict]) -> str:
         lines.append(f"- {row['channel']} at {row['level']}: {label} differs by "
                      f"{fmt(row[f'{label}_diff'])}, combined uncertainty "
                      f"{fmt(row[f'{label}_u_combined'])}")
+    unanswered = [(row, code) for row in rows for code in ("openfoam", "fe")
+                  if row.get(f"{code}_status") != "steady"]
+    lines += ["", "## Runs without an answer", ""]
+    if not unanswered:
+        lines.append("None: every run converged.")
+    for row, code in unanswered:
+        name = "OpenFOAM" if code == "openfoam" else "finite elements"
+        message = row.get(f"{code}_message") or "no message"
+        lines.append(f"- {row['channel']} at {row['level']}, {name}: "
+                     f"{row[f'{code}_status']} ({message})")
     return "\n".join(lines) + "\n"

@@ -76,9 +76,13 @@ def test_a_run_that_did_not_converge_gives_no_difference_and_no_uncertainty():
     runs = {(code, lv): summary(1e-4, 2.0, ch.x_throat_m + 0.004, size)
             for code in crosscode.CODES
             for lv, size in (("small", 4e-4), ("medium", 2e-4), ("fine", 1e-4))}
-    runs[("openfoam", "fine")] = summary(1e-4, 2.5, 0.0, 1e-4, converged=False)
+    runs[("openfoam", "fine")] = {**summary(1e-4, 2.5, 0.0, 1e-4, converged=False),
+                                  "status_message": "inlet pressure oscillates"}
     rows = crosscode.rows_for_channel(ch, runs, {}, ["medium", "fine"], 1.25, 3.0)
     assert rows[1]["openfoam_status"] == "not_converged"
+    assert ("- cosine_bump_re100 at fine, OpenFOAM: not_converged (inlet pressure "
+            "oscillates)") in crosscode.markdown(rows)
+    assert rows[0]["openfoam_message"] == rows[1]["fe_message"] == ""
     assert rows[1]["pressure_drop_diff"] is None
     assert rows[0]["pressure_drop_diff"] == 0.0
     assert rows[0]["pressure_drop_u_openfoam"] is None  # no three converged levels
