@@ -258,3 +258,34 @@ def test_the_line_search_takes_newton_from_stokes_flow_where_full_steps_diverge(
     assert np.linalg.norm(flow.residual(full, s)[flow.free]) > flow.reference_norm(s)
     converged, _, iterations, relative = newton(flow, x, s, 1e-10, 10)
     assert converged and relative <= 1e-10 and iterations <= 10
+
+
+def test_a_coarser_level_s_solution_carries_over_exactly_where_p2_holds_it(tmp_path):
+    """Poiseuille's flow is quadratic in y and its pressure linear in x: carried from level
+    small to level medium (pipeline.fe_cfd.transfer) it is the medium level's own solution to
+    round-off, so Newton's method from it converges at once."""
+    from pipeline.fe_cfd.transfer import interpolated_state, save_state
+
+    ch = channel(tmp_path)
+    small = build(ch, "small", mesh_settings({}))
+    small.state, _ = solve(small.flow)
+    save_state(tmp_path / "state.npz", small.flow, small.state, small.length_m)
+    medium = build(ch, "medium", mesh_settings({}))
+    carried = interpolated_state(tmp_path / "state.npz", medium.flow, medium.length_m)
+    own, report = solve(medium.flow)
+    assert np.allclose(carried, own, rtol=0, atol=1e-10 * np.abs(own).max())
+    _, from_coarse = solve(medium.flow, initial=medium.flow.with_prescribed(carried, 1.0))
+    assert from_coarse.status == "steady" and from_coarse.newton_steps <= 1
+    with pytest.raises(ValueError, match="length scale"):
+        interpolated_state(tmp_path / "state.npz", medium.flow, 2 * medium.length_m)
+
+
+def test_a_node_outside_the_coarse_mesh_takes_the_nearest_point_of_it():
+    from pipeline.fe_cfd.transfer import locate
+
+    mesh = MeshTri()  # the unit square in two triangles
+    points = np.array([[0.5, 1.2, 0.3], [0.5, 0.4, -0.1]])
+    moved, _ = locate(mesh, points)
+    assert np.allclose(moved[:, 0], [0.5, 0.5])        # inside: unchanged
+    assert np.allclose(moved[:, 1], [1.0, 0.4], atol=1e-6)
+    assert np.allclose(moved[:, 2], [0.3, 0.0], atol=1e-6)

@@ -203,13 +203,30 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
 def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
           first_step: float = 1.0, min_step: float = 1.0 / 1024,
           max_newton_steps: int = 300, min_arclength: float = 1e-5,
-          progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, NewtonReport]:
+          progress: Callable[[str], None] | None = None, initial: np.ndarray | None = None
+          ) -> tuple[np.ndarray, NewtonReport]:
     """Continuation in the drive from Stokes flow to s = 1 (the module docstring), its
     first step ``first_step``; each natural step's initial guess the secant extrapolation
     of the last two converged states (the rest state at s = 0 the first of them: a flow
-    scaled with its drive, the prescribed inflow's values already in place)."""
+    scaled with its drive, the prescribed inflow's values already in place). With
+    ``initial`` (a coarser mesh's solution carried over, :mod:`.transfer`), first a Newton
+    solve at s = 1 from it; the continuation only where that fails."""
     start = time.perf_counter()
     report = NewtonReport(status="not_converged")
+    if initial is not None:
+        ok, x, iterations, relative = newton(flow, initial, 1.0, tolerance, max_iterations)
+        report.newton_steps += iterations
+        report.history.append((1.0, iterations, relative))
+        if progress:
+            progress(f"from the coarser solution: {'converged' if ok else 'failed'} in "
+                     f"{iterations} Newton steps, residual {relative:.2e}"
+                     + ("" if ok else "; continuation from Stokes flow"))
+        if ok:
+            report.status, report.drive_reached, report.residual = "steady", 1.0, relative
+            report.continuation_steps = 1
+            report.message = "Newton's method from the coarser level's solution"
+            report.wall_time_s = time.perf_counter() - start
+            return x, report
     s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
     failures = 0
     while s_done < 1.0:

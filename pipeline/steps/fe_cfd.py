@@ -14,6 +14,7 @@ from channel_format import load_channel
 from pipeline.blocks import NotBlockable
 from pipeline.fe_cfd.newton import NewtonReport, solve
 from pipeline.fe_cfd.run import FeRun, build, first_drive_step, outputs
+from pipeline.fe_cfd.transfer import interpolated_state, save_state
 from pipeline.post import write_wall_csv
 from pipeline.settings import mesh_settings
 from pipeline.steps.post import judged_validity, validity_warnings
@@ -33,10 +34,14 @@ def write_fields(run: FeRun, path: Path) -> None:
 
 
 def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv: Path,
-                  fields_vtu: Path, config: dict, tolerance: float = 1e-10) -> None:
+                  fields_vtu: Path, config: dict, tolerance: float = 1e-10,
+                  state_npz: Path | None = None, initial_npz: Path | None = None) -> None:
     """Mesh, solve and post-process ``channel_file`` at ``level``: the summary (written
     last) says ``steady`` only for a Newton run that reached the full drive; any other run
-    has no results (a state at part of the drive answers another problem)."""
+    has no results (a state at part of the drive answers another problem). ``state_npz``:
+    where the solution goes for the next level (empty for a run without one);
+    ``initial_npz``: a coarser level's, Newton's first guess (:mod:`pipeline.fe_cfd.transfer`;
+    ignored where it is empty)."""
     channel = load_channel(channel_file)
     summary = {"channel": channel.name, "level": level, "code": CODE, "model": "laminar",
                "reference": "fe_newton", "transient": False, "average": None,
@@ -55,9 +60,12 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
                         "mesh": {"cells": run.mesh.cells, "representative_size_m": float(
                             np.sqrt(_area(run) / run.mesh.cells)), "sizes_m": {}}})
         try:
+            initial = None
+            if initial_npz is not None and initial_npz.stat().st_size > 0:
+                initial = interpolated_state(initial_npz, run.flow, run.length_m)
             run.state, report = solve(run.flow, tolerance=tolerance,
                                       first_step=first_drive_step(channel),
-                                      progress=_progress)
+                                      progress=_progress, initial=initial)
         except Exception as exc:  # a singular or failed linear solve: a failure, no crash
             traceback.print_exc()
             report = NewtonReport(status="diverged", message=f"{type(exc).__name__}: {exc}")
@@ -73,8 +81,12 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
         results, profiles = outputs(run)
         summary.update(results)
         write_fields(run, fields_vtu)
+        if state_npz is not None:
+            save_state(state_npz, run.flow, run.state, run.length_m)
     else:
         fields_vtu.write_text("")
+        if state_npz is not None:
+            state_npz.write_bytes(b"")
     write_wall_csv(profiles, walls_csv)
     summary["validity_warnings"] = validity_warnings(channel, summary.get("flow_rate_m3s"))
     summary.update(judged_validity(channel, summary))

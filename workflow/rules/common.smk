@@ -141,6 +141,15 @@ def coarser_case(reference_dir=""):
     return inputs
 
 
+def coarser_fe_state(wildcards):
+    """The input function of a finite-element solve: the next coarser level's solution of
+    the same channel (Newton's first guess), when solver.initialise_from_coarser is on."""
+    if wildcards.level == "small" or not config["solver"]["initialise_from_coarser"]:
+        return []
+    coarser = LEVELS[LEVELS.index(wildcards.level) - 1]
+    return [f"results/fe_cfd/{wildcards.name}/{coarser}/state.npz"]
+
+
 def study_base(sweep_file):
     """The case file a sweep file builds on."""
     return str(study.base_case(Path(sweep_file)))

@@ -9,10 +9,12 @@ rule fe_solve:
     input:
         channel=channel_file,
         code=code_digest("fe_solve", FE_SOLVE_CODE),
+        initial=coarser_fe_state,
     output:
         summary="results/fe_cfd/{name}/{level}/summary.json",
         walls="results/fe_cfd/{name}/{level}/walls.csv",
         fields="results/fe_cfd/{name}/{level}/fields.vtu",
+        state="results/fe_cfd/{name}/{level}/state.npz",
     params:
         settings=lambda wildcards: {"mesh": channel_mesh_config(config, wildcards.name)},
     threads: THREADS
@@ -23,7 +25,9 @@ rule fe_solve:
     run:
         with steps.logged(log[0]):
             steps.fe_solve_step(Path(input.channel), wildcards.level, Path(output.summary),
-                                Path(output.walls), Path(output.fields), params.settings)
+                                Path(output.walls), Path(output.fields), params.settings,
+                                state_npz=Path(output.state),
+                                initial_npz=Path(input.initial[0]) if input.initial else None)
 
 
 use rule compare as compare_fe with:
