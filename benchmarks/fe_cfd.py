@@ -3,11 +3,15 @@ against the finite-element Newton code (mesh to outputs), their wall times and t
 how far their answers are apart.
 
     .venv/bin/python benchmarks/fe_cfd.py [--level small] [--json [PATH]] [CHANNEL ...]
+    .venv/bin/python benchmarks/fe_cfd.py --study [--json [PATH]] [CHANNEL ...]
 
 CHANNEL: names of channel files; default the laminar ones (poiseuille, cosine_bump_re100,
 cosine_bump_re300, bfs_re100, and the in-vitro ring's shapes where results/channels/ has
-them). A channel only one code solves has no ratio: its bar is not met. One run at a time, nothing else running. The
-bar: the finite-element code at least 5 times faster at level small on the laminar channels.
+them). A channel only one code solves has no ratio: its bar is not met. One run at a time,
+nothing else running. The bar: the finite-element code at least 5 times faster at level small
+on the laminar channels.
+With ``--study``: the finite-element code's three levels of each channel, the bar under a
+minute a channel.
 """
 
 from __future__ import annotations
@@ -37,13 +41,37 @@ def laminar_channels() -> list[str]:
     return LAMINAR + sorted(p.stem for p in (ROOT / "results" / "channels").glob("ring_t*.yaml"))
 
 
-def fe_run(channel_file: Path, level: str, work: Path, config: dict) -> dict:
+def fe_run(channel_file: Path, level: str, work: Path, config: dict,
+           initial: Path | None = None) -> dict:
     start = time.perf_counter()
     steps.fe_solve_step(channel_file, level, work / "summary.json", work / "walls.csv",
-                        work / "fields.vtu", config)
+                        work / "fields.vtu", config, state_npz=work / "state.npz",
+                        initial_npz=initial)
     summary = json.loads((work / "summary.json").read_text())
     summary["total_s"] = time.perf_counter() - start
     return summary
+
+
+def study(names: list[str], report: Report, base: dict) -> None:
+    """The finite-element code's three-level study of each channel as the workflow runs it
+    (small, then medium and fine from the coarser level's solution), mesh to outputs; the
+    bar: under a minute a channel on 2 cores."""
+    print(f"{'channel':22s} {'level':7s} {'status':14s} {'newton':>6s} {'total s':>8s}")
+    for name in names:
+        config = {**base, "mesh": channel_mesh_config(base, name)}
+        total, initial, statuses = 0.0, None, []
+        with tempfile.TemporaryDirectory() as work:
+            for level in ("small", "medium", "fine"):
+                folder = Path(work) / level
+                folder.mkdir()
+                s = fe_run(channel_path(name), level, folder, config, initial)
+                initial, total = folder / "state.npz", total + s["total_s"]
+                statuses.append(s["status"])
+                print(f"{name:22s} {level:7s} {s['status']:14s} {s['newton_steps']:6d} "
+                      f"{s['total_s']:8.2f}", flush=True)
+        report.add(f"{name}: three levels by finite elements", total, "s", bar=60.0,
+                   note=", ".join(statuses))
+        print(f"{name:22s} three levels {total:.1f} s (bar: under 60 s)")
 
 
 def relative(a: dict, b: dict, key: str) -> float | None:
@@ -55,8 +83,15 @@ def main(argv=None) -> int:
     parser.add_argument("channels", nargs="*", default=None)
     parser.add_argument("--level", default="small", choices=["small", "medium", "fine"])
     parser.add_argument("--json", nargs="?", const="", default=None, metavar="PATH")
+    parser.add_argument("--study", action="store_true",
+                        help="time the finite-element code's three-level study instead")
     args = parser.parse_args(argv)
     args.channels = args.channels or laminar_channels()
+    if args.study:
+        report = Report("fe_cfd_study", "The finite-element code's three-level study")
+        study(args.channels, report, load_config())
+        report.write(args.json)
+        return 0
     report = Report("fe_cfd", f"The two CFD codes at level {args.level}: wall time")
     base = load_config()
     print(f"{'channel':22s} {'code':9s} {'status':14s} {'cells':>7s} {'iters':>6s} "
