@@ -7,7 +7,8 @@ minimum gaps, and the RMS of the wall pressures' difference over the pressure dr
 walls, each code's profile interpolated in arc length onto the other's faces). Beside each,
 each code's own grid uncertainty at that level (:func:`pipeline.uncertainty.level_uncertainties`
 of its three-level study) and their combination √(u₁² + u₂²): two codes that solve the same
-equations agree when their difference is within it.
+equations agree when their difference is within it, or within what the files resolve
+(:data:`RESOLUTION`).
 """
 
 from __future__ import annotations
@@ -24,6 +25,13 @@ CODES = ("openfoam", "fe_newton")
 #: metric -> (how its difference is taken, what it is called in the columns)
 METRICS = {"flow_rate_m3s": "flow_rate", "pressure_drop_pa": "pressure_drop",
            "x_sep_m": "separation"}
+
+
+#: The smallest relative difference of a flow rate or a pressure drop the runs' files resolve:
+#: OpenFOAM writes its fields with 8 significant digits (``writePrecision 8`` in
+#: pipeline/foam/templates/system/controlDict), so a flux summed from them carries relative
+#: errors of order 1e-8; a difference below 1e-7 is agreement whatever the grid uncertainties.
+RESOLUTION = {"flow_rate": 1e-7, "pressure_drop": 1e-7, "separation": 0.0}
 
 
 def metric(summary: dict, channel: Channel, name: str) -> float | None:
@@ -113,7 +121,7 @@ def rows_for_channel(channel: Channel, summaries: dict[tuple[str, str], dict],
             row.update({f"{label}_diff": diff, f"{label}_u_openfoam": u_foam,
                         f"{label}_u_fe": u_fe, f"{label}_u_combined": combined,
                         f"{label}_agree": None if diff is None or combined is None
-                        else abs(diff) <= combined})
+                        else abs(diff) <= max(combined, RESOLUTION[label])})
         both = bool(foam.get("converged")) and bool(fe.get("converged"))
         row["wall_pressure_rms_diff"] = wall_pressure_rms(
             walls.get(("fe_newton", level)), walls.get(("openfoam", level)),
@@ -142,8 +150,9 @@ def markdown(rows: list[dict]) -> str:
              "first separation point past the throat in minimum gaps, the wall pressure's RMS "
              "over the pressure drop. `_u_combined`: √(u_openfoam² + u_fe²) of the two codes' "
              "own grid uncertainties at that level (three levels each, Celik et al. 2008); "
-             "empty where a code has no three converged levels. A run that did not converge "
-             "has no values.", ""]
+             "empty where a code has no three converged levels. The codes agree within it, "
+             "or for a flow rate or a pressure drop within the 1e-7 that OpenFOAM's "
+             "8-digit files resolve. A run that did not converge has no values.", ""]
     lines += markdown_table(shown, ([fmt(row.get(k)) for k in shown] for row in rows))
     disagreements = [(row, label) for row in rows for label in METRICS.values()
                      if row.get(f"{label}_agree") is False]

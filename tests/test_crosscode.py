@@ -102,3 +102,19 @@ def test_the_step_table_gives_each_codes_observed_order_and_extrapolation():
     assert rows[1]["x_r_extrapolated"] == pytest.approx(2.922, rel=1e-12)
     assert abs(rows[2]["extrapolated_error"]) < 1e-12
     assert "observed_order" not in rows[3]  # one level only: no study
+
+
+def test_a_difference_below_what_the_files_resolve_is_agreement():
+    """Flow rates 1.6e-8 apart (OpenFOAM's 8-digit output, as measured on the prescribed
+    flows of Poiseuille and the Re 100 bump) with grid uncertainties of 1e-9: agreement; a
+    1e-6 difference is not."""
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    sizes = (("small", 4e-4), ("medium", 2e-4), ("fine", 1e-4))
+    for q_fe, agree in ((1e-4 * (1 + 1.6e-8), True), (1e-4 * (1 + 1e-6), False)):
+        runs = {("openfoam", lv): summary(1e-4 * (1 + 1e-9 * size / 1e-4), 2.0,
+                                          ch.x_throat_m + 0.004, size) for lv, size in sizes}
+        runs.update({("fe_newton", lv): summary(q_fe, 2.0, ch.x_throat_m + 0.004, size)
+                     for lv, size in sizes})
+        fine = crosscode.rows_for_channel(ch, runs, {}, ["fine"], 1.25, 3.0)[0]
+        assert fine["flow_rate_u_combined"] < 1e-8
+        assert fine["flow_rate_agree"] is agree
