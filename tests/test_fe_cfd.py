@@ -256,8 +256,26 @@ def test_the_line_search_takes_newton_from_stokes_flow_where_full_steps_diverge(
     for _ in range(8):
         full = full + flow.solve_free(flow.jacobian(full), -flow.residual(full, s))
     assert np.linalg.norm(flow.residual(full, s)[flow.free]) > flow.reference_norm(s)
-    converged, _, iterations, relative = newton(flow, x, s, 1e-10, 10)
+    converged, state, iterations, relative, chords = newton(flow, x, s, 1e-10, 10)
     assert converged and relative <= 1e-10 and iterations <= 10
+
+
+def test_chord_steps_change_the_cost_not_the_answer(monkeypatch):
+    """The Re 100 bump at q/nu = 50, level small: Newton's method with chord steps on kept
+    factorizations and without them (CHORD_CONTRACTION = 0) reach the same state to the
+    tolerance's size, the first with fewer factorizations."""
+    from pipeline.fe_cfd import newton as newton_module
+
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    x = flow.stokes_solution(0.5)
+    with_chords = newton_module.newton(flow, x, 0.5, 1e-10, 12)
+    monkeypatch.setattr(newton_module, "CHORD_CONTRACTION", 0.0)
+    plain = newton_module.newton(flow, x, 0.5, 1e-10, 12)
+    assert with_chords.converged and plain.converged and plain.chord_steps == 0
+    assert with_chords.chord_steps > 0 and with_chords.iterations < plain.iterations
+    assert np.allclose(with_chords.state, plain.state, rtol=0,
+                       atol=1e-8 * np.abs(plain.state).max())
 
 
 def test_a_coarser_level_s_solution_carries_over_exactly_where_p2_holds_it(tmp_path):

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 from scipy import sparse
@@ -32,6 +32,7 @@ from pipeline.fe_cfd.discrete import SteadyFlow, sparse_solve
 class NewtonReport:
     status: str                    # steady | not_converged | diverged
     newton_steps: int = 0          # Newton iterations over all continuation steps
+    chord_steps: int = 0           # chord steps on a kept factorization (:func:`newton`)
     continuation_steps: int = 0    # drive values solved
     drive_reached: float = 0.0     # the last s solved (1 when steady)
     residual: float | None = None  # the last solve's relative residual
@@ -49,16 +50,33 @@ MIN_STEP_FRACTION = 1.0 / 64
 SUFFICIENT_DECREASE = 1e-4
 
 
+#: A chord step (the last factorization reused, Kelley 2003, §2.3: Shamanskii's method) is
+#: kept when it cuts the residual to at most this fraction; otherwise a fresh Jacobian is
+#: cheaper than more chord steps. Chord steps start once a full Newton step (λ = 1) has been
+#: taken, inside Newton's basin.
+CHORD_CONTRACTION = 0.25
+
+
+class NewtonSolve(NamedTuple):
+    converged: bool
+    state: np.ndarray
+    iterations: int     # Jacobians factorized
+    relative: float     # the last relative residual
+    chord_steps: int    # back-substitutions on a kept factorization
+
+
 def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iterations: int
-           ) -> tuple[bool, np.ndarray, int, float]:
+           ) -> NewtonSolve:
     """Newton's method at drive s from ``x`` with a backtracking line search on the
     residual's norm (damped Newton: the step x + λδ with the largest λ = 1, ½, ¼, … that
-    decreases ‖R‖ enough): (converged, state, iterations, relative residual). Where no λ
-    down to :data:`MIN_STEP_FRACTION` decreases it, ``x`` is outside any basin this drive
-    can reach and it gives up (a shorter continuation step is cheaper than more
-    iterations). Near the solution λ = 1 and the convergence is quadratic."""
+    decreases ‖R‖ enough). Where no λ down to :data:`MIN_STEP_FRACTION` decreases it, ``x``
+    is outside any basin this drive can reach and it gives up (a shorter continuation step
+    is cheaper than more iterations). After a full step, chord steps on the same
+    factorization while they contract the residual (:data:`CHORD_CONTRACTION`); near the
+    solution the convergence is that of Newton's method at a fraction of its cost."""
     x = flow.with_prescribed(x, s)
     scale = flow.reference_norm(s)
+    chords = 0
 
     def relative_norm(state):
         r = flow.residual(state, s)
@@ -75,11 +93,18 @@ def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iter
                 break
             fraction *= 0.5
             if fraction < MIN_STEP_FRACTION:
-                return False, x, iteration, relative
+                return NewtonSolve(False, x, iteration, relative, chords)
         x, r, relative = x + fraction * step, r_try, relative_try
+        while fraction == 1.0 and relative > tolerance:
+            trial = x + flow.solve_factorized(-r)
+            r_try, relative_try = relative_norm(trial)
+            if not relative_try <= CHORD_CONTRACTION * relative:
+                break
+            x, r, relative = trial, r_try, relative_try
+            chords += 1
         if relative <= tolerance:
-            return True, x, iteration, relative
-    return False, x, max_iterations, relative
+            return NewtonSolve(True, x, iteration, relative, chords)
+    return NewtonSolve(False, x, max_iterations, relative, chords)
 
 def distance(dx: np.ndarray, ds: float) -> float:
     """The arclength metric: ‖(δx, δs)‖ = √(|δx|²/N + δs²), N the number of unknowns
@@ -172,9 +197,10 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                      f"residual {relative:.2e}")
         if ok and s >= 1.0:
             guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
-            ok_end, x_end, iterations, relative = newton(flow, guess, 1.0, tolerance,
+            ok_end, x_end, iterations, relative, chords = newton(flow, guess, 1.0, tolerance,
                                                               max_iterations)
             report.newton_steps += iterations
+            report.chord_steps += chords
             report.history.append((1.0, iterations, relative))
             if ok_end:
                 report.continuation_steps += 1
@@ -214,8 +240,10 @@ def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
     start = time.perf_counter()
     report = NewtonReport(status="not_converged")
     if initial is not None:
-        ok, x, iterations, relative = newton(flow, initial, 1.0, tolerance, max_iterations)
+        ok, x, iterations, relative, chords = newton(flow, initial, 1.0, tolerance,
+                                                     max_iterations)
         report.newton_steps += iterations
+        report.chord_steps += chords
         report.history.append((1.0, iterations, relative))
         if progress:
             progress(f"from the coarser solution: {'converged' if ok else 'failed'} in "
@@ -241,8 +269,10 @@ def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
         else:
             s_prev, x_prev = previous
             guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
-        ok, x, iterations, relative = newton(flow, guess, s_try, tolerance, max_iterations)
+        ok, x, iterations, relative, chords = newton(flow, guess, s_try, tolerance,
+                                                     max_iterations)
         report.newton_steps += iterations
+        report.chord_steps += chords
         report.history.append((s_try, iterations, relative))
         if progress:
             progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "

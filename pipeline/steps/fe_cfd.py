@@ -71,7 +71,7 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
             report = NewtonReport(status="diverged", message=f"{type(exc).__name__}: {exc}")
     summary.update({"status": report.status, "converged": report.status == "steady",
                     "status_message": report.message, "iterations": report.newton_steps,
-                    "newton_steps": report.newton_steps,
+                    "newton_steps": report.newton_steps, "chord_steps": report.chord_steps,
                     "continuation_steps": report.continuation_steps,
                     "drive_reached": report.drive_reached, "relative_residual": report.residual,
                     "wall_time_s": report.wall_time_s})
