@@ -307,3 +307,21 @@ def test_a_node_outside_the_coarse_mesh_takes_the_nearest_point_of_it():
     assert np.allclose(moved[:, 0], [0.5, 0.5])        # inside: unchanged
     assert np.allclose(moved[:, 1], [1.0, 0.4], atol=1e-6)
     assert np.allclose(moved[:, 2], [0.3, 0.0], atol=1e-6)
+
+
+def test_a_solve_on_a_kept_analysis_that_no_longer_suits_the_matrix_is_redone():
+    """PARDISO's analysis (its matching and scaling) taken from the Jacobian of a flow ten
+    times the Re 300 bump's, then kept for the Stokes matrix: its back-substitution alone
+    misses by a residual of order 1e2 of the right-hand side (measured 884 at level small);
+    DirectSolver.solve notices and redoes the analysis: 1e-12 or better."""
+    from pipeline.fe_cfd.discrete import DirectSolver
+
+    ch = load_channel(CHANNELS / "cosine_bump_re300.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    solver = DirectSolver()
+    solver.factorize(flow.free_system(flow.jacobian(10.0 * flow.stokes_solution(1.0))))
+    stokes = flow.free_system(flow.jacobian(np.zeros(flow.n_u + flow.n_p)))
+    solver.factorize(stokes)
+    rhs = np.random.default_rng(0).standard_normal(stokes.shape[0])
+    x = solver.solve(rhs)
+    assert np.linalg.norm(stokes @ x - rhs) <= 1e-12 * np.linalg.norm(rhs)

@@ -37,6 +37,12 @@ def _pardiso_solver():
     return PyPardisoSolver(mtype=11)
 
 
+#: A back-substitution is accepted when its residual ‖A δ − b‖ is at most this fraction of
+#: ‖b‖; PARDISO's solves on these systems reach 1e-13 or better when its analysis suits the
+#: matrix.
+SOLVE_TOLERANCE = 1e-8
+
+
 class DirectSolver:
     """Sparse LU solves with matrices that share one sparsity pattern (a Newton run's
     Jacobians): Intel MKL's PARDISO (pypardiso, in the lock) where installed, its analysis
@@ -44,32 +50,60 @@ class DirectSolver:
     14,267 unknowns of the cosine bump at level small) done once per pattern, the numerical
     factorization once per matrix (0.09 s) and each back-substitution reusing it (0.015 s);
     else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
-    systems: 0.40 s a factorization there)."""
+    systems: 0.40 s a factorization there).
+
+    PARDISO's analysis also fixes the weighted matching and scaling of the rows (its static
+    pivoting) from the values it saw: kept for a matrix whose values differ much (the Stokes
+    matrix after a Jacobian at a fast flow), its factorization can lose all accuracy
+    (measured: a residual of 1e25). Every solve is therefore checked (:data:`SOLVE_TOLERANCE`);
+    a failed one is redone with a fresh analysis of the current matrix, then with SuperLU."""
 
     def __init__(self):
         self._pardiso = _pardiso_solver()
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
         self._matrix: sparse.csr_matrix | None = None
         self._lu = None
+        self._fresh = False
 
     def factorize(self, matrix: sparse.spmatrix) -> None:
         a = sparse.csr_matrix(matrix, copy=True)
         a.sort_indices()
+        self._matrix, self._lu = a, None
         if self._pardiso is None:
             self._lu = splu(a.tocsc())
             return
         same = (self._pattern is not None and np.array_equal(a.indptr, self._pattern[0])
                 and np.array_equal(a.indices, self._pattern[1]))
-        self._pardiso.set_phase(22 if same else 12)
+        self._analyse_and_factorize(keep_analysis=same)
+
+    def _analyse_and_factorize(self, keep_analysis: bool) -> None:
+        a = self._matrix
+        self._pardiso.set_phase(22 if keep_analysis else 12)
         self._pardiso._call_pardiso(a, np.zeros((a.shape[0], 1)))
-        self._pattern, self._matrix = (a.indptr, a.indices), a
+        self._pattern, self._fresh = (a.indptr, a.indices), not keep_analysis
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """The solution with the last factorized matrix."""
-        if self._pardiso is None:
+        """The solution with the last factorized matrix (checked: the class docstring)."""
+        rhs = np.asfortranarray(rhs, dtype=float)
+        if self._lu is not None:
             return self._lu.solve(rhs)
         self._pardiso.set_phase(33)
-        return self._pardiso._call_pardiso(self._matrix, np.asfortranarray(rhs, dtype=float))
+        x = self._pardiso._call_pardiso(self._matrix, rhs)
+        if self._accurate(x, rhs):
+            return x
+        if not self._fresh:
+            self._analyse_and_factorize(keep_analysis=False)
+            self._pardiso.set_phase(33)
+            x = self._pardiso._call_pardiso(self._matrix, rhs)
+            if self._accurate(x, rhs):
+                return x
+        self._lu = splu(self._matrix.tocsc())
+        return self._lu.solve(rhs)
+
+    def _accurate(self, x: np.ndarray, rhs: np.ndarray) -> bool:
+        size = np.linalg.norm(rhs)
+        error = np.linalg.norm(self._matrix @ x - rhs)
+        return bool(np.isfinite(error) and error <= SOLVE_TOLERANCE * max(size, 1e-300))
 
     def release(self) -> None:
         """Free PARDISO's memory (its factors live outside Python's)."""
