@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from scipy import sparse
 from skfem import (Basis, BilinearForm, ElementTriP2, ElementVector, Functional, LinearForm,
                    MeshTri)
 from skfem.helpers import dot, grad
@@ -218,7 +219,6 @@ def test_the_kept_factorization_and_the_block_elimination_solve_as_a_fresh_lu(tm
     """Two Jacobians of one pattern through one DirectSolver (the second reusing the first's
     analysis) against SciPy's SuperLU, and the bordered arclength system by Keller's block
     elimination against the whole bordered matrix: equal to round-off."""
-    from scipy import sparse
     from scipy.sparse.linalg import splu
 
     from pipeline.fe_cfd.newton import bordered_step
@@ -256,8 +256,74 @@ def test_the_line_search_takes_newton_from_stokes_flow_where_full_steps_diverge(
     for _ in range(8):
         full = full + flow.solve_free(flow.jacobian(full), -flow.residual(full, s))
     assert np.linalg.norm(flow.residual(full, s)[flow.free]) > flow.reference_norm(s)
-    converged, state, iterations, relative, chords = newton(flow, x, s, 1e-10, 10)
+    converged, state, iterations, relative, *_ = newton(flow, x, s, 1e-10, 10)
     assert converged and relative <= 1e-10 and iterations <= 10
+
+
+def test_picard_s_matrix_is_the_convective_term_with_its_advecting_velocity_frozen(tmp_path):
+    """c(w) = ((w·∇)w, v) is quadratic in w: Picard's (Oseen's) matrix O(w) has O(w) w = c(w)
+    and the exact Jacobian J(w) = O(w) + ((δu·∇)w, v) has J(w) w = 2 c(w) (Euler's theorem
+    for a form homogeneous of degree 2), on a perturbed flowing state."""
+    flow = build(channel(tmp_path), "small", mesh_settings({})).flow
+    u = flow.velocity(_flowing_state(flow, 0.5, 7))
+    conv = flow.convection
+    oseen = sparse.coo_matrix((conv.oseen_entries(u), conv.entries),
+                              shape=(conv.n, conv.n)).tocsr()
+    exact = conv.residual(u)
+    scale = np.abs(exact).max()
+    assert np.allclose(oseen @ u, exact, rtol=0, atol=1e-12 * scale)
+    assert np.allclose(conv.jacobian(u) @ u, 2 * exact, rtol=0, atol=1e-12 * scale)
+    x = np.concatenate([u, np.zeros(flow.n_p)])
+    difference = (flow.jacobian(x) - flow.picard_matrix(x))[:flow.n_u, :flow.n_u] @ u
+    assert np.allclose(difference, exact, rtol=0, atol=1e-12 * scale)
+
+
+class _Cubic:
+    """R(x) = (x² − 3) x + 1 = 0 as a one-unknown 'flow' for :func:`newton`: at x = 1 + 10⁻⁴
+    its derivative 3x² − 3 is 6·10⁻⁴, Newton's step about 1,700 long (no λ ≥ 1/64 of it
+    decreases |R|), while Picard's matrix x² − 3 steps to x = ½, inside Newton's basin of
+    the root 0.3473 (x = 2 cos θ turns x³ − 3x + 1 = 0 into cos 3θ = −½: the roots
+    2 cos(2π/9 + 2πk/3), k = 0, 1, 2, the one near ½ being 2 cos(4π/9))."""
+
+    free = np.array([0])
+
+    def __init__(self, picard_is_newton=False):
+        self.picard_is_newton = picard_is_newton
+        self._last = None
+
+    def with_prescribed(self, x, s):
+        return np.array(x, dtype=float)
+
+    def reference_norm(self, s):
+        return 1.0
+
+    def residual(self, x, s):
+        return (x**2 - 3) * x + 1
+
+    def jacobian(self, x):
+        return sparse.csr_matrix([[3 * x[0]**2 - 3]])
+
+    def picard_matrix(self, x):
+        return self.jacobian(x) if self.picard_is_newton else sparse.csr_matrix(
+            [[x[0]**2 - 3]])
+
+    def solve_free(self, matrix, rhs):
+        self._last = matrix.toarray()[0, 0]
+        return self.solve_factorized(rhs)
+
+    def solve_factorized(self, rhs):
+        return rhs / self._last
+
+
+def test_picard_steps_rescue_newton_where_its_direction_fails_the_line_search():
+    from pipeline.fe_cfd.newton import newton
+
+    start = np.array([1.0001])
+    rescued = newton(_Cubic(), start, 1.0, 1e-12, 20)
+    root = 2 * np.cos(4 * np.pi / 9)     # x³ − 3x + 1 = 0 with x = 2 cos θ: cos 3θ = −½
+    assert rescued.converged and rescued.picard_steps >= 1
+    assert abs(rescued.state[0] - root) < 1e-12
+    assert not newton(_Cubic(picard_is_newton=True), start, 1.0, 1e-12, 20).converged
 
 
 def test_chord_steps_change_the_cost_not_the_answer(monkeypatch):

@@ -264,6 +264,18 @@ class SteadyFlow:
         values.append(np.zeros(len(self.fixed)))
         return self.pattern.matrix(np.concatenate(values))
 
+    def picard_matrix(self, x: np.ndarray) -> sparse.csr_matrix:
+        """:meth:`jacobian` with the convective term's part (δu·∇)w left out, on the same
+        pattern: Picard's (Oseen's) linearization, whose step x + δ solves the Oseen problem
+        advected by the current velocity. Its iteration converges from much farther than
+        Newton's, linearly (Elman, Silvester & Wathen 2014, §8.2-8.3)."""
+        u = self.velocity(x)
+        values = [self._stokes_values, self.convection.oseen_entries(u)]
+        for basis, form in self._boundary_jacobians():
+            values.append(form.coo_data(basis, w=basis.interpolate(u)).data)
+        values.append(np.zeros(len(self.fixed)))
+        return self.pattern.matrix(np.concatenate(values))
+
     def drive_derivative(self, x: np.ndarray) -> np.ndarray:
         """∂R/∂s at fixed x: the total pressure's ∫ p̂₀ v·n ds (the residual is linear in
         it); zero for a prescribed flow, whose drive enters through the fixed values."""

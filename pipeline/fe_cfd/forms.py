@@ -122,6 +122,15 @@ class Convection:
                 data.append(np.einsum("aeq,beq->abe", self.phi, weight).ravel())
         return np.concatenate(data)
 
+    def oseen_entries(self, u: np.ndarray) -> np.ndarray:
+        """The values of ((w·∇)δu, v) at :attr:`entries`, w = ``u``: the convective term
+        linearized with its advecting velocity frozen (Oseen's, Picard's iteration)."""
+        w, _ = self._fields(u)
+        advect = np.einsum("deq,bdeq->beq", w, self.dphi) * self.dx[None]
+        diagonal = np.einsum("aeq,beq->abe", self.phi, advect).ravel()
+        zero = np.zeros_like(diagonal)
+        return np.concatenate([diagonal, zero, zero, diagonal])
+
     @property
     def entries(self) -> tuple[np.ndarray, np.ndarray]:
         """(rows, columns) of :meth:`jacobian_entries`: v's and δu's dofs, block by block."""

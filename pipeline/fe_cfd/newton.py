@@ -33,6 +33,7 @@ class NewtonReport:
     status: str                    # steady | not_converged | diverged
     newton_steps: int = 0          # Newton iterations over all continuation steps
     chord_steps: int = 0           # chord steps on a kept factorization (:func:`newton`)
+    picard_steps: int = 0          # Picard steps where Newton's direction failed
     continuation_steps: int = 0    # drive values solved
     drive_reached: float = 0.0     # the last s solved (1 when steady)
     residual: float | None = None  # the last solve's relative residual
@@ -60,42 +61,55 @@ CHORD_CONTRACTION = 0.25
 class NewtonSolve(NamedTuple):
     converged: bool
     state: np.ndarray
-    iterations: int     # Jacobians factorized
+    iterations: int     # Jacobians factorized (and a Picard matrix where it steps)
     relative: float     # the last relative residual
     chord_steps: int    # back-substitutions on a kept factorization
+    picard_steps: int   # of the iterations, Picard's (Newton's direction failed)
 
 
 def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iterations: int
            ) -> NewtonSolve:
     """Newton's method at drive s from ``x`` with a backtracking line search on the
     residual's norm (damped Newton: the step x + λδ with the largest λ = 1, ½, ¼, … that
-    decreases ‖R‖ enough). Where no λ down to :data:`MIN_STEP_FRACTION` decreases it, ``x``
-    is outside any basin this drive can reach and it gives up (a shorter continuation step
-    is cheaper than more iterations). After a full step, chord steps on the same
+    decreases ‖R‖ enough). Where no λ down to :data:`MIN_STEP_FRACTION` decreases it (far
+    from the solution, where the step is long and the convective term's curvature rules),
+    Picard's step (:meth:`.SteadyFlow.picard_matrix`) under the same line search instead:
+    its iteration converges from much farther away, and once near, Newton's steps take over
+    again. Where that fails too it gives up (a shorter continuation step is cheaper than
+    more iterations). After a full Newton step, chord steps on the same
     factorization while they contract the residual (:data:`CHORD_CONTRACTION`); near the
     solution the convergence is that of Newton's method at a fraction of its cost."""
     x = flow.with_prescribed(x, s)
     scale = flow.reference_norm(s)
-    chords = 0
+    chords = picards = 0
 
     def relative_norm(state):
         r = flow.residual(state, s)
         return r, float(np.linalg.norm(r[flow.free])) / scale
 
-    r, relative = relative_norm(x)
-    for iteration in range(1, max_iterations + 1):
-        step = flow.solve_free(flow.jacobian(x), -r)
+    def line_search(step):
         fraction = 1.0
-        while True:
+        while fraction >= MIN_STEP_FRACTION:
             r_try, relative_try = relative_norm(x + fraction * step)
             if np.isfinite(relative_try) and \
                     relative_try <= (1 - SUFFICIENT_DECREASE * fraction) * relative:
-                break
+                return fraction, r_try, relative_try
             fraction *= 0.5
-            if fraction < MIN_STEP_FRACTION:
-                return NewtonSolve(False, x, iteration, relative, chords)
-        x, r, relative = x + fraction * step, r_try, relative_try
-        while fraction == 1.0 and relative > tolerance:
+        return None
+
+    r, relative = relative_norm(x)
+    for iteration in range(1, max_iterations + 1):
+        step = flow.solve_free(flow.jacobian(x), -r)
+        accepted, newton_direction = line_search(step), True
+        if accepted is None:
+            step = flow.solve_free(flow.picard_matrix(x), -r)
+            accepted, newton_direction = line_search(step), False
+            if accepted is None:
+                return NewtonSolve(False, x, iteration, relative, chords, picards)
+            picards += 1
+        fraction, r, relative = accepted
+        x = x + fraction * step
+        while newton_direction and fraction == 1.0 and relative > tolerance:
             trial = x + flow.solve_factorized(-r)
             r_try, relative_try = relative_norm(trial)
             if not relative_try <= CHORD_CONTRACTION * relative:
@@ -103,8 +117,8 @@ def newton(flow: SteadyFlow, x: np.ndarray, s: float, tolerance: float, max_iter
             x, r, relative = trial, r_try, relative_try
             chords += 1
         if relative <= tolerance:
-            return NewtonSolve(True, x, iteration, relative, chords)
-    return NewtonSolve(False, x, max_iterations, relative, chords)
+            return NewtonSolve(True, x, iteration, relative, chords, picards)
+    return NewtonSolve(False, x, max_iterations, relative, chords, picards)
 
 def distance(dx: np.ndarray, ds: float) -> float:
     """The arclength metric: ‖(δx, δs)‖ = √(|δx|²/N + δs²), N the number of unknowns
@@ -197,10 +211,11 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                      f"residual {relative:.2e}")
         if ok and s >= 1.0:
             guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
-            ok_end, x_end, iterations, relative, chords = newton(flow, guess, 1.0, tolerance,
-                                                              max_iterations)
+            ok_end, x_end, iterations, relative, chords, picards = newton(
+                flow, guess, 1.0, tolerance, max_iterations)
             report.newton_steps += iterations
             report.chord_steps += chords
+            report.picard_steps += picards
             report.history.append((1.0, iterations, relative))
             if ok_end:
                 report.continuation_steps += 1
@@ -240,10 +255,11 @@ def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
     start = time.perf_counter()
     report = NewtonReport(status="not_converged")
     if initial is not None:
-        ok, x, iterations, relative, chords = newton(flow, initial, 1.0, tolerance,
-                                                     max_iterations)
+        ok, x, iterations, relative, chords, picards = newton(flow, initial, 1.0, tolerance,
+                                                              max_iterations)
         report.newton_steps += iterations
         report.chord_steps += chords
+        report.picard_steps += picards
         report.history.append((1.0, iterations, relative))
         if progress:
             progress(f"from the coarser solution: {'converged' if ok else 'failed'} in "
@@ -269,10 +285,11 @@ def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
         else:
             s_prev, x_prev = previous
             guess = x_done + (x_done - x_prev) * (s_try - s_done) / (s_done - s_prev)
-        ok, x, iterations, relative, chords = newton(flow, guess, s_try, tolerance,
-                                                     max_iterations)
+        ok, x, iterations, relative, chords, picards = newton(flow, guess, s_try, tolerance,
+                                                              max_iterations)
         report.newton_steps += iterations
         report.chord_steps += chords
+        report.picard_steps += picards
         report.history.append((s_try, iterations, relative))
         if progress:
             progress(f"s = {s_try:.4g}: {'converged' if ok else 'failed'} in {iterations} "

@@ -72,6 +72,7 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
     summary.update({"status": report.status, "converged": report.status == "steady",
                     "status_message": report.message, "iterations": report.newton_steps,
                     "newton_steps": report.newton_steps, "chord_steps": report.chord_steps,
+                    "picard_steps": report.picard_steps,
                     "continuation_steps": report.continuation_steps,
                     "drive_reached": report.drive_reached, "relative_residual": report.residual,
                     "wall_time_s": report.wall_time_s})
