@@ -326,6 +326,25 @@ def test_picard_steps_rescue_newton_where_its_direction_fails_the_line_search():
     assert not newton(_Cubic(picard_is_newton=True), start, 1.0, 1e-12, 20).converged
 
 
+def test_the_newton_homotopy_reaches_the_full_drive_from_outside_newton_s_basin():
+    """The Re 100 bump at level small from its Stokes flow at the full drive (a start as
+    far from the solution as a poor coarse level's): Newton's method alone fails within 12
+    iterations (measured: residual 0.095 after 12), the homotopy from that start (t = 1
+    failed, then t = 0.5 and 1, measured) converges to the solution the continuation from
+    Stokes flow finds, to the tolerance's size (measured 4e-11 of the largest value)."""
+    from pipeline.fe_cfd.newton import newton
+
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    start = flow.stokes_solution(1.0)
+    assert not newton(flow, start, 1.0, 1e-10, 12).converged
+    along, report = solve(flow, initial=start)
+    assert report.status == "steady" and "homotopy" in report.message
+    assert report.continuation_steps >= 2
+    own, _ = solve(flow, first_step=0.5)
+    assert np.allclose(along, own, rtol=0, atol=1e-8 * np.abs(own).max())
+
+
 def test_chord_steps_change_the_cost_not_the_answer(monkeypatch):
     """The Re 100 bump at q/nu = 50, level small: Newton's method with chord steps on kept
     factorizations and without them (CHORD_CONTRACTION = 0) reach the same state to the

@@ -241,6 +241,72 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                       f"(reached s = {points[-1][0]:.4g})")
     return points[-1]
 
+class _Homotopy:
+    """The Newton homotopy H(x, t) = R(x) − (1 − t) R(x₀) at the full drive, posed as a
+    :class:`.SteadyFlow` for :func:`newton` (its drive argument is t): x₀ solves it at
+    t = 0, the flow's own problem is t = 1 (Allgower & Georg, *Introduction to Numerical
+    Continuation Methods*, 2003, §1.3: the global Newton method). Its Jacobian in x is the
+    flow's."""
+
+    def __init__(self, flow: SteadyFlow, start: np.ndarray):
+        self.flow, self.free = flow, flow.free
+        self.start_residual = flow.residual(flow.with_prescribed(start, 1.0), 1.0)
+        self.scale = flow.reference_norm(1.0)
+
+    def with_prescribed(self, x, t):
+        return self.flow.with_prescribed(x, 1.0)
+
+    def reference_norm(self, t):
+        return self.scale
+
+    def residual(self, x, t):
+        return self.flow.residual(x, 1.0) - (1.0 - t) * self.start_residual
+
+    def __getattr__(self, name):  # jacobian, picard_matrix, solve_free, solve_factorized
+        return getattr(self.flow, name)
+
+
+def homotopy(flow: SteadyFlow, start: np.ndarray, report: NewtonReport, tolerance: float,
+             max_iterations: int, min_step: float, max_newton_steps: int,
+             progress) -> tuple[np.ndarray, float] | None:
+    """The full drive's solution and its relative residual from ``start`` (a coarser
+    level's solution, close but not in Newton's basin) along the Newton homotopy
+    (:class:`_Homotopy`), t from 0 to 1 by natural steps (doubled after a quick
+    convergence, halved after a failure, the secant predictor), the first step t = 1
+    (Newton's method on the flow's own problem from ``start``); None where a step falls
+    below ``min_step`` or the budget is spent."""
+    problem = _Homotopy(flow, start)
+    points = [(0.0, flow.with_prescribed(start, 1.0))]
+    step = 1.0
+    while report.newton_steps < max_newton_steps:
+        t_done, x_done = points[-1]
+        t_try = min(1.0, t_done + step)
+        guess = x_done if len(points) < 2 else x_done + (x_done - points[-2][1]) * (
+            (t_try - t_done) / (t_done - points[-2][0]))
+        ok, x, iterations, relative, chords, picards = newton(
+            problem, guess, t_try, tolerance, max_iterations)
+        report.newton_steps += iterations
+        report.chord_steps += chords
+        report.picard_steps += picards
+        report.history.append((1.0, iterations, relative))
+        if progress:
+            progress(f"from the coarser solution, homotopy t = {t_try:.4g}: "
+                     f"{'converged' if ok else 'failed'} in {iterations} Newton steps, "
+                     f"residual {relative:.2e}")
+        if ok:
+            report.continuation_steps += 1
+            if t_try >= 1.0:
+                return x, relative
+            points = [points[-1], (t_try, x)]
+            if iterations <= 4:
+                step *= 2.0
+        else:
+            step *= 0.5
+            if step < min_step:
+                return None
+    return None
+
+
 def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
           first_step: float = 1.0, min_step: float = 1.0 / 1024,
           max_newton_steps: int = 300, min_arclength: float = 1e-5,
@@ -250,27 +316,24 @@ def solve(flow: SteadyFlow, tolerance: float = 1e-10, max_iterations: int = 12,
     first step ``first_step``; each natural step's initial guess the secant extrapolation
     of the last two converged states (the rest state at s = 0 the first of them: a flow
     scaled with its drive, the prescribed inflow's values already in place). With
-    ``initial`` (a coarser mesh's solution carried over, :mod:`.transfer`), first a Newton
-    solve at s = 1 from it; the continuation only where that fails."""
+    ``initial`` (a coarser mesh's solution carried over, :mod:`.transfer`), first Newton's
+    method at s = 1 from it, along the Newton homotopy (:func:`homotopy`) where it fails
+    alone; the continuation from Stokes flow only where that fails too."""
     start = time.perf_counter()
     report = NewtonReport(status="not_converged")
     if initial is not None:
-        ok, x, iterations, relative, chords, picards = newton(flow, initial, 1.0, tolerance,
-                                                              max_iterations)
-        report.newton_steps += iterations
-        report.chord_steps += chords
-        report.picard_steps += picards
-        report.history.append((1.0, iterations, relative))
-        if progress:
-            progress(f"from the coarser solution: {'converged' if ok else 'failed'} in "
-                     f"{iterations} Newton steps, residual {relative:.2e}"
-                     + ("" if ok else "; continuation from Stokes flow"))
-        if ok:
-            report.status, report.drive_reached, report.residual = "steady", 1.0, relative
-            report.continuation_steps = 1
-            report.message = "Newton's method from the coarser level's solution"
+        found = homotopy(flow, initial, report, tolerance, max_iterations, min_step,
+                         max_newton_steps // 2, progress)
+        if found is not None:
+            x, report.residual = found
+            report.status, report.drive_reached = "steady", 1.0
+            report.message = ("from the coarser level's solution (Newton's method, along "
+                              "the Newton homotopy where that alone failed)")
             report.wall_time_s = time.perf_counter() - start
             return x, report
+        if progress:
+            progress("the homotopy from the coarser solution failed; continuation from "
+                     "Stokes flow")
     s_done, step, x_done, previous = 0.0, min(1.0, first_step), None, None
     failures = 0
     while s_done < 1.0:
