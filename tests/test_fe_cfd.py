@@ -315,6 +315,69 @@ class _Cubic:
         return rhs / self._last
 
 
+class _SCurve:
+    """R(x, s) = x³ − 3x − 0.6 (8s − 4) = 0 as a one-unknown 'flow' for :func:`solve`: its
+    branch from s = 0 (x ≈ −1.93) is S-shaped in s, turning where 3x² − 3 = 0, at
+    s = (±2/0.6 + 4)/8 = 11/12 (x = −1) and 1/12 (x = 1), and reaching s = 1 at the real
+    root of x³ − 3x − 2.4 (Cardano: x = ∛(1.2 + √0.44) + ∛(1.2 − √0.44))."""
+
+    n_u, n_p = 1, 0
+    free, fixed, fixed_values = np.array([0]), np.array([], dtype=int), np.array([])
+
+    class _Solver:
+        def factorize(self, matrix):
+            self.value = matrix.toarray()[0, 0]
+
+        def solve(self, rhs):
+            return np.asarray(rhs, dtype=float) / self.value
+
+    def __init__(self):
+        self.linear_solver = self._Solver()
+
+    def residual(self, x, s):
+        return x**3 - 3 * x - 0.6 * (8 * s - 4)
+
+    def drive_derivative(self, x):
+        return np.array([-4.8])
+
+    def jacobian(self, x):
+        return sparse.csr_matrix([[3 * x[0]**2 - 3]])
+
+    picard_matrix = jacobian
+
+    def reference_norm(self, s):
+        return 1.0
+
+    def with_prescribed(self, x, s):
+        return np.array(x, dtype=float)
+
+    def stokes_solution(self, s):
+        return np.array([-2.0])
+
+    def free_system(self, matrix):
+        return matrix
+
+    def solve_free(self, matrix, rhs):
+        self.linear_solver.factorize(matrix)
+        return self.solve_factorized(rhs)
+
+    def solve_factorized(self, rhs):
+        return self.linear_solver.solve(rhs)
+
+
+def test_the_arclength_continuation_follows_the_branch_around_both_folds():
+    """Natural continuation stalls at the first fold (s = 11/12); pseudo-arclength
+    continuation goes around it and the second (s = 1/12) to s = 1 on the upper branch."""
+    state, report = solve(_SCurve(), tolerance=1e-12, first_step=0.25)
+    root = np.cbrt(1.2 + np.sqrt(0.44)) + np.cbrt(1.2 - np.sqrt(0.44))
+    assert report.status == "steady" and abs(state[0] - root) < 1e-10
+    assert len(report.turning_points) == 2
+    upper, lower = report.turning_points
+    # each is the s of the last solution before the branch turned, a point on the branch:
+    # no solution of the lower branch lies past 11/12, none of the middle one below 1/12
+    assert 1 / 12 <= lower < upper <= 11 / 12
+
+
 def test_picard_steps_rescue_newton_where_its_direction_fails_the_line_search():
     from pipeline.fe_cfd.newton import newton
 

@@ -156,7 +156,9 @@ def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[fl
     """Newton's method on the extended system R(x, s) = 0 (the prescribed values
     x_f = s g on the fixed rows) and ṫₓ·(x − x₀)/N + ṫₛ (s − s₀) = ``length``, from
     (x, s): (converged, x, s, iterations, relative residual). The bordered matrix
-    [[∂R/∂x, ∂R/∂s], [ṫₓᵀ/N, ṫₛ]] stays regular at a fold, where ∂R/∂x is singular."""
+    [[∂R/∂x, ∂R/∂s], [ṫₓᵀ/N, ṫₛ]] stays regular at a fold, where ∂R/∂x is singular. Damped
+    as :func:`newton` is, on the norm of (relative residual, arclength equation over the
+    step's length)."""
     (s0, x0), (ts, tx) = anchor, tangent
     n = x.size
     g = np.zeros(n)
@@ -170,23 +172,29 @@ def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[fl
         r[fixed_rows] = x[fixed_rows] - s * g[fixed_rows]
         return r, float(tx @ (x - x0) / n + ts * (s - s0) - length)
 
-    r, arc = extended(x, s)
-    relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)
-    growing = 0
+    def merit(x, s):
+        r, arc = extended(x, s)
+        relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)
+        return r, arc, relative, float(np.hypot(relative, arc / length))
+
+    r, arc, relative, size = merit(x, s)
     for iteration in range(1, max_iterations + 1):
         column = flow.drive_derivative(x)
         column[fixed_rows] = -g[fixed_rows]
         dx, ds = bordered_step(flow, flow.jacobian(x), column, tx / n, ts, r, arc)
-        x, s = x + dx, s + ds
-        r, arc = extended(x, s)
-        previous = relative
-        relative = float(np.linalg.norm(r[flow.free])) / flow.reference_norm(s)
+        fraction = 1.0
+        while True:
+            trial = merit(x + fraction * dx, s + fraction * ds)
+            if np.isfinite(trial[3]) and trial[3] <= (1 - SUFFICIENT_DECREASE * fraction) * size:
+                break
+            fraction *= 0.5
+            if fraction < MIN_STEP_FRACTION:
+                return False, x, s, iteration, relative
+        x, s = x + fraction * dx, s + fraction * ds
+        r, arc, relative, size = trial
         if relative <= tolerance and np.max(np.abs(r[fixed_rows]), initial=0.0) <= 1e-12:
             return True, x, s, iteration, relative
-        growing = growing + 1 if relative > previous else 0
-        if not np.isfinite(relative) or relative > 1e6 or growing >= 2:
-            break
-    return False, x, s, iteration, relative
+    return False, x, s, max_iterations, relative
 
 def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: float,
                max_iterations: int, min_length: float, max_newton_steps: int,
