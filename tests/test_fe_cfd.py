@@ -162,10 +162,11 @@ def test_the_laminar_step_at_re_100_reattaches_where_erturk_finds_it():
 @pytest.mark.slow
 def test_both_codes_give_the_re_100_bump_the_same_pressure_drop_and_separation():
     """The cosine bump at Re 100, level small, through the workflow's own rules for both
-    codes: the pressure drops within 1 % (measured: finite elements 0.31 % below OpenFOAM)
-    and the first separation past the throat within 0.1 minimum gaps (measured 0.02), about
+    codes: the pressure drops within 1 % (measured: finite elements 0.30 % below OpenFOAM)
+    and the first separation past the throat within 0.1 minimum gaps (measured 0.005), about
     the two codes' discretization error at this level (OpenFOAM's medium level moves its
-    pressure drop by 0.02 % and its separation by 0.004 gaps)."""
+    pressure drop by 0.04 % and its separation by 0.002 gaps; the finite elements' medium
+    level moves theirs by 0.26 % and 0.006 gaps)."""
     import subprocess
     import sys
 
