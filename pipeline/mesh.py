@@ -194,18 +194,24 @@ def structured_blocks(channel: Channel, level: str, settings: MeshSettings):
     return lower, upper, cuts, sizes, columns
 
 
-def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:
+def structured_mesh(channel: Channel, level: str, out_msh: Path, settings: MeshSettings,
+                    z_nodes_m: np.ndarray | None = None,
+                    depth_patches: tuple[str, str] = ("frontAndBack", "frontAndBack")) -> dict:
     """Mapped quadrilaterals: the columns and rows of :func:`structured_blocks`, one gmsh
-    transfinite surface each, extruded one cell thick. The walls between mesh nodes are the
-    smooth walls through the channel file's vertices (:class:`SmoothWall`); every node of a
-    finer level lies on them too, so the levels share one geometry."""
+    transfinite surface each, extruded one cell thick (OpenFOAM's 2D), or with ``z_nodes_m``
+    (0 first, increasing) through those layers of hexahedra, the surfaces at its first and
+    last node named ``depth_patches``. The walls between mesh nodes are the smooth walls
+    through the channel file's vertices (:class:`SmoothWall`); every node of a finer level
+    lies on them too, so the levels share one geometry."""
     lower, upper, cuts, sizes, columns = structured_blocks(channel, level, settings)
     x_start, x_end = float(lower[0, 0]), float(lower[-1, 0])
     with gmsh_session():
         gmsh.model.add(channel.name)
         surfaces, roles = column_surfaces(gmsh.model.geo, columns, SmoothWall(lower),
                                            SmoothWall(upper))
-        _extrude_and_name(gmsh.model.geo, surfaces, roles, channel.depth_m)
+        z_nodes = (np.array([0.0, channel.depth_m]) if z_nodes_m is None
+                   else np.asarray(z_nodes_m, float))
+        _extrude_and_name(gmsh.model.geo, surfaces, roles, z_nodes, depth_patches)
         gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
         gmsh.option.setNumber("Mesh.Binary", 0)
         gmsh.model.mesh.generate(3)
@@ -286,12 +292,20 @@ def column_surfaces(geo, columns, smooth_lower, smooth_upper
     return surfaces, roles
 
 
-def _extrude_and_name(geo, surfaces, roles: dict[int, str], depth_m: float) -> None:
-    """The surfaces extruded one cell ``depth_m`` thick, the patches and the volume named."""
+def _extrude_and_name(geo, surfaces, roles: dict[int, str], z_nodes_m: np.ndarray,
+                      depth_patches: tuple[str, str]) -> None:
+    """The surfaces extruded over the layers between ``z_nodes_m`` (one cell: OpenFOAM's
+    2D), the patches and the volume named: the walls, inlet and outlet from ``roles``, the
+    surfaces at the first and last z node ``depth_patches``."""
     extruded_laterals: dict[int, int] = {}
     volumes, tops = [], []
+    depth_m = float(z_nodes_m[-1] - z_nodes_m[0])
+    layers = len(z_nodes_m) - 1
+    heights = ((np.asarray(z_nodes_m[1:]) - z_nodes_m[0]) / depth_m).tolist()
+    heights[-1] = 1.0
     out = geo.extrude([(2, surface) for surface, _ in surfaces], 0, 0, depth_m,
-                      numElements=[1], recombine=True)
+                      numElements=[1] * layers, heights=heights if layers > 1 else [],
+                      recombine=True)
     start = 0
     for surface, curves in surfaces:
         # top, volume, then one lateral per boundary curve, in the loop's order
@@ -302,10 +316,12 @@ def _extrude_and_name(geo, surfaces, roles: dict[int, str], depth_m: float) -> N
         for curve, lateral in zip(curves, chunk[2:]):
             extruded_laterals.setdefault(curve, lateral[1])
     geo.synchronize()
-    by_patch: dict[str, list[int]] = {p: [] for p in PATCHES}
+    by_patch: dict[str, list[int]] = {p: [] for p in PATCHES[:-1]}
     for curve, patch in roles.items():
         by_patch[patch].append(extruded_laterals[curve])
-    by_patch["frontAndBack"] = [s for s, _ in surfaces] + tops
+    front, back = depth_patches
+    by_patch.setdefault(front, []).extend(s for s, _ in surfaces)
+    by_patch.setdefault(back, []).extend(tops)
     for name, tags in by_patch.items():
         gmsh.model.addPhysicalGroup(2, sorted(set(tags)), name=name)
     gmsh.model.addPhysicalGroup(3, volumes, name="fluid")

@@ -84,6 +84,16 @@ class MeshSettings:
 
 
 @dataclass(frozen=True)
+class ThreeDSettings:
+    """The 3D meshes' layers over the depth (pipeline.three_d.mesh); see the schema."""
+
+    half_depth: bool
+    side_first_cell_fraction: float
+    side_max_growth: float
+    depth_cell_max_gaps: float
+
+
+@dataclass(frozen=True)
 class SolverSettings:
     """simpleFoam settings and the bounds of the convergence verdict; see the schema."""
 
@@ -123,6 +133,10 @@ class GciSettings:
 
 def mesh_settings(config: dict | None = None) -> MeshSettings:
     return _section(MeshSettings, config or {}, "mesh")
+
+
+def three_d_settings(config: dict | None = None) -> ThreeDSettings:
+    return _section(ThreeDSettings, config or {}, "three_d")
 
 
 def solver_settings(config: dict | None = None) -> SolverSettings:

@@ -234,6 +234,44 @@ properties:
         minItems: 1
         items: {type: number, exclusiveMinimum: 0}
         default: [1.5, 3.0]
+  three_d:
+    description: >
+      the channels in three dimensions (pipeline/three_d): the structured 2D mesh of the mesh
+      section extruded over the depth in layers graded toward the side wall, at level small
+      (each finer level splits every layer in two)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      half_depth:
+        description: >
+          mesh half the slot, from the side wall to a symmetry plane at mid-depth (the flow of
+          a steady run is symmetric there); false: the full depth, a side wall at both ends
+        type: boolean
+        default: true
+      side_first_cell_fraction:
+        description: >
+          height of the cells at the side wall over the channel's minimum gap at level small
+          (halved per level): twice the 2D walls' fraction (mesh.first_cell_fraction, y+ max
+          0.6-0.8 at small on the baseline shapes), so about 1.5 at small and below 1 from
+          level medium on
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.25
+        default: 0.006
+      side_max_growth:
+        description: largest ratio of neighbouring layer thicknesses at level small
+        type: number
+        exclusiveMinimum: 1
+        maximum: 2
+        default: 1.2
+      depth_cell_max_gaps:
+        description: >
+          thickest layer at level small, in minimum gaps: past the side wall's boundary layer
+          (a gap or so thick) the flow varies slowly across the depth
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
   mesh_by_channel:
     description: >
       per channel (its name), mesh settings over the mesh section's (its keys and ranges), for

@@ -1,0 +1,159 @@
+"""The channels in three dimensions: the exact duct flow the 3D runs are verified against,
+the layers over the depth, the 3D mesh, and the developed duct by OpenFOAM against the
+series."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.settings import mesh_settings, three_d_settings
+from pipeline.three_d import duct
+from pipeline.three_d.mesh import Layers, depth_nodes_m, side_layers
+
+MU = 1.8e-5  # air, Pa s (the channel files' 1.5e-5 m^2/s at 1.2 kg/m^3)
+
+
+@pytest.mark.parametrize("aspect, f_re", [
+    # Shah & London (1978), table 35: f Re of the Fanning friction factor on the hydraulic
+    # diameter of fully developed laminar flow in rectangular ducts of side ratio 1/aspect.
+    (1.0, 14.22708), (2.0, 15.54806), (4.0, 18.23278), (8.0, 20.58464)])
+def test_the_series_gives_shah_and_london_s_friction_factors(aspect, f_re):
+    gap, depth, gradient = 1e-3, aspect * 1e-3, 10.0
+    flow = duct.flow_rate_m3s(gap, depth, gradient, MU)
+    mean_u = flow / (gap * depth)
+    hydraulic = 2 * gap * depth / (gap + depth)
+    # f = tau_w / (rho U^2 / 2), tau_w = G D_h / 4, Re = rho U D_h / mu: f Re = G D_h^2 / (2 mu U)
+    assert gradient * hydraulic**2 / (2 * MU * mean_u) == pytest.approx(f_re, rel=2e-6)
+
+
+def test_the_square_duct_passes_white_s_flow_rate():
+    # White, Viscous Fluid Flow, eq. 3-50: Q = 0.5623 a^4 G / mu for the square of side 2a
+    a, gradient = 0.5e-3, 3.0
+    assert duct.flow_rate_m3s(2 * a, 2 * a, gradient, MU) == pytest.approx(
+        0.5623 * a**4 * gradient / MU, rel=1e-4)
+
+
+def test_a_wide_slot_tends_to_the_plane_channel_less_the_side_walls_share():
+    # 1 - (192 / pi^5) sum 1 / n^5 h / w for w >> h; 192 / pi^5 * 1.004523 = 0.630 (the sum
+    # over odd n of n^-5 is (1 - 2^-5) zeta(5) = 1.0045238)
+    coefficient = 192 / math.pi**5 * (1 - 2**-5) * 1.0369277551433699
+    for aspect in (15.0, 60.0, 1000.0):
+        assert duct.plane_fraction(1.0, aspect) == pytest.approx(1 - coefficient / aspect,
+                                                                 rel=1e-12)
+    assert coefficient == pytest.approx(0.6302, abs=1e-4)
+
+
+def test_the_velocity_solves_the_duct_s_poisson_problem_and_carries_its_flow_rate():
+    gap, depth, gradient = 2e-3, 6e-3, 5.0
+    # zero on the walls
+    edge = np.linspace(0, 1, 11)
+    assert np.max(np.abs(duct.velocity(0.0, edge * depth, gap, depth, gradient, MU))) < 1e-12
+    assert np.max(np.abs(duct.velocity(edge * gap, 0.0, gap, depth, gradient, MU))) < 1e-12
+    # mu (u_yy + u_zz) = -G at interior points, by central differences (d a two-thousandth
+    # of the gap); the Laplacian's series converges as 1 / terms (that of the constant's sine
+    # series), hence 20,000 terms here: 3e-5
+    d = 1e-6
+    for y, z in [(0.3e-3, 1.0e-3), (1.0e-3, 3.0e-3), (1.7e-3, 5.2e-3)]:
+        u = lambda a, b: duct.velocity(a, b, gap, depth, gradient, MU, terms=20000)  # noqa: E731
+        lap = (u(y + d, z) + u(y - d, z) + u(y, z + d) + u(y, z - d) - 4 * u(y, z)) / d**2
+        assert MU * lap == pytest.approx(-gradient, rel=1e-3)
+    # its integral over the section is the series' flow rate (Gauss-Legendre, 64 x 64)
+    t, w = np.polynomial.legendre.leggauss(64)
+    y, z = np.meshgrid(0.5 * gap * (t + 1), 0.5 * depth * (t + 1), indexing="ij")
+    weights = np.outer(w, w) * 0.25 * gap * depth
+    flow = np.sum(weights * duct.velocity(y, z, gap, depth, gradient, MU))
+    assert flow == pytest.approx(duct.flow_rate_m3s(gap, depth, gradient, MU), rel=1e-6)
+
+
+def test_the_pressure_gradient_is_the_flow_rate_s_inverse():
+    flow = duct.flow_rate_m3s(2e-3, 30e-3, 7.0, MU)
+    assert duct.pressure_gradient_pa_m(2e-3, 30e-3, flow, MU) == pytest.approx(7.0, rel=1e-14)
+
+
+def test_the_layers_are_graded_from_the_side_wall_and_nested_from_level_to_level():
+    settings = three_d_settings({})
+    gap, half = 2e-3, 15e-3
+    layers = side_layers(gap, half, settings)
+    nodes = layers.nodes_m()
+    sizes = np.diff(nodes)
+    assert nodes[0] == 0.0 and nodes[-1] == pytest.approx(half, rel=1e-12)
+    assert sizes[0] == pytest.approx(settings.side_first_cell_fraction * gap, rel=1e-9)
+    assert np.max(sizes[1:] / sizes[:-1]) <= settings.side_max_growth * (1 + 1e-9)
+    assert np.max(sizes) <= settings.depth_cell_max_gaps * gap * (1 + 1e-9)
+    for level in (1, 2):
+        finer = layers.refined(level).nodes_m()
+        assert len(finer) - 1 == 2**level * len(sizes)
+        np.testing.assert_allclose(finer[:: 2**level], nodes, rtol=0, atol=1e-15)
+
+
+def test_the_full_depth_mirrors_the_half_and_a_thin_slot_is_graded_to_its_middle():
+    from channel_format import load_channel
+
+    channel = load_channel("cases/channels/poiseuille.yaml")
+    half = depth_nodes_m(channel, "small", three_d_settings({}))
+    full = depth_nodes_m(channel, "small", three_d_settings({"three_d": {"half_depth": False}}))
+    assert half[-1] == pytest.approx(0.5 * channel.depth_m)
+    assert len(full) == 2 * len(half) - 1
+    np.testing.assert_allclose(full, channel.depth_m - full[::-1], atol=1e-15)
+    # a depth shorter than the graded layers: one progression to mid-depth
+    thin = side_layers(2e-3, 0.5e-3, three_d_settings({}))
+    assert len(thin.pieces) == 1 and thin.nodes_m()[-1] == pytest.approx(0.5e-3)
+    assert isinstance(thin, Layers)
+
+
+def test_mesh_settings_and_three_d_settings_come_from_the_schema():
+    assert three_d_settings({}).half_depth is True
+    assert mesh_settings({}).first_cell_fraction > 0
+
+
+@pytest.fixture(scope="module")
+def duct_runs(tmp_path_factory):
+    """The developed duct of the Poiseuille channel's slot (2 mm by 30 mm, aspect 15) at
+    levels small and medium, a slot four times deeper at small, and the 2D run of their
+    rows (aspect infinite)."""
+    from pipeline.three_d.periodic import run_duct
+
+    root = tmp_path_factory.mktemp("duct")
+    mesh, settings = mesh_settings({}), three_d_settings({})
+    runs = {key: run_duct(root / f"{key[0]}_{key[1]}", 2e-3, depth, key[1], mesh, settings)
+            for key, depth in {(15, "small"): 30e-3, (15, "medium"): 30e-3,
+                               (60, "small"): 120e-3}.items()}
+    runs["plane"] = run_duct(root / "plane", 2e-3, 30e-3, "small", mesh, settings, plane=True)
+    return runs
+
+
+@pytest.mark.cfd
+def test_the_developed_duct_meets_the_series_at_second_order(duct_runs):
+    small, medium = duct_runs[(15, "small")], duct_runs[(15, "medium")]
+    for run in (small, medium):
+        assert run["status"] == "steady" and run["mesh_ok"], run
+    # the issue's bar: the flow rate within 0.5 % of the series at level medium, and the
+    # velocity at mid-depth too (measured 0.085 % and 0.11 %)
+    assert abs(medium["flow_rate_rel_error"]) < 0.005
+    assert medium["mid_depth_max_rel_error"] < 0.005
+    # second order: the error shrinks fourfold per level (measured 0.340 % -> 0.085 %,
+    # 0.021 % at fine: order 2.0)
+    order = math.log2(small["flow_rate_rel_error"] / medium["flow_rate_rel_error"])
+    assert 1.7 < order < 2.3
+
+
+@pytest.mark.cfd
+def test_a_deeper_slot_tends_to_the_plane_channel_as_the_series_says(duct_runs):
+    """The 3D runs over the 2D run on the same rows (the discretization across the gap the
+    same in both): the side walls' share of the flow, against the series."""
+    fifteen, sixty, plane = duct_runs[(15, "small")], duct_runs[(60, "small")], \
+        duct_runs["plane"]
+    assert sixty["status"] == plane["status"] == "steady"
+    deficits = []
+    for run in (fifteen, sixty):
+        # per unit depth against the 2D run's (its own depth 30 mm)
+        share = (run["flow_rate_m3s"] / run["depth_m"]) / (plane["flow_rate_m3s"]
+                                                           / plane["depth_m"])
+        exact = duct.plane_fraction(run["gap_m"], run["depth_m"])
+        deficits.append(1 - share)
+        # the side walls' share within 0.5 % of itself (measured 0.07 % at aspects 15, 60
+        # and 240: the 3D runs' error at small, 0.34 %, is the 2D rows' own, 0.337 %)
+        assert 1 - share == pytest.approx(1 - exact, rel=0.005)
+    # falling as 1 / aspect: fourfold from 15 to 60 (the series: 4.000)
+    assert deficits[0] / deficits[1] == pytest.approx(4.0, rel=0.01)
