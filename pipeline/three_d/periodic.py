@@ -171,9 +171,10 @@ def run_duct(case: Path, gap_m: float, depth_m: float, level: str, mesh: MeshSet
     _make_cyclic(case, info["length_m"])
     check = run_foam(["checkMesh", "-constant"], case, "checkMesh").read_text(errors="replace")
     log = run_foam(["simpleFoam"], case, "simpleFoam").read_text(errors="replace")
-    rows = np.loadtxt(next((case / "postProcessing" / "outletFlow").glob("*/surfaceFieldValue.dat")),
-                      comments="#", ndmin=2)
-    residual_ux = [float(r) for r in re.findall(r"Solving for Ux, Initial residual = ([^,]+)", log)]
+    flow_file = next((case / "postProcessing" / "outletFlow").glob("*/surfaceFieldValue.dat"))
+    rows = np.loadtxt(flow_file, comments="#", ndmin=2)
+    residual_ux = [float(r) for r in
+                   re.findall(r"Solving for Ux, Initial residual = ([^,]+)", log)]
     converged, iterations = settled(rows[:, 1], residual_ux)
     share = 2.0 if three_d.half_depth and not plane else 1.0
     flow = share * float(rows[-1, 1])
