@@ -157,3 +157,83 @@ def test_a_deeper_slot_tends_to_the_plane_channel_as_the_series_says(duct_runs):
         assert 1 - share == pytest.approx(1 - exact, rel=0.005)
     # falling as 1 / aspect: fourfold from 15 to 60 (the series: 4.000)
     assert deficits[0] / deficits[1] == pytest.approx(4.0, rel=0.01)
+
+
+#: A coarse 2D mesh and coarse layers, for the mesh's own tests (not a reference).
+COARSE = {"mesh": {"first_cell_fraction": 0.05, "max_growth": 1.5, "cells_along_gap": 2.0},
+          "three_d": {"side_first_cell_fraction": 0.1, "side_max_growth": 1.5,
+                      "depth_cell_max_gaps": 2.0}}
+
+
+def test_the_3d_mesh_is_the_2d_mesh_in_the_layers_with_its_side_wall_and_mid_plane(tmp_path):
+    import meshio
+
+    from channel_format import load_channel
+    from pipeline.three_d.mesh import estimated_cells, mesh_channel_3d
+
+    channel = load_channel("cases/channels/cosine_bump_re100.yaml")
+    mesh, settings = mesh_settings(COARSE), three_d_settings(COARSE)
+    info = mesh_channel_3d(channel, "small", tmp_path / "m.msh", mesh, settings)
+    assert info["cells"] == estimated_cells(channel, "small", mesh, settings)
+    assert info["dimensions"] == 3 and info["meshed_depth_m"] == pytest.approx(
+        0.5 * channel.depth_m)
+    read = meshio.read(tmp_path / "m.msh")
+    assert sum(len(b.data) for b in read.cells if b.type == "hexahedron") == info["cells"]
+    z = np.unique(np.round(read.points[:, 2], 12))
+    np.testing.assert_allclose(z, depth_nodes_m(channel, "small", settings), atol=1e-12)
+    names = set(read.field_data)
+    assert {"inlet", "outlet", "lowerWall", "upperWall", "sideWall", "midPlane",
+            "fluid"} <= names and "frontAndBack" not in names
+    # the 2D mesh's columns and rows in every layer: as many cells as the one-cell 2D mesh
+    from pipeline.mesh import mesh_channel
+    plane = mesh_channel(channel, "small", tmp_path / "p.msh", mesh)
+    assert info["cells"] == plane["cells"] * info["layers"]
+
+
+def test_the_full_depth_has_a_side_wall_at_both_ends(tmp_path):
+    import meshio
+
+    from channel_format import load_channel
+    from pipeline.three_d.mesh import mesh_channel_3d
+
+    config = {**COARSE, "three_d": {**COARSE["three_d"], "half_depth": False}}
+    channel = load_channel("cases/channels/poiseuille.yaml")
+    info = mesh_channel_3d(channel, "small", tmp_path / "m.msh", mesh_settings(config),
+                           three_d_settings(config))
+    read = meshio.read(tmp_path / "m.msh")
+    assert "midPlane" not in read.field_data and info["meshed_depth_m"] == channel.depth_m
+    side = read.field_data["sideWall"][0]
+    faces = np.concatenate([b.data[tags == side] for b, tags in zip(
+        read.cells, read.cell_data["gmsh:physical"]) if b.type == "quad"])
+    assert len(faces)
+    assert set(np.round(read.points[np.unique(faces), 2], 12)) == {0.0, channel.depth_m}
+
+
+def test_a_channel_that_cannot_be_blocked_is_refused_before_meshing(tmp_path):
+    from channel_format import channel_from_dict
+    from pipeline.three_d.mesh import NotExtrudable, mesh_channel_3d
+
+    narrowing = channel_from_dict({
+        "name": "forward_step", "lower": [[0.0, 0.0], [0.01, 0.0], [0.01, 0.001],
+                                          [0.02, 0.001]],
+        "upper": [[0.0, 0.003], [0.02, 0.003]], "depth_m": 0.03,
+        "fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5},
+        "flow_rate_m3s": 1e-5, "model": "laminar"}, "a test")
+    with pytest.raises(NotExtrudable, match="forward_step.*narrows"):
+        mesh_channel_3d(narrowing, "small", tmp_path / "m.msh", mesh_settings({}),
+                        three_d_settings({}))
+    assert not (tmp_path / "m.msh").exists()
+
+
+def test_a_3d_mesh_too_large_for_the_memory_is_refused_with_its_figures(tmp_path):
+    from channel_format import load_channel
+    from pipeline.mesh import MeshTooLarge
+    from pipeline.three_d.mesh import mesh_channel_3d
+
+    channel = load_channel("cases/channels/poiseuille.yaml")
+    # level fine: 64 times level small's 159,216 cells, about 20 GB by the 2D memory rule
+    with pytest.raises(MeshTooLarge, match=r"poiseuille.*fine in 3D: 10,189,824 cells.*"
+                                           r"more than the 8\.0 GB of mesh.max_memory_mb"):
+        mesh_channel_3d(channel, "fine", tmp_path / "m.msh",
+                        mesh_settings({"mesh": {"max_memory_mb": 8192}}), three_d_settings({}))
+    assert not (tmp_path / "m.msh").exists()

@@ -68,7 +68,8 @@ def import_mesh(msh: Path, case: Path) -> dict:
     content = boundary.content
     for i in range(0, len(content), 2):
         name, entry = content[i], content[i + 1]
-        kind = "empty" if name == "frontAndBack" else "wall" if name.endswith("Wall") else "patch"
+        kind = ("empty" if name == "frontAndBack" else "symmetryPlane" if name == "midPlane"
+                else "wall" if name.endswith("Wall") else "patch")
         entry["type"] = kind
         entry["physicalType"] = kind
         entry.pop("inGroups", None)
