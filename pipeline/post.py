@@ -145,12 +145,14 @@ def wall_force(profile: dict, x_range: tuple[float, float]) -> dict:
             "shear_force_n": shear.tolist()}
 
 
-def section_pressure(internal, channel: Channel, x: float, density: float) -> float:
-    """Mean pressure (Pa) over the cross-section at x, sampled on 200 points."""
+def section_pressure(internal, channel: Channel, x: float, density: float,
+                     z_m: float | None = None) -> float:
+    """Mean pressure (Pa) over the cross-section at x, sampled on 200 points across the gap
+    at depth ``z_m`` (mid-depth when not given)."""
     lo = float(np.interp(x, channel.lower[:, 0], channel.lower[:, 1]))
     hi = float(np.interp(x, channel.upper[:, 0], channel.upper[:, 1]))
     eps = 1e-6 * (hi - lo)
-    z = 0.5 * channel.depth_m
+    z = 0.5 * channel.depth_m if z_m is None else z_m
     line = internal.sample_over_line((x, lo + eps, z), (x, hi - eps, z), resolution=199)
     valid = np.asarray(line.point_data["vtkValidPointMask"]).astype(bool)
     return float(np.mean(np.asarray(line.point_data["p"])[valid]) * density)

@@ -2,7 +2,9 @@
 the layers over the depth, the 3D mesh, and the developed duct by OpenFOAM against the
 series."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -237,3 +239,69 @@ def test_a_3d_mesh_too_large_for_the_memory_is_refused_with_its_figures(tmp_path
         mesh_channel_3d(channel, "fine", tmp_path / "m.msh",
                         mesh_settings({"mesh": {"max_memory_mb": 8192}}), three_d_settings({}))
     assert not (tmp_path / "m.msh").exists()
+
+
+@pytest.mark.cfd
+def test_a_3d_run_of_poiseuille_s_slot_reports_the_2d_keys_over_the_whole_depth(tmp_path):
+    """The 3D step on Poiseuille's channel (coarse mesh): steady, the flow rate of the whole
+    depth (twice the half's), a pressure drop above the plane channel's (the side walls'
+    share) and near the developed duct's, the 2D summary's keys, walls.csv at mid-depth."""
+    from channel_format import load_channel
+    from pipeline.post import read_wall_csv
+    from pipeline.steps.three_d import three_d_solve_step
+
+    channel_file = "cases/channels/poiseuille.yaml"
+    channel = load_channel(channel_file)
+    summary_json, walls_csv = tmp_path / "summary.json", tmp_path / "walls.csv"
+    config = {**COARSE, "mesh": {"first_cell_fraction": 0.02, "max_growth": 1.3,
+                                 "cells_along_gap": 4.0}}
+    three_d_solve_step(Path(channel_file), "small", tmp_path / "case", summary_json,
+                       walls_csv, 1, config)
+    summary = json.loads(summary_json.read_text())
+    assert summary["status"] == "steady", summary["status_message"]
+    assert summary["flow_rate_m3s"] == pytest.approx(channel.flow_rate_m3s, rel=1e-6)
+    mu = channel.kinematic_viscosity_m2_s * channel.density_kg_m3
+    length = channel.x_outlet - channel.x_inlet
+    plane = 12 * mu * length * channel.flow_rate_m3s / (channel.depth_m * 0.002**3)
+    developed = length * duct.pressure_gradient_pa_m(0.002, channel.depth_m,
+                                                     channel.flow_rate_m3s, mu)
+    # the side walls add 4.4 % to the plane channel's drop (the series); this coarse mesh's
+    # own error about -1 % (measured 0.25043 Pa against the developed 0.25366; level small
+    # of the default mesh: -0.5 %)
+    assert summary["pressure_drop_pa"] > 1.02 * plane
+    assert summary["pressure_drop_pa"] == pytest.approx(developed, rel=0.03)
+    for wall in ("lower", "upper"):
+        keys = summary["walls"][wall]
+        assert {"separation_m", "reattachment_m", "force_n", "force_per_depth_n_m",
+                "separation_line", "first_separation_mid_depth_m"} <= set(keys)
+        assert len(keys["separation_line"]) == summary["mesh"]["layers"]
+        assert keys["separation_m"] == []  # a straight channel does not separate
+    # the lower wall's pressure force over the whole depth: the mid-depth layer's per unit
+    # depth times the depth (measured within 0.4 %: the pressure hardly varies across it)
+    lower = summary["walls"]["lower"]
+    assert lower["force_n"][1] == pytest.approx(lower["force_per_depth_n_m"][1]
+                                                * channel.depth_m, rel=0.05)
+    walls = read_wall_csv(walls_csv)
+    assert set(walls) == {"lowerWall", "upperWall"} and len(walls["lowerWall"]["x_m"]) > 10
+    assert (tmp_path / "case" / "case.foam").exists()
+
+
+@pytest.mark.cfd
+def test_a_channel_that_cannot_be_extruded_is_a_failed_run_not_a_crash(tmp_path):
+    import yaml
+
+    from pipeline.steps.three_d import three_d_solve_step
+
+    channel_file = tmp_path / "forward_step.yaml"
+    channel_file.write_text(yaml.safe_dump({
+        "name": "forward_step", "lower": [[0.0, 0.0], [0.01, 0.0], [0.01, 0.001],
+                                          [0.02, 0.001]],
+        "upper": [[0.0, 0.003], [0.02, 0.003]], "depth_m": 0.03,
+        "fluid": {"density_kg_m3": 1.2, "kinematic_viscosity_m2_s": 1.5e-5},
+        "flow_rate_m3s": 1e-5, "model": "laminar"}))
+    summary_json = tmp_path / "summary.json"
+    three_d_solve_step(channel_file, "small", tmp_path / "case", summary_json,
+                       tmp_path / "walls.csv", 1, {})
+    summary = json.loads(summary_json.read_text())
+    assert summary["status"] == "failed" and not summary["converged"]
+    assert "narrows" in summary["status_message"] and summary["flow_rate_m3s"] is None

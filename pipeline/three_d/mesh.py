@@ -124,6 +124,7 @@ def mesh_channel_3d(channel: Channel, level: str, out_msh: Path, mesh: MeshSetti
     volume = info["representative_size_m"] ** 2 * info["cells"] * meshed_depth
     return {**info, **estimate, "dimensions": 3, "half_depth": settings.half_depth,
             "meshed_depth_m": meshed_depth, "layers": len(z_nodes) - 1,
+            "z_nodes_m": z_nodes.tolist(),
             "side_first_cell_m": float(z_nodes[1] - z_nodes[0]),
             "depth_cell_max_m": float(np.max(np.diff(z_nodes))),
             "representative_size_m": float((volume / info["cells"]) ** (1 / 3))}

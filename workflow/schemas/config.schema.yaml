@@ -96,6 +96,29 @@ properties:
     type: array
     items: {enum: [small, medium, fine]}
     default: [medium, fine]
+  three_d_channels:
+    description: >
+      the channels `snakemake three_d` runs in 3D (results/three_d/NAME/LEVEL/): the
+      baseline's shapes, a cosine bump, Poiseuille's slot; any cases/channels/ file is a 3D
+      target of its own
+    type: array
+    items: {type: string}
+    default: [poiseuille, cosine_bump_re100, baseline_t0.0025, baseline_t0.0075,
+              baseline_t0.0125, baseline_t0.0175, baseline_t0.0200]
+  three_d_levels:
+    description: >
+      the levels `snakemake three_d` runs them at (medium and fine are cluster runs:
+      --profile profiles/slurm)
+    type: array
+    minItems: 1
+    items: {enum: [small, medium, fine]}
+    default: [small]
+  three_d_duct_levels:
+    description: the levels of the developed duct's study against the series
+    type: array
+    minItems: 1
+    items: {enum: [small, medium, fine]}
+    default: [small, medium, fine]
   verify_channels:
     description: channels of `snakemake verify`, files in cases/channels/ by name
     type: array

@@ -1,0 +1,128 @@
+"""A channel's 3D run (rule three_d_solve) and the developed duct's study (rule
+three_d_duct)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import time
+from pathlib import Path
+
+from channel_format import load_channel
+from pipeline.foam import import_mesh, solve, write_case
+from pipeline.mesh import MeshTooLarge
+from pipeline.params import channel_mesh_config
+from pipeline.settings import mesh_settings, solver_settings, three_d_settings
+from pipeline.three_d.mesh import NotExtrudable, mesh_channel_3d
+
+#: The statuses whose fields are read: a run that did not converge is reported, never used.
+READABLE = ("steady", "time_averaged", "not_converged")
+
+
+def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json: Path,
+                       walls_csv: Path, threads: int, config: dict) -> None:
+    """Mesh (:func:`pipeline.three_d.mesh.mesh_channel_3d`), run (the 2D run's case, model
+    and verdict) and read (:func:`pipeline.three_d.post.postprocess_3d`) a channel in 3D.
+    A channel the mesh cannot be extruded from, or whose mesh fails checkMesh, gets
+    ``status: failed`` and its reason; a mesh too large for the memory is refused before
+    anything is built (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last."""
+    from pipeline.post import write_wall_csv
+    from pipeline.three_d.post import postprocess_3d
+
+    start = time.perf_counter()
+    channel = load_channel(channel_file)
+    mesh = mesh_settings({"mesh": channel_mesh_config(config, channel.name)})
+    settings = three_d_settings(config)
+    solver = solver_settings(config)
+    if case.exists():
+        shutil.rmtree(case)
+    case.mkdir(parents=True)
+    summary = {"channel": channel.name, "level": level, "dimensions": 3,
+               "half_depth": settings.half_depth}
+    summary_json.parent.mkdir(parents=True, exist_ok=True)
+
+    def fail(message: str) -> None:
+        summary.update({"status": "failed", "converged": False, "status_message": message,
+                        "flow_rate_m3s": None, "pressure_drop_pa": None, "walls": None,
+                        "wall_time_s": time.perf_counter() - start})
+        write_wall_csv({}, walls_csv)
+        summary_json.write_text(json.dumps(summary, indent=2))
+
+    try:
+        info = mesh_channel_3d(channel, level, case / "mesh.msh", mesh, settings)
+    except MeshTooLarge:
+        raise
+    except NotExtrudable as exc:
+        return fail(str(exc))
+    summary["mesh"] = {k: info[k] for k in ("cells", "layers", "meshed_depth_m",
+                                            "side_first_cell_m", "depth_cell_max_m",
+                                            "representative_size_m", "estimated_memory_mb")}
+    check = import_mesh(case / "mesh.msh", case)
+    (case / "mesh.msh").unlink()
+    if not check["mesh_ok"]:
+        return fail(f"checkMesh failed: {check['failed_checks']} (see {case / 'log.checkMesh'})")
+    setup = write_case(channel, case, solver, threads=threads,
+                       inlet_nodes_y=info.get("inlet_nodes_y_m"))
+    report = solve(case, channel, solver, threads=threads)
+    summary.update({"status": report.status, "converged": report.converged,
+                    "status_message": report.message, "model": setup["model"],
+                    "iterations": report.iterations, "solver_wall_time_s": report.wall_time_s,
+                    "final_residuals": report.final_residuals,
+                    "continuity_error": report.continuity_error,
+                    "output_change": report.output_change, "cells": check["cells"]})
+    if report.status in READABLE:
+        result = postprocess_3d(case, channel, mesh, info["z_nodes_m"], settings.half_depth)
+        profiles = result.pop("profiles")
+        result.pop("internal")
+        summary.update(result)
+        write_wall_csv(profiles, walls_csv)
+    else:
+        summary.update({"flow_rate_m3s": None, "pressure_drop_pa": None, "walls": None})
+        write_wall_csv({}, walls_csv)
+    summary["case_foam"] = str(case / "case.foam")
+    summary["wall_time_s"] = time.perf_counter() - start
+    summary_json.write_text(json.dumps(summary, indent=2, default=float))
+
+
+#: The developed duct's study: the slot of the Poiseuille channel (2 mm x 30 mm, aspect 15)
+#: at each level, and deeper slots at level small against the 2D run of the same rows.
+DUCT_GAP_M = 2e-3
+DUCT_ASPECTS = (15.0, 60.0, 240.0)
+DUCT_COLUMNS = ("run", "level", "aspect_ratio", "status", "cells", "flow_rate_m3s",
+                "exact_flow_rate_m3s", "flow_rate_rel_error", "mid_depth_max_rel_error",
+                "side_wall_deficit", "exact_side_wall_deficit", "iterations", "wall_time_s")
+
+
+def duct_step(case_root: Path, out_csv: Path, levels: list[str], config: dict) -> None:
+    """The developed duct (:func:`pipeline.three_d.periodic.run_duct`) at ``levels`` on the
+    aspect-15 slot, the deeper slots and the 2D run at level small: a row each in
+    ``out_csv``, the side walls' share of the flow (1 - Q3D / Q2D per unit depth) beside
+    the series'."""
+    from pipeline.three_d import duct
+    from pipeline.three_d.periodic import run_duct
+
+    mesh, settings = mesh_settings(config), three_d_settings(config)
+    rows = []
+    plane = run_duct(case_root / "plane_small", DUCT_GAP_M, DUCT_ASPECTS[0] * DUCT_GAP_M,
+                     "small", mesh, settings, plane=True)
+    rows.append({"run": "plane", **plane, "aspect_ratio": float("inf")})
+    runs = [(DUCT_ASPECTS[0], level) for level in levels]
+    runs += [(aspect, "small") for aspect in DUCT_ASPECTS[1:]]
+    for aspect, level in runs:
+        run = run_duct(case_root / f"duct_{aspect:g}_{level}", DUCT_GAP_M, aspect * DUCT_GAP_M,
+                       level, mesh, settings)
+        row = {"run": "duct", **run}
+        if level == "small":
+            per_depth = (run["flow_rate_m3s"] / run["depth_m"]) / (plane["flow_rate_m3s"]
+                                                                    / plane["depth_m"])
+            row["side_wall_deficit"] = 1.0 - per_depth
+            row["exact_side_wall_deficit"] = 1.0 - duct.plane_fraction(run["gap_m"],
+                                                                       run["depth_m"])
+        rows.append(row)
+    out_csv.parent.mkdir(parents=True, exist_ok=True)
+    with open(out_csv, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=DUCT_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: row.get(k, "") for k in DUCT_COLUMNS})

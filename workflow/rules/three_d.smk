@@ -1,0 +1,82 @@
+# The channels in three dimensions (pipeline/three_d/): the structured 2D mesh extruded over
+# the depth toward the side wall (half the slot, a symmetry plane at mid-depth), run by the
+# same OpenFOAM case and verdict as in 2D. Any cases/channels/ file is a target:
+#   snakemake results/three_d/NAME/LEVEL/summary.json --cores 2
+
+THREE_D_CODE = rule_code("pipeline.steps.three_d")
+THREE_D_CHANNELS = list(config["three_d_channels"])
+
+
+def three_d_memory_mb(wildcards, input):
+    """The run's memory, from the mesh's exact cell count (pipeline.three_d.mesh)."""
+    from channel_format import load_channel
+    from pipeline.settings import mesh_settings, three_d_settings
+    from pipeline.three_d.mesh import NotExtrudable, check_memory
+
+    channel = load_channel(input.channel)
+    mesh = mesh_settings({"mesh": channel_mesh_config(config, wildcards.name)})
+    try:
+        return int(check_memory(channel, wildcards.level, mesh,
+                                three_d_settings(config))["estimated_memory_mb"]) + 500
+    except (NotExtrudable, ValueError):
+        return 1000
+
+
+#: Minutes a 3D run may take: measured at level small (Poiseuille's slot, 159k cells, laminar:
+#: about 1 s a SIMPLE iteration on 2 cores), 8 times the cells per level and about twice the
+#: iterations.
+THREE_D_RUNTIME_MIN = {"small": 120, "medium": 24 * 60, "fine": 7 * 24 * 60}
+
+
+rule three_d_solve:
+    """A channel's steady 3D run at a level: summary.json (the 2D run's keys, the flow rate
+    and forces over the whole depth, the separation line across it), walls.csv at
+    mid-depth, the case (case.foam for ParaView)."""
+    input:
+        channel=channel_file,
+        code=code_digest("three_d_solve", THREE_D_CODE),
+    output:
+        summary="results/three_d/{name}/{level}/summary.json",
+        walls="results/three_d/{name}/{level}/walls.csv",
+        case=directory("results/three_d/{name}/{level}/case"),
+    params:
+        settings=lambda wildcards: {
+            "mesh_by_channel": {wildcards.name: channel_mesh_config(config, wildcards.name)},
+            "three_d": config["three_d"], "solver": config["solver"]},
+    threads: THREADS
+    resources:
+        mem_mb=three_d_memory_mb,
+        runtime=lambda wildcards: THREE_D_RUNTIME_MIN[wildcards.level],
+    log:
+        "results/logs/three_d/{name}/{level}/solve.log",
+    run:
+        with steps.logged(log[0]):
+            steps.three_d_solve_step(Path(input.channel), wildcards.level, Path(output.case),
+                                     Path(output.summary), Path(output.walls), threads,
+                                     params.settings)
+
+
+rule three_d_duct:
+    """The developed duct by OpenFOAM against the exact series: the slot of Poiseuille's
+    channel at each level, deeper slots against the 2D run (results/three_d/duct/)."""
+    input:
+        code=code_digest("three_d_duct", THREE_D_CODE),
+    output:
+        table="results/three_d/duct/duct.csv",
+    params:
+        settings={"mesh": config["mesh"], "three_d": config["three_d"]},
+        levels=list(config["three_d_duct_levels"]),
+    log:
+        "results/logs/three_d/duct.log",
+    run:
+        with steps.logged(log[0]):
+            steps.duct_step(Path("results/three_d/duct/cases"), Path(output.table),
+                            params.levels, params.settings)
+
+
+rule three_d:
+    """The 3D set (three_d_channels at three_d_levels) and the developed duct."""
+    input:
+        "results/three_d/duct/duct.csv",
+        expand("results/three_d/{name}/{level}/summary.json", name=THREE_D_CHANNELS,
+               level=config["three_d_levels"]),
