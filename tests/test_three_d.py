@@ -266,7 +266,7 @@ def test_a_3d_run_of_poiseuille_s_slot_reports_the_2d_keys_over_the_whole_depth(
     developed = length * duct.pressure_gradient_pa_m(0.002, channel.depth_m,
                                                      channel.flow_rate_m3s, mu)
     # the side walls add 4.4 % to the plane channel's drop (the series); this coarse mesh's
-    # own error about -1 % (measured 0.25043 Pa against the developed 0.25366; level small
+    # own error about -1.5 % (measured 0.24985 Pa against the developed 0.25366; level small
     # of the default mesh: -0.5 %)
     assert summary["pressure_drop_pa"] > 1.02 * plane
     assert summary["pressure_drop_pa"] == pytest.approx(developed, rel=0.03)
@@ -277,7 +277,7 @@ def test_a_3d_run_of_poiseuille_s_slot_reports_the_2d_keys_over_the_whole_depth(
         assert len(keys["separation_line"]) == summary["mesh"]["layers"]
         assert keys["separation_m"] == []  # a straight channel does not separate
     # the lower wall's pressure force over the whole depth: the mid-depth layer's per unit
-    # depth times the depth (measured within 0.4 %: the pressure hardly varies across it)
+    # depth times the depth (measured within 0.2 %: the pressure hardly varies across it)
     lower = summary["walls"]["lower"]
     assert lower["force_n"][1] == pytest.approx(lower["force_per_depth_n_m"][1]
                                                 * channel.depth_m, rel=0.05)
