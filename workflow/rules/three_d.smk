@@ -8,11 +8,15 @@ THREE_D_CHANNELS = list(config["three_d_channels"])
 
 
 def three_d_memory_mb(wildcards, input):
-    """The run's memory, from the mesh's exact cell count (pipeline.three_d.mesh)."""
+    """The run's memory, from the mesh's exact cell count (pipeline.three_d.mesh); before
+    the channel file exists (a shape the reduced run has yet to make, in a dry run) a
+    placeholder, replaced once it does."""
     from channel_format import load_channel
     from pipeline.settings import mesh_settings, three_d_settings
     from pipeline.three_d.mesh import NotExtrudable, check_memory
 
+    if not Path(input.channel).is_file():
+        return 4000
     channel = load_channel(input.channel)
     mesh = mesh_settings({"mesh": channel_mesh_config(config, wildcards.name)})
     try:
