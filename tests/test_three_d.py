@@ -305,3 +305,41 @@ def test_a_channel_that_cannot_be_extruded_is_a_failed_run_not_a_crash(tmp_path)
     summary = json.loads(summary_json.read_text())
     assert summary["status"] == "failed" and not summary["converged"]
     assert "narrows" in summary["status_message"] and summary["flow_rate_m3s"] is None
+
+
+def test_the_3d_table_takes_3d_over_2d_and_the_separation_in_minimum_gaps():
+    from channel_format import load_channel
+    from pipeline.three_d import tables
+
+    channel = load_channel("cases/channels/cosine_bump_re100.yaml")
+    x_t, gap = channel.x_throat_m, channel.min_gap_m
+    s = np.linspace(0.0, 0.05, 11)
+
+    def walls(offset):
+        return {w: {"s_m": s, "p_pa": 1.0 - 10 * s + offset} for w in ("lowerWall", "upperWall")}
+
+    def wall(force, sep, mid=None, side=None):
+        return {"force_n": [0.0, force], "separation_m": [x_t - gap, sep],
+                "first_separation_mid_depth_m": mid, "first_separation_side_wall_m": side}
+
+    two = {"converged": True, "status": "steady", "model": "laminar", "flow_rate_m3s": 2e-5,
+           "pressure_drop_pa": 0.5, "walls": {"lower": wall(-1.0, x_t + 2 * gap),
+                                              "upper": wall(2.0, x_t + 3 * gap)}}
+    three = {"converged": True, "status": "steady", "model": "laminar",
+             "flow_rate_m3s": 1.9e-5, "pressure_drop_pa": 0.55,
+             "walls": {"lower": wall(-0.9, None, x_t + 2.5 * gap, x_t + 1.5 * gap),
+                       "upper": wall(2.2, None, None, None)}}
+    r = tables.row(channel, "small", three, two, walls(0.01), walls(0.0))
+    assert r["flow_rate_diff"] == pytest.approx(-0.05)
+    assert r["pressure_drop_diff"] == pytest.approx(0.1)
+    assert r["wall_pressure_rms_diff"] == pytest.approx(0.01 / 0.5)
+    # the 2D run's first separation past the throat is the lower wall's, 2 gaps past it
+    assert r["separation_mid_depth_diff_gaps"] == pytest.approx(0.5)
+    assert r["separation_side_wall_diff_gaps"] == pytest.approx(-0.5)
+    assert r["lower_force_diff"] == pytest.approx(-0.1)
+    assert r["upper_force_diff"] == pytest.approx(0.1)
+    failed = tables.row(channel, "small", {"status": "not_converged", "converged": False,
+                                           "status_message": "oscillates"}, two, {}, walls(0))
+    assert failed.get("flow_rate_diff") is None
+    text = tables.markdown([r, failed])
+    assert "not_converged (oscillates)" in text and "0.1" in text

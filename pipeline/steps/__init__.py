@@ -30,6 +30,7 @@ if TYPE_CHECKING:  # what the lazy names are (for readers, type checkers and .co
     from pipeline.steps.tables import gci_rows, gci_step, uncertainty_step  # noqa: F401
     from pipeline.steps.tables import verify_tables  # noqa: F401
     from pipeline.steps.three_d import duct_step, three_d_solve_step  # noqa: F401
+    from pipeline.steps.three_d import three_d_table_step  # noqa: F401
 
 _HOMES = {
     "log": ("die_with_the_workflow", "logged"),
@@ -40,7 +41,7 @@ _HOMES = {
              "REYNOLDS_LIMIT", "SPEED_OF_SOUND_M_S"),
     "compare": ("compare_step",),
     "fe_cfd": ("fe_solve_step",),
-    "three_d": ("three_d_solve_step", "duct_step"),
+    "three_d": ("three_d_solve_step", "duct_step", "three_d_table_step"),
     "tables": ("verify_tables", "gci_rows", "gci_step", "uncertainty_step", "bfs_step",
                "crosscode_step", "GCI_METRICS", "BFS_COLUMNS"),
     "code": ("code_files", "code_digest_step"),

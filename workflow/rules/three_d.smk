@@ -78,9 +78,55 @@ rule three_d_duct:
                             params.levels, params.settings)
 
 
+use rule compare as compare_three_d with:
+    input:
+        channel=channel_file,
+        summary="results/three_d/{name}/{level}/summary.json",
+        walls="results/three_d/{name}/{level}/walls.csv",
+        states=velum_states,
+        code=code_digest("compare", COMPARE_CODE),
+    output:
+        comparison="results/three_d/{name}/{level}/comparison.json",
+        errors="results/three_d/{name}/{level}/errors.csv",
+        pressure=report("results/three_d/{name}/{level}/wall_pressure.png",
+                        caption="../report/wall_pressure.rst",
+                        category="Wall pressure: CFD vs reduced model",
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "three_d"}),
+    log:
+        "results/logs/three_d/{name}/{level}/compare.log",
+
+
+def _three_d_runs(root):
+    return expand(f"{root}/{{name}}/{{level}}/{{file}}", name=THREE_D_CHANNELS,
+                  level=config["three_d_levels"],
+                  file=["summary.json", "walls.csv", "errors.csv"])
+
+
+rule three_d_table:
+    """The 2D reference against 3D, and the reduced models against both
+    (results/three_d/errors.*)."""
+    input:
+        channels=lambda wildcards: [channel_file_named(n) for n in THREE_D_CHANNELS],
+        three_d=_three_d_runs("results/three_d"),
+        two_d=_three_d_runs("results/cfd"),
+        code=code_digest("three_d_table", THREE_D_CODE),
+    output:
+        csv="results/three_d/errors.csv",
+        md="results/three_d/errors.md",
+    params:
+        levels=list(config["three_d_levels"]),
+    log:
+        "results/logs/three_d/table.log",
+    run:
+        with steps.logged(log[0]):
+            steps.three_d_table_step(dict(zip(THREE_D_CHANNELS, map(Path, input.channels))),
+                                     params.levels, Path("results/three_d"),
+                                     Path("results/cfd"), Path(output.csv), Path(output.md))
+
+
 rule three_d:
-    """The 3D set (three_d_channels at three_d_levels) and the developed duct."""
+    """The 3D set (three_d_channels at three_d_levels) against 2D, and the developed duct."""
     input:
         "results/three_d/duct/duct.csv",
-        expand("results/three_d/{name}/{level}/summary.json", name=THREE_D_CHANNELS,
-               level=config["three_d_levels"]),
+        "results/three_d/errors.md",

@@ -1,0 +1,116 @@
+"""The 2D reference's own error: each 3D run against the 2D run of the same channel, model and
+level (rule three_d_table, results/three_d/errors.*).
+
+Per channel and level: the relative differences 3D / 2D − 1 of the flow rate (the whole
+depth's) and the pressure drop; the RMS over both walls of the mid-depth wall pressure's
+difference from the 2D wall pressure, over the 2D pressure drop
+(:func:`pipeline.crosscode.wall_pressure_rms`); the first separation past the throat at
+mid-depth and in the layer at the side wall, each against the 2D one, in minimum gaps; and the
+normal force on each wall over the depth against the 2D run's. A run that did not converge has
+no values and is listed with its status.
+"""
+
+from __future__ import annotations
+
+from channel_format import Channel
+from pipeline.crosscode import wall_pressure_rms
+from pipeline.tables import first_separation_after, fmt, markdown_table
+
+COLUMNS = ["channel", "level", "model", "status_3d", "status_2d", "flow_rate_diff",
+           "pressure_drop_diff", "wall_pressure_rms_diff", "separation_mid_depth_diff_gaps",
+           "separation_side_wall_diff_gaps", "lower_force_diff", "upper_force_diff",
+           "message_3d", "message_2d"]
+
+
+def _first_past(xs, x_throat: float) -> float | None:
+    after = [x for x in xs if x is not None and x >= x_throat]
+    return min(after) if after else None
+
+
+def row(channel: Channel, level: str, three: dict, two: dict, walls_3d: dict,
+        walls_2d: dict) -> dict:
+    """One channel's row at one level (``three``, ``two``: the runs' summary.json;
+    ``walls_*``: their walls.csv profiles)."""
+    out = {"channel": channel.name, "level": level,
+           "model": three.get("model") or two.get("model"),
+           "status_3d": three.get("status", "missing"), "status_2d": two.get("status", "missing"),
+           "message_3d": "" if three.get("converged") else three.get("status_message", ""),
+           "message_2d": "" if two.get("converged") else two.get("status_message", "")}
+    if not (three.get("converged") and two.get("converged") and three.get("walls")
+            and two.get("walls")):
+        return out
+    gap = channel.min_gap_m
+    out["flow_rate_diff"] = three["flow_rate_m3s"] / two["flow_rate_m3s"] - 1
+    out["pressure_drop_diff"] = three["pressure_drop_pa"] / two["pressure_drop_pa"] - 1
+    out["wall_pressure_rms_diff"] = wall_pressure_rms(walls_3d, walls_2d,
+                                                      two["pressure_drop_pa"])
+    x_2d = first_separation_after(two, channel.x_throat_m)
+    for where, key in (("mid_depth", "first_separation_mid_depth_m"),
+                       ("side_wall", "first_separation_side_wall_m")):
+        x_3d = _first_past([w.get(key) for w in three["walls"].values()], channel.x_throat_m)
+        out[f"separation_{where}_diff_gaps"] = (None if x_3d is None or x_2d is None
+                                                else (x_3d - x_2d) / gap)
+    for wall in ("lower", "upper"):
+        f3, f2 = three["walls"][wall]["force_n"][1], two["walls"][wall]["force_n"][1]
+        out[f"{wall}_force_diff"] = f3 / f2 - 1 if f2 else None
+    return out
+
+
+#: The reduced models' errors shown against both references.
+MODEL_METRICS = ("flow_rate_error", "pressure_rms_error", "separation_error_gaps")
+
+
+def model_rows(errors_3d: list[dict], errors_2d: list[dict]) -> list[dict]:
+    """Every flow model's errors (the comparisons' errors.csv rows of one channel and level)
+    against the 3D run and against the 2D run side by side."""
+    by_model = {r["flow_model"]: r for r in errors_2d}
+    out = []
+    for r in errors_3d:
+        other = by_model.get(r["flow_model"], {})
+        row = {"channel": r["channel"], "level": r["level"], "flow_model": r["flow_model"]}
+        for key in MODEL_METRICS:
+            row[f"{key}_vs_3d"] = _number(r.get(key))
+            row[f"{key}_vs_2d"] = _number(other.get(key))
+        out.append(row)
+    return out
+
+
+def _number(value):
+    try:
+        return float(value) if value not in (None, "") else None
+    except ValueError:
+        return None
+
+
+MODEL_COLUMNS = ["channel", "level", "flow_model"] + [
+    f"{key}_vs_{ref}" for key in MODEL_METRICS for ref in ("3d", "2d")]
+
+
+def markdown(rows: list[dict], models: list[dict] | None = None) -> str:
+    shown = COLUMNS[:12]
+    lines = ["# The 2D reference against 3D", "",
+             "Each channel's 3D run (half the slot, its side wall resolved, "
+             "`pipeline/three_d`) against its 2D run, the same model and level: flow rate, "
+             "pressure drop and the walls' normal force over the depth relative (3D / 2D − 1); "
+             "the mid-depth wall pressure's RMS difference from the 2D wall pressure over the "
+             "2D pressure drop; the first separation past the throat at mid-depth and next to "
+             "the side wall, 3D − 2D in minimum gaps (empty where either stays attached). A "
+             "run that did not converge has no values.", ""]
+    lines += markdown_table(shown, ([fmt(r.get(k)) for k in shown] for r in rows))
+    unanswered = [(r, d) for r in rows for d in ("3d", "2d")
+                  if r.get(f"status_{d}") not in ("steady", "time_averaged")]
+    lines += ["", "## Runs without an answer", ""]
+    if not unanswered:
+        lines.append("None: every run converged.")
+    for r, d in unanswered:
+        lines.append(f"- {r['channel']} at {r['level']}, {d.upper()}: {r[f'status_{d}']} "
+                     f"({r.get(f'message_{d}') or 'no message'})")
+    if models:
+        lines += ["", "## The reduced models against 3D and against 2D", "",
+                  "Each flow model's errors (as in `results/verify/errors.md`: flow rate "
+                  "relative, wall pressure RMS over the CFD's pressure drop, separation in "
+                  "minimum gaps) against the 3D run and against the 2D run of the same "
+                  "channel and level.", ""]
+        lines += markdown_table(MODEL_COLUMNS, ([fmt(r.get(k)) for k in MODEL_COLUMNS]
+                                                for r in models))
+    return "\n".join(lines) + "\n"
