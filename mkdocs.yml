@@ -52,6 +52,7 @@ nav:
       - The elastic body: theory/elastic-body.md
       - The in-vitro set-up: theory/invitro.md
       - The CFD reference: theory/cfd.md
+      - The channels in 3D: theory/three-d.md
   - Verification: verification.md
   - Performance: performance.md
   - API: api.md

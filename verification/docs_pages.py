@@ -104,6 +104,9 @@ VERIFICATION_SECTIONS = (
     ("Code to code", "snakemake crosscode", ["crosscode/errors.md"]),
     ("Validation: the laminar backward-facing step", "snakemake bfs",
      ["benchmarks/bfs.md"]),
+    ("The developed duct in 3D against its series", "snakemake three_d",
+     ["three_d/duct/duct.csv"]),
+    ("The 2D reference against 3D", "snakemake three_d", ["three_d/errors.md"]),
     ("The elastic body against closed forms", "make verify",
      ["fem/closed_form_errors.csv", "fem/convergence.png"]),
     ("The paper's figures side by side", "snakemake paper",
@@ -123,7 +126,8 @@ VERIFICATION_SECTIONS = (
 #: The calibrated flow model's installed fit, shown in its section.
 CALIBRATION = CALIBRATION_FILE
 #: Long result tables are folded (Material's collapsible admonition).
-FOLDED = {"verify/errors.md", "model_form/errors.md", "benchmarks/bfs.md"}
+FOLDED = {"verify/errors.md", "model_form/errors.md", "benchmarks/bfs.md",
+          "three_d/errors.md"}
 
 
 def verification_markdown(results: Path, figures: Path, figures_link: str,
