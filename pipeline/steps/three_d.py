@@ -10,10 +10,11 @@ import time
 from pathlib import Path
 
 from channel_format import load_channel
-from pipeline.foam import import_mesh, solve, write_case
+from pipeline.foam import import_mesh, write_case
 from pipeline.mesh import MeshTooLarge
 from pipeline.params import channel_mesh_config
 from pipeline.settings import mesh_settings, solver_settings, three_d_settings
+from pipeline.steps.solve import solve_step
 from pipeline.three_d.mesh import NotExtrudable, mesh_channel_3d
 
 #: The statuses whose fields are read: a run that did not converge is reported, never used.
@@ -22,11 +23,12 @@ READABLE = ("steady", "time_averaged", "not_converged")
 
 def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json: Path,
                        walls_csv: Path, threads: int, config: dict) -> None:
-    """Mesh (:func:`pipeline.three_d.mesh.mesh_channel_3d`), run (the 2D run's case, model
-    and verdict) and read (:func:`pipeline.three_d.post.postprocess_3d`) a channel in 3D.
-    A channel the mesh cannot be extruded from, or whose mesh fails checkMesh, gets
-    ``status: failed`` and its reason; a mesh too large for the memory is refused before
-    anything is built (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last."""
+    """Mesh (:func:`pipeline.three_d.mesh.mesh_channel_3d`), run (the 2D run's case, model,
+    verdict and laminar fallback, :func:`pipeline.steps.solve.solve_step`) and read
+    (:func:`pipeline.three_d.post.postprocess_3d`) a channel in 3D. A channel the mesh
+    cannot be extruded from, or whose mesh fails checkMesh, gets ``status: failed`` and its
+    reason; a mesh too large for the memory is refused before anything is built
+    (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last."""
     from pipeline.post import write_wall_csv
     from pipeline.three_d.post import postprocess_3d
 
@@ -64,15 +66,24 @@ def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json:
         return fail(f"checkMesh failed: {check['failed_checks']} (see {case / 'log.checkMesh'})")
     setup = write_case(channel, case, solver, threads=threads,
                        inlet_nodes_y=info.get("inlet_nodes_y_m"))
-    report = solve(case, channel, solver, threads=threads)
-    summary.update({"status": report.status, "converged": report.converged,
-                    "status_message": report.message, "model": setup["model"],
-                    "iterations": report.iterations, "solver_wall_time_s": report.wall_time_s,
-                    "final_residuals": report.final_residuals,
-                    "continuity_error": report.continuity_error,
-                    "output_change": report.output_change, "cells": check["cells"]})
-    if report.status in READABLE:
-        result = postprocess_3d(case, channel, mesh, info["z_nodes_m"], settings.half_depth)
+    (case / "setup.json").write_text(json.dumps({**setup, **check, "reference": "auto"},
+                                                indent=2))
+    # the 2D run's solve: steady, and transient laminar time-averaged where steady laminar
+    # does not converge
+    solve_step(channel_file, case, threads, case / "report.json", config)
+    report = json.loads((case / "report.json").read_text())
+    setup = json.loads((case / "setup.json").read_text())
+    summary.update({"status": report["status"], "converged": report["converged"],
+                    "status_message": report["message"], "model": setup["model"],
+                    "transient": setup["transient"], "iterations": report["iterations"],
+                    "solver_wall_time_s": report["wall_time_s"],
+                    "final_residuals": report["final_residuals"],
+                    "continuity_error": report.get("continuity_error"),
+                    "output_change": report.get("output_change"), "cells": check["cells"],
+                    "average": report.get("average") or None})
+    if report["status"] in READABLE:
+        result = postprocess_3d(case, channel, mesh, info["z_nodes_m"], settings.half_depth,
+                                averaged=setup["transient"])
         profiles = result.pop("profiles")
         result.pop("internal")
         summary.update(result)

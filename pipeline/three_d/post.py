@@ -68,14 +68,15 @@ def separation_line(faces: dict, z_nodes_m, polyline: np.ndarray, wall: str,
 
 
 def postprocess_3d(case, channel: Channel, settings: MeshSettings, z_nodes_m,
-                   half_depth: bool) -> dict:
+                   half_depth: bool, averaged: bool = False) -> dict:
     """Everything a 3D run's summary needs, from the latest time of ``case`` (module
-    docstring): the 2D summary's keys, plus per wall the forces over the whole depth and the
-    separation line across it."""
+    docstring), with ``averaged`` (a transient run) from its time averages: the 2D summary's
+    keys, plus per wall the forces over the whole depth and the separation line across
+    it."""
     share = 2.0 if half_depth else 1.0
     reader = _reader(case)
     time_value = float(reader.time_values[-1])
-    internal, boundary = read_at(reader, time_value)
+    internal, boundary = read_at(reader, time_value, averaged)
     lower, upper = domain_walls(channel, settings)
     polylines = {"lowerWall": lower, "upperWall": upper}
     z = np.asarray(z_nodes_m, float)
