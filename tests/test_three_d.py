@@ -343,3 +343,33 @@ def test_the_3d_table_takes_3d_over_2d_and_the_separation_in_minimum_gaps():
     assert failed.get("flow_rate_diff") is None
     text = tables.markdown([r, failed])
     assert "not_converged (oscillates)" in text and "0.1" in text
+
+
+@pytest.mark.cfd
+def test_the_eddy_resolving_run_starts_averages_and_writes_its_outputs(tmp_path):
+    """The eddy-resolving reference (WALE, full depth) on a coarse mesh over a short window:
+    it runs, its fields are time-averaged, its summary and walls are written. Not a
+    reference: the window is a few hundredths of a flow-through (the cluster runs the real
+    one, the transient section's)."""
+    from pipeline.post import read_wall_csv
+    from pipeline.steps.three_d import three_d_solve_step
+
+    config = {**COARSE, "transient": {"startup_flow_throughs": 0.02,
+                                      "average_flow_throughs": 0.02,
+                                      "max_average_flow_throughs": 0.04}}
+    summary_json, walls_csv = tmp_path / "summary.json", tmp_path / "walls.csv"
+    three_d_solve_step(Path("cases/channels/cosine_bump_re100.yaml"), "small",
+                       tmp_path / "case", summary_json, walls_csv, 1, config,
+                       eddy_resolving=True)
+    summary = json.loads(summary_json.read_text())
+    assert summary["model"] == "WALE" and summary["transient"]
+    assert summary["half_depth"] is False and summary["eddy_resolving"]
+    assert summary["status"] in ("time_averaged", "not_converged"), summary["status_message"]
+    # the full depth's flow, the channel file's (the inlet prescribes it)
+    assert summary["flow_rate_m3s"] == pytest.approx(4.5e-5, rel=1e-3)
+    control = (tmp_path / "case" / "constant" / "turbulenceProperties").read_text()
+    assert "LESModel        WALE" in control
+    last = sorted((p for p in (tmp_path / "case").iterdir() if p.name[0].isdigit()
+                   and p.name != "0"), key=lambda p: float(p.name))[-1]
+    assert (last / "UMean").exists() and (last / "pMean").exists()
+    assert set(read_wall_csv(walls_csv)) == {"lowerWall", "upperWall"}

@@ -59,7 +59,7 @@ def import_mesh(msh: Path, case: Path) -> dict:
     case.mkdir(parents=True, exist_ok=True)
     render(case, "system/controlDict", application="simpleFoam", end=1, delta_t=1,
            monitors=False, transient=False)
-    render(case, "system/fvSchemes", transient=False)
+    render(case, "system/fvSchemes", transient=False, model="laminar")
     render(case, "system/fvSolution", residual_p=1e-4, residual_u=1e-5,
            residual_turbulence=1e-5, transient=False)
     run_foam(["gmshToFoam", str(msh.resolve())], case, "gmshToFoam")
@@ -182,7 +182,10 @@ def write_case(channel: Channel, case: Path, settings: SolverSettings,
                        outer_correctors=transient.outer_correctors)
         setup.update(flow_through_time_s=period, average_start_s=start, end_time_s=end)
     files = list(BASE_FILES)
-    if model != "laminar":
+    if model == "WALE":  # eddy-resolving: the subgrid viscosity only, no transported fields
+        files.append("0/nut")
+        context.update(k="0", omega="0")
+    elif model != "laminar":
         k = 1.5 * (settings.turbulence_intensity * mean_u) ** 2
         length = 0.07 * channel.inlet_height_m  # mixing length of a duct, 0.07 D_h
         context.update(k=_g(k, 8), omega=_g(math.sqrt(k) / (0.09**0.25 * length), 8))

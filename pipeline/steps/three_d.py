@@ -7,13 +7,15 @@ import csv
 import json
 import shutil
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from channel_format import load_channel
 from pipeline.foam import import_mesh, write_case
 from pipeline.mesh import MeshTooLarge
 from pipeline.params import channel_mesh_config
-from pipeline.settings import mesh_settings, solver_settings, three_d_settings
+from pipeline.settings import (mesh_settings, solver_settings, three_d_settings,
+                               transient_settings)
 from pipeline.steps.solve import solve_step
 from pipeline.three_d.mesh import NotExtrudable, mesh_channel_3d
 
@@ -22,13 +24,18 @@ READABLE = ("steady", "time_averaged", "not_converged")
 
 
 def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json: Path,
-                       walls_csv: Path, threads: int, config: dict) -> None:
+                       walls_csv: Path, threads: int, config: dict,
+                       eddy_resolving: bool = False) -> None:
     """Mesh (:func:`pipeline.three_d.mesh.mesh_channel_3d`), run (the 2D run's case, model,
     verdict and laminar fallback, :func:`pipeline.steps.solve.solve_step`) and read
     (:func:`pipeline.three_d.post.postprocess_3d`) a channel in 3D. A channel the mesh
     cannot be extruded from, or whose mesh fails checkMesh, gets ``status: failed`` and its
     reason; a mesh too large for the memory is refused before anything is built
-    (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last."""
+    (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last.
+
+    With ``eddy_resolving``, the eddy-resolving reference instead: the full depth (a symmetry
+    plane would damp the eddies that cross it), pimpleFoam with the WALE subgrid model over
+    the transient section's start-up and averaging window, time-averaged."""
     from pipeline.post import write_wall_csv
     from pipeline.three_d.post import postprocess_3d
 
@@ -36,12 +43,14 @@ def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json:
     channel = load_channel(channel_file)
     mesh = mesh_settings({"mesh": channel_mesh_config(config, channel.name)})
     settings = three_d_settings(config)
+    if eddy_resolving:
+        settings = replace(settings, half_depth=False)
     solver = solver_settings(config)
     if case.exists():
         shutil.rmtree(case)
     case.mkdir(parents=True)
     summary = {"channel": channel.name, "level": level, "dimensions": 3,
-               "half_depth": settings.half_depth}
+               "half_depth": settings.half_depth, "eddy_resolving": eddy_resolving}
     summary_json.parent.mkdir(parents=True, exist_ok=True)
 
     def fail(message: str) -> None:
@@ -65,7 +74,9 @@ def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json:
     if not check["mesh_ok"]:
         return fail(f"checkMesh failed: {check['failed_checks']} (see {case / 'log.checkMesh'})")
     setup = write_case(channel, case, solver, threads=threads,
-                       inlet_nodes_y=info.get("inlet_nodes_y_m"))
+                       inlet_nodes_y=info.get("inlet_nodes_y_m"),
+                       transient=transient_settings(config) if eddy_resolving else None,
+                       model="WALE" if eddy_resolving else None)
     (case / "setup.json").write_text(json.dumps({**setup, **check, "reference": "auto"},
                                                 indent=2))
     # the 2D run's solve: steady, and transient laminar time-averaged where steady laminar

@@ -17,6 +17,7 @@ set-threads:
   solve: 4
   # a 3D run at level medium or fine: OpenFOAM's MPI decomposition over 16 ranks
   three_d_solve: 16
+  three_d_eddy_resolving: 32
 set-resources:
   # a point of `snakemake coupled`: up to coupled.max_iterations CFD runs in a row
   coupled_point:

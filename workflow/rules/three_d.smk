@@ -8,22 +8,24 @@ THREE_D_CHANNELS = list(config["three_d_channels"])
 
 
 def three_d_memory_mb(wildcards, input):
-    """The run's memory, from the mesh's exact cell count (pipeline.three_d.mesh); before
-    the channel file exists (a shape the reduced run has yet to make, in a dry run) a
-    placeholder, replaced once it does."""
+    """The run's memory, from the mesh's exact cell count (pipeline.three_d.mesh) and the
+    2D runs' memory per cell, whatever this machine has (a cluster's job asks for it; the
+    run itself refuses a mesh beyond its machine); before the channel file exists (a shape
+    the reduced run has yet to make, in a dry run) a placeholder, replaced once it does."""
     from channel_format import load_channel
+    from pipeline.mesh import MEMORY_BASE_MB, MEMORY_PER_CELL_MB
     from pipeline.settings import mesh_settings, three_d_settings
-    from pipeline.three_d.mesh import NotExtrudable, check_memory
+    from pipeline.three_d.mesh import NotExtrudable, estimated_cells
 
     if not Path(input.channel).is_file():
         return 4000
     channel = load_channel(input.channel)
     mesh = mesh_settings({"mesh": channel_mesh_config(config, wildcards.name)})
     try:
-        return int(check_memory(channel, wildcards.level, mesh,
-                                three_d_settings(config))["estimated_memory_mb"]) + 500
-    except (NotExtrudable, ValueError):
+        cells = estimated_cells(channel, wildcards.level, mesh, three_d_settings(config))
+    except NotExtrudable:
         return 1000
+    return int(MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells) + 500
 
 
 #: Minutes a 3D run may take: measured at level small (Poiseuille's slot, 159k cells, laminar:
@@ -58,6 +60,35 @@ rule three_d_solve:
             steps.three_d_solve_step(Path(input.channel), wildcards.level, Path(output.case),
                                      Path(output.summary), Path(output.walls), threads,
                                      params.settings)
+
+
+rule three_d_eddy_resolving:
+    """A channel's eddy-resolving 3D reference at a level: the full depth, pimpleFoam with
+    the WALE subgrid model, time-averaged over the transient section's window (a cluster
+    run: days at level medium)."""
+    input:
+        channel=channel_file,
+        code=code_digest("three_d_solve", THREE_D_CODE),
+    output:
+        summary="results/three_d_les/{name}/{level}/summary.json",
+        walls="results/three_d_les/{name}/{level}/walls.csv",
+        case=directory("results/three_d_les/{name}/{level}/case"),
+    params:
+        settings=lambda wildcards: {
+            "mesh_by_channel": {wildcards.name: channel_mesh_config(config, wildcards.name)},
+            "three_d": {**config["three_d"], "half_depth": False},
+            "solver": config["solver"], "transient": config["transient"]},
+    threads: THREADS
+    resources:
+        mem_mb=lambda wildcards, input: 2 * three_d_memory_mb(wildcards, input),
+        runtime=lambda wildcards: 4 * THREE_D_RUNTIME_MIN[wildcards.level],
+    log:
+        "results/logs/three_d_les/{name}/{level}/solve.log",
+    run:
+        with steps.logged(log[0]):
+            steps.three_d_solve_step(Path(input.channel), wildcards.level, Path(output.case),
+                                     Path(output.summary), Path(output.walls), threads,
+                                     params.settings, eddy_resolving=True)
 
 
 rule three_d_duct:
