@@ -13,9 +13,12 @@ from channel_format import Channel
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
-def velocity_picture(internal, channel: Channel, path: Path, title: str = "") -> None:
-    """|U| on the mid-plane of an OpenFOAM solution (pyvista), as :func:`velocity_figure`."""
-    mid = internal.slice(normal="z", origin=(0, 0, 0.5 * channel.depth_m)).triangulate()
+def velocity_picture(internal, channel: Channel, path: Path, title: str = "",
+                     z_m: float | None = None) -> None:
+    """|U| on the plane z = ``z_m`` (the mid-plane when not given) of an OpenFOAM solution
+    (pyvista), as :func:`velocity_figure`."""
+    z = 0.5 * channel.depth_m if z_m is None else z_m
+    mid = internal.slice(normal="z", origin=(0, 0, z)).triangulate()
     points = np.asarray(mid.points)[:, :2]
     triangles = np.asarray(mid.faces).reshape(-1, 4)[:, 1:]
     speed = np.linalg.norm(np.asarray(mid.point_data["U"]), axis=1)

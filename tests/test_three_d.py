@@ -256,7 +256,7 @@ def test_a_3d_run_of_poiseuille_s_slot_reports_the_2d_keys_over_the_whole_depth(
     config = {**COARSE, "mesh": {"first_cell_fraction": 0.02, "max_growth": 1.3,
                                  "cells_along_gap": 4.0}}
     three_d_solve_step(Path(channel_file), "small", tmp_path / "case", summary_json,
-                       walls_csv, 1, config)
+                       walls_csv, 1, config, velocity_png=tmp_path / "velocity.png")
     summary = json.loads(summary_json.read_text())
     assert summary["status"] == "steady", summary["status_message"]
     assert summary["flow_rate_m3s"] == pytest.approx(channel.flow_rate_m3s, rel=1e-6)
@@ -284,6 +284,7 @@ def test_a_3d_run_of_poiseuille_s_slot_reports_the_2d_keys_over_the_whole_depth(
     walls = read_wall_csv(walls_csv)
     assert set(walls) == {"lowerWall", "upperWall"} and len(walls["lowerWall"]["x_m"]) > 10
     assert (tmp_path / "case" / "case.foam").exists()
+    assert (tmp_path / "velocity.png").stat().st_size > 10_000
 
 
 @pytest.mark.cfd
@@ -301,10 +302,11 @@ def test_a_channel_that_cannot_be_extruded_is_a_failed_run_not_a_crash(tmp_path)
         "flow_rate_m3s": 1e-5, "model": "laminar"}))
     summary_json = tmp_path / "summary.json"
     three_d_solve_step(channel_file, "small", tmp_path / "case", summary_json,
-                       tmp_path / "walls.csv", 1, {})
+                       tmp_path / "walls.csv", 1, {}, velocity_png=tmp_path / "velocity.png")
     summary = json.loads(summary_json.read_text())
     assert summary["status"] == "failed" and not summary["converged"]
     assert "narrows" in summary["status_message"] and summary["flow_rate_m3s"] is None
+    assert (tmp_path / "velocity.png").exists()  # the picture says there is no solution
 
 
 def test_the_3d_table_takes_3d_over_2d_and_the_separation_in_minimum_gaps():

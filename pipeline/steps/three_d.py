@@ -25,13 +25,14 @@ READABLE = ("steady", "time_averaged", "not_converged")
 
 def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json: Path,
                        walls_csv: Path, threads: int, config: dict,
-                       eddy_resolving: bool = False) -> None:
+                       eddy_resolving: bool = False, velocity_png: Path | None = None) -> None:
     """Mesh (:func:`pipeline.three_d.mesh.mesh_channel_3d`), run (the 2D run's case, model,
     verdict and laminar fallback, :func:`pipeline.steps.solve.solve_step`) and read
     (:func:`pipeline.three_d.post.postprocess_3d`) a channel in 3D. A channel the mesh
     cannot be extruded from, or whose mesh fails checkMesh, gets ``status: failed`` and its
     reason; a mesh too large for the memory is refused before anything is built
-    (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last.
+    (:class:`pipeline.mesh.MeshTooLarge`). summary.json is written last; ``velocity_png``,
+    |U| on the mid-depth layer's plane.
 
     With ``eddy_resolving``, the eddy-resolving reference instead: the full depth (a symmetry
     plane would damp the eddies that cross it), pimpleFoam with the WALE subgrid model over
@@ -58,7 +59,15 @@ def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json:
                         "flow_rate_m3s": None, "pressure_drop_pa": None, "walls": None,
                         "wall_time_s": time.perf_counter() - start})
         write_wall_csv({}, walls_csv)
+        _no_picture(summary)
         summary_json.write_text(json.dumps(summary, indent=2))
+
+    def _no_picture(summary: dict) -> None:
+        if velocity_png is not None:
+            from pipeline import plots
+
+            plots.no_solution_picture(channel.name, summary["status"],
+                                      summary.get("status_message", ""), velocity_png)
 
     try:
         info = mesh_channel_3d(channel, level, case / "mesh.msh", mesh, settings)
@@ -96,12 +105,19 @@ def three_d_solve_step(channel_file: Path, level: str, case: Path, summary_json:
         result = postprocess_3d(case, channel, mesh, info["z_nodes_m"], settings.half_depth,
                                 averaged=setup["transient"])
         profiles = result.pop("profiles")
-        result.pop("internal")
+        internal = result.pop("internal")
         summary.update(result)
         write_wall_csv(profiles, walls_csv)
+        if velocity_png is not None:
+            from pipeline import plots
+
+            plots.velocity_picture(internal, channel, velocity_png, z_m=result["mid_depth_z_m"],
+                                   title=f"3D, mid-depth: {report['status']}, "
+                                         f"{setup['model']}")
     else:
         summary.update({"flow_rate_m3s": None, "pressure_drop_pa": None, "walls": None})
         write_wall_csv({}, walls_csv)
+        _no_picture(summary)
     summary["case_foam"] = str(case / "case.foam")
     summary["wall_time_s"] = time.perf_counter() - start
     summary_json.write_text(json.dumps(summary, indent=2, default=float))

@@ -44,6 +44,10 @@ rule three_d_solve:
     output:
         summary="results/three_d/{name}/{level}/summary.json",
         walls="results/three_d/{name}/{level}/walls.csv",
+        velocity=report("results/three_d/{name}/{level}/velocity.png",
+                        caption="../report/velocity.rst", category="Velocity fields",
+                        labels={"channel": "{name}", "level": "{level}",
+                                "reference": "three_d"}),
         case=directory("results/three_d/{name}/{level}/case"),
     params:
         settings=lambda wildcards: {
@@ -59,7 +63,7 @@ rule three_d_solve:
         with steps.logged(log[0]):
             steps.three_d_solve_step(Path(input.channel), wildcards.level, Path(output.case),
                                      Path(output.summary), Path(output.walls), threads,
-                                     params.settings)
+                                     params.settings, velocity_png=Path(output.velocity))
 
 
 rule three_d_eddy_resolving:
