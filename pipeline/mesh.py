@@ -94,19 +94,32 @@ def memory_limit_mb(settings: MeshSettings) -> tuple[float, str]:
     return float(total), "this machine's memory"
 
 
+def run_memory_mb(cells: int) -> float:
+    """The memory a run of ``cells`` cells needs: :data:`MEMORY_BASE_MB` and
+    :data:`MEMORY_PER_CELL_MB` a cell."""
+    return MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells
+
+
+def refuse_beyond_memory(cells: int, settings: MeshSettings, what: str, advice: str) -> dict:
+    """Refuse (:class:`MeshTooLarge`: ``what`` with its figures, then ``advice``) a mesh of
+    ``cells`` whose run would need more than :func:`memory_limit_mb`; else the estimate."""
+    need_mb = run_memory_mb(cells)
+    limit_mb, source = memory_limit_mb(settings)
+    if need_mb > limit_mb:
+        raise MeshTooLarge(
+            f"{what} and its run need about {need_mb / 1024:.1f} GB, more than the "
+            f"{limit_mb / 1024:.1f} GB of {source}; {advice}")
+    return {"estimated_cells": cells, "estimated_memory_mb": round(need_mb, 1)}
+
+
 def check_memory(channel: Channel, level: str, settings: MeshSettings) -> dict:
     """Refuse (:class:`MeshTooLarge`, naming the figures) a mesh whose run would need more
     memory than :func:`memory_limit_mb`; else the estimate, for the mesh's info."""
     cells, how = estimated_cells(channel, level, settings)
-    need_mb = MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells
-    limit_mb, source = memory_limit_mb(settings)
-    if need_mb > limit_mb:
-        raise MeshTooLarge(
-            f"channel {channel.name!r} at level {level}: the mesh would have about {cells:,} "
-            f"cells ({how}) and its run need about {need_mb / 1024:.1f} GB, more than the "
-            f"{limit_mb / 1024:.1f} GB of {source}; coarsen the mesh (mesh.cells_across_throat, "
-            f"mesh.cells_along_gap, a coarser level) or check the channel's scales")
-    return {"estimated_cells": cells, "estimated_memory_mb": round(need_mb, 1)}
+    return refuse_beyond_memory(
+        cells, settings, f"channel {channel.name!r} at level {level}: the mesh would have "
+        f"about {cells:,} cells ({how})", "coarsen the mesh (mesh.cells_across_throat, "
+        "mesh.cells_along_gap, a coarser level) or check the channel's scales")
 
 
 def mesh_channel(channel: Channel, level: str, out_msh: Path, settings: MeshSettings) -> dict:

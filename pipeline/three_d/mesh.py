@@ -21,8 +21,7 @@ import numpy as np
 
 from channel_format import Channel
 from pipeline.blocks import NotBlockable, geometric_cells
-from pipeline.mesh import LEVELS, MEMORY_BASE_MB, MEMORY_PER_CELL_MB, MeshTooLarge, \
-    memory_limit_mb, structured_blocks, structured_mesh
+from pipeline.mesh import LEVELS, refuse_beyond_memory, structured_blocks, structured_mesh
 from pipeline.settings import MeshSettings, ThreeDSettings
 
 #: The patches of a 3D mesh: the 2D mesh's walls, inlet and outlet, the side wall at z = 0
@@ -97,14 +96,9 @@ def check_memory(channel: Channel, level: str, mesh: MeshSettings,
     is built; the same memory per cell as in 2D (the 2D runs are one layer of the same
     hexahedra)."""
     cells = estimated_cells(channel, level, mesh, settings)
-    need_mb = MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells
-    limit_mb, source = memory_limit_mb(mesh)
-    if need_mb > limit_mb:
-        raise MeshTooLarge(
-            f"channel {channel.name!r} at level {level} in 3D: {cells:,} cells, whose run "
-            f"would need about {need_mb / 1024:.1f} GB, more than the {limit_mb / 1024:.1f} GB "
-            f"of {source}; run it on a cluster (--profile profiles/slurm) or at a coarser level")
-    return {"estimated_cells": cells, "estimated_memory_mb": round(need_mb, 1)}
+    return refuse_beyond_memory(
+        cells, mesh, f"channel {channel.name!r} at level {level} in 3D: {cells:,} cells",
+        "run it on a cluster (--profile profiles/slurm) or at a coarser level")
 
 
 def mesh_channel_3d(channel: Channel, level: str, out_msh: Path, mesh: MeshSettings,

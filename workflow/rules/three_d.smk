@@ -13,7 +13,7 @@ def three_d_memory_mb(wildcards, input):
     run itself refuses a mesh beyond its machine); before the channel file exists (a shape
     the reduced run has yet to make, in a dry run) a placeholder, replaced once it does."""
     from channel_format import load_channel
-    from pipeline.mesh import MEMORY_BASE_MB, MEMORY_PER_CELL_MB
+    from pipeline.mesh import run_memory_mb
     from pipeline.settings import mesh_settings, three_d_settings
     from pipeline.three_d.mesh import NotExtrudable, estimated_cells
 
@@ -25,7 +25,7 @@ def three_d_memory_mb(wildcards, input):
         cells = estimated_cells(channel, wildcards.level, mesh, three_d_settings(config))
     except NotExtrudable:
         return 1000
-    return int(MEMORY_BASE_MB + MEMORY_PER_CELL_MB * cells) + 500
+    return int(run_memory_mb(cells)) + 500
 
 
 #: Minutes a 3D run may take: measured at level small (Poiseuille's slot, 159k cells, laminar:
