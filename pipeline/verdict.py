@@ -20,7 +20,9 @@ its two models (2D kOmegaSST against 2D laminar time-averaged) where that was me
 its code uncertainty on the laminar channels where ``snakemake crosscode`` ran: the
 difference between OpenFOAM and the finite-element Newton code at the row's level (flow
 rate, or the pressure drop where the flow is prescribed, as for the grid uncertainty; the
-separation point in gaps; the wall pressure's RMS over dp).
+separation point in gaps; the wall pressure's RMS over dp), and its dimensional uncertainty
+where ``snakemake three_d`` ran: the 3D run's difference from the 2D one (the same
+quantities, the separation at mid-depth), at the row's level or the 3D study's finest.
 
 Two-grid estimate (Roache 1998, the GCI on two grids): u = Fs |phi_level - phi_coarser| /
 (r^p - 1), with r = 2 (every cell halves from one level to the next), p = 2 (the formal order
@@ -223,6 +225,33 @@ def code_differences(rows: list[dict], level: str, prescribed_flow: dict[str, bo
     return out
 
 
+def dimension_differences(rows: list[dict], level: str, prescribed_flow: dict[str, bool]
+                          ) -> dict[str, dict]:
+    """Per channel, the 3D run's difference from the 2D one (results/three_d/errors.csv) as
+    an uncertainty of the 2D reference, as :func:`code_differences` takes the codes': at
+    ``level`` where the 3D study ran there, else at its finest level (``level`` in the
+    entry says which). A 3D run without an answer gives nothing."""
+    order = {"small": 0, "medium": 1, "fine": 2}
+    chosen: dict[str, dict] = {}
+    for row in rows:
+        have = chosen.get(row["channel"])
+        rank = 3 if row.get("level") == level else order.get(row.get("level"), -1)
+        if have is None or rank > have["rank"]:
+            chosen[row["channel"]] = {"rank": rank, "row": row}
+    out = {}
+    for channel, pick in chosen.items():
+        row = pick["row"]
+        flow = _number(row.get("pressure_drop_diff" if prescribed_flow.get(channel)
+                               else "flow_rate_diff"))
+        if flow is None:
+            continue
+        sep = _number(row.get("separation_mid_depth_diff_gaps"))
+        out[channel] = {"flow_rate": abs(flow), "separation": abs(sep) if sep is not None
+                        else None, "wall_pressure": _number(row.get("wall_pressure_rms_diff")),
+                        "level": row.get("level")}
+    return out
+
+
 def combined(*parts: float | None) -> float | None:
     """Root sum of squares of the known parts; None if none is known."""
     known = [p for p in parts if p is not None]
@@ -255,9 +284,10 @@ class Judged:
 
 
 def judge(rows: list[dict], aims: list[Aim], uncertainty: dict[str, dict],
-          spread: dict[str, dict], code: dict[str, dict] | None = None) -> list[Judged]:
+          spread: dict[str, dict], code: dict[str, dict] | None = None,
+          three_d: dict[str, dict] | None = None) -> list[Judged]:
     """Every (channel, flow model, aim) of the error rows, judged."""
-    code = code or {}
+    code, three_d = code or {}, three_d or {}
     out = []
     for row in rows:
         channel = row["channel"]
@@ -267,7 +297,8 @@ def judge(rows: list[dict], aims: list[Aim], uncertainty: dict[str, dict],
             if kind:
                 u = combined(uncertainty.get(channel, {}).get(kind),
                              spread.get(channel, {}).get(kind),
-                             code.get(channel, {}).get(kind))
+                             code.get(channel, {}).get(kind),
+                             three_d.get(channel, {}).get(kind))
             error = _number(row.get(aim.column))
             out.append(Judged(channel, row["flow_model"], aim, error, u,
                               cell_verdict(error, aim.limit, u, _true(row.get("converged")))))
@@ -439,9 +470,10 @@ def verdict_markdown(rows: list[dict], aims: list[Aim], groups: list[dict],
                      uncertainty: dict[str, dict], spread: dict[str, dict],
                      collapse: tuple[list[dict], float] | None = None,
                      envelope_rows: list[dict] | None = None, level: str = "",
-                     code: dict[str, dict] | None = None) -> str:
-    code = code or {}
-    judged = judge(rows, aims, uncertainty, spread, code)
+                     code: dict[str, dict] | None = None,
+                     three_d: dict[str, dict] | None = None) -> str:
+    code, three_d = code or {}, three_d or {}
+    judged = judge(rows, aims, uncertainty, spread, code, three_d)
     channels = list(dict.fromkeys(r["channel"] for r in rows))
     meta = {r["channel"]: r for r in rows}
     sources = {c: uncertainty.get(c, {}).get("source", "none") for c in channels}
@@ -449,6 +481,9 @@ def verdict_markdown(rows: list[dict], aims: list[Aim], groups: list[dict],
         sources = {c: s + (" + model form" if c in spread else "") for c, s in sources.items()}
     if code:
         sources = {c: s + (" + code" if c in code else "") for c, s in sources.items()}
+    if three_d:
+        sources = {c: s + (f" + 3D ({three_d[c]['level']})" if c in three_d else "")
+                   for c, s in sources.items()}
     lines = ["# Verdict: which reduced flow model to trust where", "",
              f"Every reduced flow model against the CFD reference at level {level or '?'} "
              "(`results/verify/errors.csv`), each error judged against its aim "
@@ -459,7 +494,8 @@ def verdict_markdown(rows: list[dict], aims: list[Aim], groups: list[dict],
              "coarser, Fs = 3, p = 2; three-grid where `snakemake convergence` ran) combined "
              "with the spread of its two models where `snakemake model_form` ran and the "
              "difference of its two codes (OpenFOAM, finite elements) where `snakemake "
-             "crosscode` ran.", "",
+             "crosscode` ran, and the difference of its 3D run from its 2D one (the side "
+             "walls; at the level named) where `snakemake three_d` ran.", "",
              "## Aims", "", "| use | aim | meaning |", "|---|---|---|"]
     lines += [f"| {a.name} | {a.bar} | {a.meaning} |" for a in aims]
     lines += ["", "## Which model where", ""]
@@ -496,8 +532,8 @@ def verdict_step(errors_csv: Path, channel_files: dict[str, Path],
                  level_walls: dict[str, Path] | None = None,
                  coarser_walls: dict[str, Path] | None = None, gci_csv: Path | None = None,
                  model_form_csv: Path | None = None, collapse_csv: Path | None = None,
-                 envelope_csv: Path | None = None, crosscode_csv: Path | None = None
-                 ) -> None:
+                 envelope_csv: Path | None = None, crosscode_csv: Path | None = None,
+                 three_d_csv: Path | None = None) -> None:
     """results/verify/verdict.md and verdict.csv from the verification table and what the
     config's ``verdict_with`` adds (grid study, model-form spread, code difference, collapse,
     envelope)."""
@@ -532,9 +568,16 @@ def verdict_step(errors_csv: Path, channel_files: dict[str, Path],
         prescribed = {name: load_channel(f).flow_rate_m3s is not None
                       for name, f in channel_files.items()}
         code = code_differences(read_csv(crosscode_csv), config["verify_level"], prescribed)
+    three_d = {}
+    if three_d_csv:
+        prescribed = {name: load_channel(f).flow_rate_m3s is not None
+                      for name, f in channel_files.items()}
+        three_d = dimension_differences(read_csv(three_d_csv), config["verify_level"],
+                                        prescribed)
     text = verdict_markdown(rows, aims, config["verdict_groups"], uncertainty, spread,
-                            collapse, envelope_rows, level=config["verify_level"], code=code)
-    judged = judge(rows, aims, uncertainty, spread, code)
+                            collapse, envelope_rows, level=config["verify_level"], code=code,
+                            three_d=three_d)
+    judged = judge(rows, aims, uncertainty, spread, code, three_d)
     out_csv.parent.mkdir(parents=True, exist_ok=True)
     with open(out_csv, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=VERDICT_COLUMNS)

@@ -375,3 +375,32 @@ def test_the_eddy_resolving_run_starts_averages_and_writes_its_outputs(tmp_path)
                    and p.name != "0"), key=lambda p: float(p.name))[-1]
     assert (last / "UMean").exists() and (last / "pMean").exists()
     assert set(read_wall_csv(walls_csv)) == {"lowerWall", "upperWall"}
+
+
+def test_the_verdict_takes_the_3d_difference_as_an_uncertainty_of_the_2d_reference():
+    from pipeline.verdict import Aim, dimension_differences, judge
+
+    rows = [{"channel": "bump", "level": "small", "flow_rate_diff": "0",
+             "pressure_drop_diff": "0.06", "separation_mid_depth_diff_gaps": "-0.03",
+             "wall_pressure_rms_diff": "0.033"},
+            {"channel": "shape", "level": "small", "flow_rate_diff": "-0.061",
+             "pressure_drop_diff": "0", "separation_mid_depth_diff_gaps": "",
+             "wall_pressure_rms_diff": "0.02"},
+            {"channel": "shape", "level": "medium", "flow_rate_diff": "-0.05",
+             "pressure_drop_diff": "0", "separation_mid_depth_diff_gaps": "0.1",
+             "wall_pressure_rms_diff": "0.01"},
+            {"channel": "failed", "level": "small", "flow_rate_diff": ""}]
+    found = dimension_differences(rows, "medium", {"bump": True, "shape": False})
+    # a prescribed flow: the pressure drop's difference; else the flow rate's; the verify
+    # level's row where there is one, else the finest; a run without an answer: nothing
+    assert found["bump"] == {"flow_rate": 0.06, "separation": 0.03, "wall_pressure": 0.033,
+                             "level": "small"}
+    assert found["shape"]["flow_rate"] == 0.05 and found["shape"]["level"] == "medium"
+    assert "failed" not in found
+    aim = Aim("flow_rate", "flow_rate_error", 0.1, "flow rate within 10 %")
+    errors = [{"channel": "bump", "flow_model": "paper", "flow_rate_error": "0.05",
+               "converged": "True"}]
+    judged = judge(errors, [aim], {"bump": {"flow_rate": 0.01}}, {}, {}, found)
+    # sqrt(0.01^2 + 0.06^2) = 0.0608 > 0.05: the 2D reference cannot resolve that error
+    assert judged[0].uncertainty == pytest.approx(math.hypot(0.01, 0.06))
+    assert judged[0].verdict == "not resolved"

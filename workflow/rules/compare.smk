@@ -91,6 +91,7 @@ def verdict_inputs(wildcards):
 VERDICT_STUDIES = {"convergence": "results/convergence/gci.csv",
                    "model_form": "results/model_form/errors.csv",
                    "crosscode": "results/crosscode/errors.csv",
+                   "three_d": "results/three_d/errors.csv",
                    "coupled": "results/coupled/collapse.csv",
                    "envelope": "results/envelope/envelope.csv"}
 
@@ -126,5 +127,6 @@ rule verdict:
                          gci_csv=first(input.get("convergence", [])),
                          model_form_csv=first(input.get("model_form", [])),
                          crosscode_csv=first(input.get("crosscode", [])),
+                         three_d_csv=first(input.get("three_d", [])),
                          collapse_csv=first(input.get("coupled", [])),
                          envelope_csv=first(input.get("envelope", [])))

@@ -37,9 +37,10 @@ properties:
     description: >
       studies the verdict also reads (and so runs): convergence (three-grid uncertainty),
       model_form (the two references' spread), crosscode (the two CFD codes' difference on
-      the laminar channels), coupled (the collapse effort), envelope
+      the laminar channels), three_d (the 3D runs' difference from 2D), coupled (the
+      collapse effort), envelope
     type: array
-    items: {enum: [convergence, model_form, crosscode, coupled, envelope]}
+    items: {enum: [convergence, model_form, crosscode, three_d, coupled, envelope]}
     uniqueItems: true
     default: []
   threads_per_case:
