@@ -73,18 +73,36 @@ def _project(points: np.ndarray, polyline: np.ndarray):
     return s0[k] + t[rows, k] * length[k], seg[k] / length[k, None], k
 
 
+def face_data(patch, density: float) -> dict:
+    """One wall patch's faces (OpenFOAM's, pyvista): centres (M, 3), areas, pressure (Pa), the
+    fluid's shear on the wall (M, 3, Pa), y+ (NaN where not computed) and the pressure's RMS
+    fluctuation (Pa, zero for a steady run)."""
+    centres = np.asarray(patch.cell_centers().points)
+    data = patch.cell_data
+    return {
+        "centres": centres,
+        "area": np.asarray(patch.compute_cell_sizes(length=False, volume=False)["Area"]),
+        "p": np.asarray(data["p"]) * density,
+        # OpenFOAM's wallShearStress is the stress on the fluid: the wall is dragged by its
+        # opposite.
+        "shear": -np.asarray(data["wallShearStress"]) * density,
+        "y_plus": (np.asarray(data["yPlus"]) if "yPlus" in data.keys()
+                   else np.full(len(centres), np.nan)),
+        "p_rms": (np.asarray(data["p_rms"]) * density if "p_rms" in data.keys()
+                  else np.zeros(len(centres)))}
+
+
+def faces_profile(faces: dict, polyline: np.ndarray, wall: str, pick=slice(None)) -> dict:
+    """:func:`profile_of_faces` of the faces :func:`face_data` read (those ``pick`` selects),
+    in the x-y plane."""
+    return profile_of_faces(faces["centres"][pick, :2], faces["area"][pick], faces["p"][pick],
+                            faces["shear"][pick, :2], polyline, wall, faces["y_plus"][pick],
+                            faces["p_rms"][pick])
+
+
 def wall_profile(patch, polyline: np.ndarray, wall: str, density: float) -> dict:
     """Face-centre data of one wall patch (OpenFOAM's), sorted along the wall."""
-    centres = np.asarray(patch.cell_centers().points)[:, :2]
-    area = np.asarray(patch.compute_cell_sizes(length=False, volume=False)["Area"])
-    p = np.asarray(patch.cell_data["p"]) * density
-    # OpenFOAM's wallShearStress is the stress on the fluid: the wall is dragged by its opposite.
-    shear_on_wall = -np.asarray(patch.cell_data["wallShearStress"])[:, :2] * density
-    y_plus = (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
-              else np.full(len(p), np.nan))
-    p_rms = (np.asarray(patch.cell_data["p_rms"]) * density if "p_rms" in patch.cell_data.keys()
-             else np.zeros(len(p)))
-    return profile_of_faces(centres, area, p, shear_on_wall, polyline, wall, y_plus, p_rms)
+    return faces_profile(face_data(patch, density), polyline, wall)
 
 
 def profile_of_faces(centres: np.ndarray, area: np.ndarray, p_pa: np.ndarray,

@@ -52,10 +52,33 @@ def _g(value: float, digits: int) -> str:
     return f"{value:.{digits}g}"
 
 
-def import_mesh(msh: Path, case: Path) -> dict:
-    """gmshToFoam, wall/empty patch types (PyFoam), checkMesh; returns the mesh check."""
+def patch_type(name: str) -> str:
+    """The OpenFOAM type of a patch the meshes name: ``frontAndBack`` empty (2D),
+    ``midPlane`` a symmetry plane (3D), ``*Wall`` a wall, anything else a patch."""
+    return ("empty" if name == "frontAndBack" else "symmetryPlane" if name == "midPlane"
+            else "wall" if name.endswith("Wall") else "patch")
+
+
+def type_patches(case: Path, entries) -> None:
+    """Set each patch of the case's polyMesh/boundary (PyFoam) from ``entries(name)`` (a
+    dict with at least ``type``; its physicalType the same), gmshToFoam's inGroups dropped."""
     from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
+    boundary = ParsedParameterFile(str(case / "constant" / "polyMesh" / "boundary"),
+                                   boundaryDict=True)
+    content = boundary.content
+    for i in range(0, len(content), 2):
+        name, entry = content[i], content[i + 1]
+        entry.pop("inGroups", None)
+        fields = entries(name)
+        for key, value in fields.items():
+            entry[key] = value
+        entry["physicalType"] = fields["type"]
+    boundary.writeFile()
+
+
+def import_mesh(msh: Path, case: Path) -> dict:
+    """gmshToFoam, wall/empty patch types (PyFoam), checkMesh; returns the mesh check."""
     case.mkdir(parents=True, exist_ok=True)
     render(case, "system/controlDict", application="simpleFoam", end=1, delta_t=1,
            monitors=False, transient=False)
@@ -63,17 +86,7 @@ def import_mesh(msh: Path, case: Path) -> dict:
     render(case, "system/fvSolution", residual_p=1e-4, residual_u=1e-5,
            residual_turbulence=1e-5, transient=False)
     run_foam(["gmshToFoam", str(msh.resolve())], case, "gmshToFoam")
-    boundary = ParsedParameterFile(str(case / "constant" / "polyMesh" / "boundary"),
-                                   boundaryDict=True)
-    content = boundary.content
-    for i in range(0, len(content), 2):
-        name, entry = content[i], content[i + 1]
-        kind = ("empty" if name == "frontAndBack" else "symmetryPlane" if name == "midPlane"
-                else "wall" if name.endswith("Wall") else "patch")
-        entry["type"] = kind
-        entry["physicalType"] = kind
-        entry.pop("inGroups", None)
-    boundary.writeFile()
+    type_patches(case, lambda name: {"type": patch_type(name)})
     log = run_foam(["checkMesh", "-constant"], case, "checkMesh")
     text = log.read_text(errors="replace")
     cells = re.search(r"cells:\s+(\d+)", text)

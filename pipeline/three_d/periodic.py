@@ -22,11 +22,12 @@ import numpy as np
 
 from channel_format import channel_from_dict
 from pipeline.blocks import geometric_cells
+from pipeline.foam.case import patch_type, type_patches
 from pipeline.foam.run import run_foam
 from pipeline.mesh import LEVELS
 from pipeline.settings import MeshSettings, ThreeDSettings
 from pipeline.three_d import duct
-from pipeline.three_d.mesh import depth_nodes_m
+from pipeline.three_d.mesh import Layers, depth_nodes_m
 from reduced_model.fem.mesh import gmsh_session
 
 TEMPLATE = Path(__file__).parent / "templates" / "duct_case.txt"
@@ -38,13 +39,11 @@ LENGTH_GAPS = 1.0
 def gap_nodes_m(gap_m: float, level: str, mesh: MeshSettings) -> np.ndarray:
     """y of the rows' nodes across the gap: half the gap from each wall, geometric from
     ``first_cell_fraction`` of the gap, as :func:`pipeline.blocks.block_channel` rows them,
-    refined to ``level``."""
+    refined to ``level`` (:class:`pipeline.three_d.mesh.Layers`)."""
     n, q = geometric_cells(0.5, mesh.first_cell_fraction, mesh.max_growth)
-    f = 2 ** LEVELS[level]
-    n, q = n * f, q ** (1 / f)
-    sizes = np.ones(n) if q == 1.0 else q ** np.arange(n)
-    half = 0.5 * np.concatenate([[0.0], np.cumsum(sizes) / np.sum(sizes)])
-    return gap_m * np.concatenate([half, 1.0 - half[::-1][1:]])
+    half = Layers(((0.5 * gap_m, n, q),)).refined(LEVELS[level]).nodes_m()
+    half[-1] = 0.5 * gap_m
+    return np.concatenate([half, gap_m - half[::-1][1:]])
 
 
 def duct_channel(gap_m: float, depth_m: float, nu_m2_s: float, density_kg_m3: float):
@@ -124,26 +123,16 @@ def _write_case(case: Path, context: dict) -> None:
 
 def _make_cyclic(case: Path, length_m: float) -> None:
     """gmshToFoam's patches typed: the ends a cyclic pair (translation by the length), the
-    walls wall, the mid-depth plane symmetryPlane."""
-    from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
+    rest as every mesh's (:func:`pipeline.foam.case.patch_type`)."""
+    def entry(name: str) -> dict:
+        if name not in ("inlet", "outlet"):
+            return {"type": patch_type(name)}
+        sign = 1 if name == "inlet" else -1
+        return {"type": "cyclic", "neighbourPatch": "outlet" if name == "inlet" else "inlet",
+                "transform": "translational",
+                "separationVector": f"({sign * length_m:.15g} 0 0)"}
 
-    boundary = ParsedParameterFile(str(case / "constant" / "polyMesh" / "boundary"),
-                                   boundaryDict=True)
-    content = boundary.content
-    for i in range(0, len(content), 2):
-        name, entry = content[i], content[i + 1]
-        entry.pop("inGroups", None)
-        if name in ("inlet", "outlet"):
-            entry["type"] = "cyclic"
-            entry["neighbourPatch"] = "outlet" if name == "inlet" else "inlet"
-            entry["transform"] = "translational"
-            sign = 1 if name == "inlet" else -1
-            entry["separationVector"] = f"({sign * length_m:.15g} 0 0)"
-        else:
-            entry["type"] = {"midPlane": "symmetryPlane", "frontAndBack": "empty"}.get(name,
-                                                                                     "wall")
-        entry["physicalType"] = entry["type"]
-    boundary.writeFile()
+    type_patches(case, entry)
 
 
 def run_duct(case: Path, gap_m: float, depth_m: float, level: str, mesh: MeshSettings,

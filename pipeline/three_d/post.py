@@ -15,7 +15,7 @@ import numpy as np
 
 from channel_format import Channel
 from pipeline.mesh import domain_walls
-from pipeline.post import (_reader, inlet_flow_rate, profile_of_faces, read_at,
+from pipeline.post import (_reader, face_data, faces_profile, inlet_flow_rate, read_at,
                            section_pressure, wall_force, wall_summary, zero_crossings)
 from pipeline.settings import MeshSettings
 
@@ -32,25 +32,13 @@ def mid_layer(z_nodes_m, depth_m: float) -> int:
     return int(np.argmin(np.abs(layer_centres_m(z_nodes_m) - 0.5 * depth_m)))
 
 
-def _faces(patch, density: float) -> dict:
-    centres = np.asarray(patch.cell_centers().points, float)
-    return {"centres": centres,
-            "area": np.asarray(patch.compute_cell_sizes(length=False, volume=False)["Area"]),
-            "p": np.asarray(patch.cell_data["p"]) * density,
-            "shear": -np.asarray(patch.cell_data["wallShearStress"]) * density,
-            "y_plus": (np.asarray(patch.cell_data["yPlus"]) if "yPlus" in patch.cell_data.keys()
-                       else np.full(len(centres), np.nan))}
-
-
 def layer_profile(faces: dict, layer_z_m: float, thickness_m: float, polyline: np.ndarray,
                   wall: str) -> dict:
     """The wall's profile along x in one layer of the depth (its faces within a quarter of
     the layer's thickness of ``layer_z_m``), as :func:`pipeline.post.profile_of_faces`; the
     areas are those of the layer's faces."""
     pick = np.abs(faces["centres"][:, 2] - layer_z_m) < 0.25 * thickness_m
-    return profile_of_faces(faces["centres"][pick, :2], faces["area"][pick], faces["p"][pick],
-                            faces["shear"][pick, :2], polyline, wall, faces["y_plus"][pick],
-                            np.zeros(int(pick.sum())))
+    return faces_profile(faces, polyline, wall, pick)
 
 
 def separation_line(faces: dict, z_nodes_m, polyline: np.ndarray, wall: str,
@@ -89,7 +77,7 @@ def postprocess_3d(case, channel: Channel, settings: MeshSettings, z_nodes_m,
     inside = (channel.x_inlet, channel.x_outlet)
     walls, profiles = {}, {}
     for wall in WALLS:
-        faces = _faces(boundary[wall], density)
+        faces = face_data(boundary[wall], density)
         faces["p"] = faces["p"] - p_out
         prof = layer_profile(faces, z_mid, thickness, polylines[wall], wall)
         profiles[wall] = prof
@@ -98,9 +86,7 @@ def postprocess_3d(case, channel: Channel, settings: MeshSettings, z_nodes_m,
         # the mid-depth layer's forces per unit depth; the whole depth's from every face
         layer_force = wall_force(prof, inside)
         summary["force_per_depth_n_m"] = [f / thickness for f in layer_force["force_n"]]
-        whole = profile_of_faces(faces["centres"][:, :2], faces["area"], faces["p"],
-                                 faces["shear"][:, :2], polylines[wall], wall,
-                                 faces["y_plus"], np.zeros(len(faces["area"])))
+        whole = faces_profile(faces, polylines[wall], wall)
         forces = wall_force(whole, inside)
         summary.update({key: [share * f for f in value] for key, value in forces.items()})
         in_channel = (whole["x_m"] >= inside[0]) & (whole["x_m"] <= inside[1])
