@@ -26,6 +26,7 @@ from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import Clamped
 from reduced_model.flow import ChannelFlow, FlowSettings
+from reduced_model.dynamics import compiled_step
 from reduced_model.dynamics.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
 from reduced_model.dynamics.reduction import ReducedSystem
 from reduced_model.dynamics.reduction_cache import cached_craig_bampton
@@ -360,6 +361,7 @@ class CoupledModel:
         free_rows = np.flatnonzero(face.free)
         free_points = self.face_points[free_rows]
         vertex_dofs = space.vertex_dofs
+        rigid_flow_m3s = self.rigid_flow_m3s
 
         def face_positions(sub):
             position = self.face_points.copy()
@@ -390,10 +392,15 @@ class CoupledModel:
                 flow = self.fluid.station_flow(face_positions(sub), dp)
             run.records.append(Record(
                 t_s=t, dp_pa=dp, flow=flow, contact=bool(np.any(active)),
-                rigid_flow_m3s=self.rigid_flow_m3s(dp), state=state, expansion=space.expansion,
+                rigid_flow_m3s=rigid_flow_m3s(dp), state=state, expansion=space.expansion,
                 cavity_pressure_pa=None if side is None else
                 self.params.cavity_pressure_pa + integrator.volume_pressure))
 
+        compiled = None
+        if compiled_step.eligible(self, space, finite_strain, side):
+            compiled = compiled_step.CompiledStep(self, face, space, drive, last)
+            integrator.step_kernel = compiled.step
+            rigid_flow_m3s = compiled.rigid_flow_m3s
         start_state = np.zeros(space.M.shape[0]) if self._rest_z is None else self._rest_z
         if side is not None and self.params.cavity == "enclosed":
             integrator.volume = VolumeConstraint(

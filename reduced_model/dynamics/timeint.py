@@ -255,6 +255,9 @@ class GeneralizedAlpha:
         #: (time, load) of the accepted step before the current one (the load predictor's)
         self._previous_load = None
         self.load_predictor = load_predictor
+        #: A compiled step for dense levels (reduced_model.dynamics.compiled_step.CompiledStep
+        #: .step), taking over :meth:`step` there with the same answer; None: this class's.
+        self.step_kernel = None
 
     def _level(self, dt: float) -> _Level:
         level = self._levels.get(dt)
@@ -341,9 +344,11 @@ class GeneralizedAlpha:
              force=False) -> StepResult | None:
         """One step; None if the load iteration did not converge (with ``force``, its last
         iterate instead, and a warning). ``f_n`` and the forcing live on the load subset."""
+        level = self._level(dt)
+        if self.step_kernel is not None and self.dense and contact is not None:
+            return self.step_kernel(self, level, t, dt, u, v, a, f_n, active, force)
         am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
         R = self._R
-        level = self._level(dt)
         u_hat = u + dt * v + dt**2 * (0.5 - b) * a
         v_hat = v + dt * (1 - g) * a
         history = self.M @ ((1 - am) / (b * dt**2) * u_hat - am * a) \

@@ -1,0 +1,384 @@
+"""One generalized-alpha step of the reduced-order velum under the paper model's flow, in
+compiled code: :meth:`reduced_model.dynamics.timeint.GeneralizedAlpha.step` on a dense level
+(the Craig–Bampton system), its load fixed point with Aitken's relaxation, the Woodbury contact
+of :meth:`~reduced_model.dynamics.timeint.GeneralizedAlpha._contact` and the face load of
+:meth:`reduced_model.dynamics.coupling.CoupledModel.run` (the face's stations, the seed paper's
+eqs. 3-4 on them as :func:`reduced_model.flow.flow_on_stations` computes them, the pressure on
+the face's quadrature points cut at separation by
+:class:`reduced_model.dynamics.fluid_load.SeparationCut`, the load map), operation for
+operation in the same order; interpreted NumPy spent ~1 ms a step on these small arrays in
+call overhead alone.
+
+Numba (``cache=True``: compiled once per machine, then loaded from the cache), imported only
+when a reduced solve starts (:mod:`reduced_model.dynamics.compiled_step`). The flow of the
+paper model lives in this file, not beside :mod:`reduced_model.flow.paper`: Numba's cache
+does not notice a change in a compiled function of another file, and a stale kernel would
+run silently. tests/test_compiled_step.py holds the kernel to the interpreted path: the same
+series to round-off on the baseline and the stress set, and the same flow as
+``flow_on_stations`` on random channels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: The kernel's answer ``status``: the step converged, did not (with ``force`` False), or
+#: was accepted unconverged (``force`` True; the caller warns).
+CONVERGED, UNCONVERGED, FORCED = 0, 1, 2
+
+
+@njit(cache=True)
+def csr_matvec(indptr, indices, data, x):
+    """y = A x for A in CSR form (scipy's csr_matvec, row by row in the same order)."""
+    n = indptr.shape[0] - 1
+    y = np.zeros(n)
+    for i in range(n):
+        total = 0.0
+        for jj in range(indptr[i], indptr[i + 1]):
+            total += data[jj] * x[indices[jj]]
+        y[i] = total
+    return y
+
+
+@njit(cache=True)
+def first_crossing(x, value, start, level):
+    """:func:`reduced_model.flow.channel.first_crossing` (rising); NaN where it never does."""
+    for j in range(start, value.shape[0]):
+        if value[j] >= level:
+            if j == start:
+                return x[j]
+            a0, a1 = value[j - 1], value[j]
+            s = (level - a0) / (a1 - a0) if a1 != a0 else 0.0
+            return x[j - 1] + s * (x[j] - x[j - 1])
+    return np.nan
+
+
+@njit(cache=True)
+def paper_flow(x, gap, dp_pa, depth_m, density, separation_ratio, upstream_area_term,
+               closed_gap_m):
+    """:func:`reduced_model.flow.flow_on_stations` of the ``paper`` model without pressure
+    recovery, p1 = max(dp, 0): (signed flow, x_sep (NaN: none), closed, A0, x of A0,
+    A(x_sep)/A0 (NaN: none), p at the stations, the attached flow's p there)."""
+    n = x.shape[0]
+    forward = dp_pa >= 0
+    xs = np.empty(n)
+    area = np.empty(n)
+    for k in range(n):
+        j = k if forward else n - 1 - k
+        xs[k] = x[j] if forward else -x[j]
+        area[k] = depth_m * gap[j]
+    p_inlet = max(dp_pa, 0.0)
+    p1 = p_inlet if forward else p_inlet - dp_pa
+    drop_total = abs(dp_pa)
+    p2 = p1 - drop_total
+    i_min = np.argmin(area)
+    a_min = area[i_min]
+    closed = a_min <= depth_m * closed_gap_m
+    ratio = np.nan
+    x_sep = np.nan
+    flow = 0.0
+    pressure = np.empty(n)
+    attached = np.empty(n)
+    if closed or dp_pa == 0:
+        for k in range(n):
+            pressure[k] = p1
+            attached[k] = p1
+        if closed:
+            x_sep = xs[i_min]
+            for k in range(i_min + 1, n):
+                pressure[k] = p2
+    else:
+        a_sep = separation_ratio * area[i_min]
+        flow = a_sep * np.sqrt(2 * drop_total / density)
+        inlet_term = 1 / area[0] ** 2 if upstream_area_term else 0.0
+        x_sep = first_crossing(xs, area, i_min, a_sep)
+        for k in range(n):
+            attached[k] = p1 - 0.5 * density * flow ** 2 * (1 / area[k] ** 2 - inlet_term)
+            pressure[k] = attached[k]
+        if not np.isnan(x_sep):
+            jet_pressure = p1 - drop_total
+            for k in range(n):
+                if xs[k] > x_sep:
+                    pressure[k] = jet_pressure
+            ratio = np.interp(x_sep, xs, area) / a_min
+    x_min = xs[i_min]
+    if not forward:
+        x_min = -x_min
+        if not np.isnan(x_sep):
+            x_sep = -x_sep
+        pressure = pressure[::-1].copy()
+        attached = attached[::-1].copy()
+    return (flow if forward else -flow), x_sep, closed, a_min, x_min, ratio, pressure, attached
+
+
+@njit(cache=True)
+def face_stations(sub, face_points, free_rows, free_points, vertex_dofs, wall_x, wall_y,
+                  flat_height):
+    """The face's stations x (non-decreasing) and gaps (FaceFlowLoad.stations) of the load
+    subset's state ``sub``; ``flat_height`` NaN: the wall is the polyline (wall_x, wall_y)."""
+    position = face_points.copy()
+    for r in range(free_rows.shape[0]):
+        position[free_rows[r], 0] = free_points[r, 0] + sub[vertex_dofs[r, 0]]
+        position[free_rows[r], 1] = free_points[r, 1] + sub[vertex_dofs[r, 1]]
+    n = position.shape[0]
+    x = np.empty(n)
+    running = -np.inf
+    for k in range(n):
+        running = max(running, position[k, 0])
+        x[k] = running
+    gap = np.empty(n)
+    for k in range(n):
+        height = flat_height if not np.isnan(flat_height) else np.interp(x[k], wall_x, wall_y)
+        gap[k] = max(position[k, 1] - height, 0.0)
+    return x, gap
+
+
+@njit(cache=True)
+def upstream_factor(xq, x_sep, forward, n_facets, ends, moments_to_weights, weights):
+    """SeparationCut.upstream_factor: 1 upstream of x_sep, 0 past it, the facet it cuts
+    moment-fitted."""
+    n_qp = weights.shape[0]
+    out = np.empty(n_facets * n_qp)
+    for f in range(n_facets):
+        start = 0.0
+        end = 0.0
+        for q in range(n_qp):
+            start += xq[f * n_qp + q] * ends[q, 0]
+            end += xq[f * n_qp + q] * ends[q, 1]
+        lo, hi = min(start, end), max(start, end)
+        value = 1.0 if ((hi <= x_sep) if forward else (lo >= x_sep)) else 0.0
+        for q in range(n_qp):
+            out[f * n_qp + q] = value
+        if lo < x_sep < hi:
+            xi_cut = (x_sep - start) / (end - start)
+            if (end > start) == forward:
+                a, b = 0.0, xi_cut
+            else:
+                a, b = xi_cut, 1.0
+            moments = np.empty(n_qp)
+            for k in range(1, n_qp + 1):
+                moments[k - 1] = (b ** k - a ** k) / k
+            fitted = moments_to_weights @ moments
+            for q in range(n_qp):
+                out[f * n_qp + q] = fitted[q] / weights[q]
+    return out
+
+
+@njit(cache=True)
+def face_load(sub, dp_pa, p_other, face, flow_settings):
+    """The face's load on the load subset (CoupledModel.run's ``face_load``) and its flow:
+    (load, stations x, gaps, flow answer of :func:`paper_flow`)."""
+    (face_points, free_rows, free_points, vertex_dofs, wall_x, wall_y, _slopes, flat_height,
+     points_x, x_indptr, x_indices, x_data, l_indptr, l_indices, l_data, n_facets, ends,
+     moments_to_weights, weights, load_past_separation) = face
+    depth_m, density, separation_ratio, upstream_area_term, closed_gap_m = flow_settings
+    x, gap = face_stations(sub, face_points, free_rows, free_points, vertex_dofs, wall_x, wall_y,
+                           flat_height)
+    flow = paper_flow(x, gap, dp_pa, depth_m, density, separation_ratio, upstream_area_term,
+                      closed_gap_m)
+    x_sep, attached_stations = flow[1], flow[7]
+    xq = points_x + csr_matvec(x_indptr, x_indices, x_data, sub)
+    attached = np.interp(xq, x, attached_stations)
+    pressure = np.empty(xq.shape[0])
+    if np.isnan(x_sep):
+        for k in range(xq.shape[0]):
+            pressure[k] = attached[k] - p_other
+    else:
+        forward = dp_pa >= 0
+        p_inlet = max(dp_pa, 0.0)
+        jet = p_inlet - dp_pa if forward else p_inlet
+        upstream = upstream_factor(xq, x_sep, forward, n_facets, ends, moments_to_weights,
+                                   weights)
+        for k in range(xq.shape[0]):
+            pressure[k] = upstream[k] * (attached[k] - p_other)
+            if load_past_separation:
+                pressure[k] += (1 - upstream[k]) * (jet - p_other)
+    return csr_matvec(l_indptr, l_indices, l_data, pressure), x, gap, flow
+
+
+@njit(cache=True)
+def gaps(sub, face):
+    """Gap and wall slope at each free face vertex (Wall.gap_and_slope)."""
+    free_points, vertex_dofs, wall_x, wall_y, slopes, flat_height = \
+        face[2], face[3], face[4], face[5], face[6], face[7]
+    m = free_points.shape[0]
+    gap = np.empty(m)
+    slope = np.zeros(m)
+    for r in range(m):
+        px = free_points[r, 0] + sub[vertex_dofs[r, 0]]
+        py = free_points[r, 1] + sub[vertex_dofs[r, 1]]
+        if not np.isnan(flat_height):
+            gap[r] = py - flat_height
+        else:
+            gap[r] = py - np.interp(px, wall_x, wall_y)
+            segment = np.searchsorted(wall_x, px, side="right") - 1
+            slope[r] = slopes[min(max(segment, 0), slopes.shape[0] - 1)]
+    return gap, slope
+
+
+@njit(cache=True)
+def contact(W, n_sub, x, guess, active, frozen, face):
+    """GeneralizedAlpha._contact on a dense level (W = A^-1 E_R): (x, active, lam, WG,
+    unsettled), ``unsettled`` True when the active set did not settle."""
+    vertex_dofs = face[3]
+    m = active.shape[0]
+    base = x
+    have_guess = False
+    gap = np.empty(0)
+    slope = np.empty(0)
+    lam = np.zeros(0)
+    WG = np.zeros((W.shape[0], 0))
+    for _ in range(2 * m + 1):
+        x = base
+        lam = np.zeros(0)
+        WG = np.zeros((W.shape[0], 0))
+        idx = np.flatnonzero(active)
+        k = idx.shape[0]
+        if k:
+            if not have_guess:
+                gap, slope = gaps(guess, face)
+                have_guess = True
+            dx = vertex_dofs[idx, 0]
+            dy = vertex_dofs[idx, 1]
+            s = slope[idx]
+            WG = np.empty((W.shape[0], k))
+            any_slope = np.any(s != 0)
+            for j in range(k):
+                for i in range(W.shape[0]):
+                    WG[i, j] = W[i, dy[j]] - W[i, dx[j]] * s[j] if any_slope else W[i, dy[j]]
+            Z = WG[:n_sub]
+            compliance = np.empty((k, k))
+            for i in range(k):
+                for j in range(k):
+                    compliance[i, j] = Z[dy[i], j] - s[i] * Z[dx[i], j]
+            inverse = np.linalg.inv(compliance)
+            rhs = np.empty(k)
+            for i in range(k):
+                target = guess[dy[i]] - s[i] * guess[dx[i]] - gap[idx[i]]
+                rhs[i] = target - (x[dy[i]] - s[i] * x[dx[i]])
+            lam = inverse @ rhs
+            x = base + Z @ lam
+        if frozen:
+            return x, active, lam, WG, False
+        gap_new, _ = gaps(x, face)
+        bound = -1e-12 * (1 + np.abs(gap_new).max())
+        entering = gap_new < bound
+        if not k and not entering.any():
+            return x, active, lam, WG, False
+        new_active = active | entering
+        for j in range(k):
+            if lam[j] < 0:
+                new_active[idx[j]] = False
+        if np.array_equal(new_active, active):
+            return x, active, lam, WG, False
+        active = new_active
+    return x, active, lam, WG, True
+
+
+@njit(cache=True)
+def _max_abs(v):
+    out = 0.0
+    for value in v:
+        out = max(out, abs(value))
+    return out
+
+
+@njit(cache=True)
+def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, t, dt, alpha, rtol, atol,
+         max_fixed_point, fixed_point_tol, force, active, dp_pa, p_other, face, flow_settings):
+    """GeneralizedAlpha.step on a dense level with the coupled face load and contact.
+    ``alpha`` = (alpha_m, alpha_f, beta, gamma); ``f_predicted`` the load predictor's first
+    load (NaN-filled: Newmark's u_hat instead). Returns (status, u, v, a, load, active, lam,
+    error, iterations, unsettled contact calls, last change, stations x, gaps, flow)."""
+    am, af, b, g = alpha
+    n_sub = f_n.shape[0]
+    u_hat = u + dt * v + dt ** 2 * (0.5 - b) * a
+    v_hat = v + dt * (1 - g) * a
+    history = M @ ((1 - am) / (b * dt ** 2) * u_hat - am * a) \
+        + D @ ((1 - af) * (g / (b * dt) * u_hat - v_hat) - af * v) \
+        - af * (K @ u)
+    history[:n_sub] += af * f_n
+    y0 = inverse @ history
+    y0_sub = y0[:n_sub].copy()
+    unsettled = 0
+    if not np.isnan(f_predicted[0]):
+        guess = y0_sub + (1 - af) * (S @ f_predicted)
+        guess, active, _, _, _ = contact(W, n_sub, guess, guess, active, False, face)
+    else:
+        guess = u_hat[:n_sub].copy()
+    omega = 1.0
+    residual = np.zeros(n_sub)
+    have_residual = False
+    seen = np.zeros((max_fixed_point + 1, active.shape[0]), dtype=np.bool_)
+    seen[0] = active
+    n_seen = 1
+    frozen = False
+    change = np.inf
+    iterations = 0
+    converged = False
+    f_new = f_n
+    lam = np.zeros(0)
+    WG = np.zeros((W.shape[0], 0))
+    for _ in range(max_fixed_point):
+        iterations += 1
+        f_new = face_load(guess, dp_pa, p_other, face, flow_settings)[0]
+        trial = y0_sub + (1 - af) * (S @ f_new)
+        new, active_new, lam, WG, bad = contact(W, n_sub, trial, guess, active, frozen, face)
+        unsettled += bad
+        settled = np.array_equal(active_new, active)
+        if not settled:
+            cycle = False
+            for k in range(n_seen):
+                if np.array_equal(active_new, seen[k]):
+                    cycle = True
+            if cycle:
+                active_new = active | active_new
+                new, active_new, lam, WG, bad = contact(W, n_sub, trial, guess, active_new,
+                                                        True, face)
+                unsettled += bad
+                frozen = True
+        seen[n_seen] = active_new
+        n_seen += 1
+        settled = np.array_equal(active_new, active)
+        change = _max_abs(new - guess) / (atol + rtol * _max_abs(new))
+        if change < fixed_point_tol and settled:
+            guess, active = new, active_new
+            converged = True
+            break
+        r_new = new - guess
+        if have_residual and settled:
+            dr = r_new - residual
+            denom = dr @ dr
+            if denom > 0:
+                omega = min(max(-omega * (residual @ dr) / denom, 0.05), 1.5)
+        else:
+            omega = 1.0
+        residual = r_new
+        have_residual = True
+        guess, active = guess + omega * r_new, active_new
+    status = CONVERGED
+    if not converged:
+        if change >= 1.0 and not force:
+            status = UNCONVERGED
+        elif change >= 1.0:
+            status = FORCED
+    u_new = y0 + W @ ((1 - af) * f_new)
+    if WG.shape[1]:
+        u_new = u_new + WG @ lam
+    a_new = (u_new - u_hat) / (b * dt ** 2)
+    v_new = v_hat + g * dt * a_new
+    error = (b - 1 / 6) * dt ** 2 * (a_new - a)
+    scale = atol + rtol * _max_abs(u_new[mask])
+    err = _max_abs(error[mask]) / scale
+    load, x, gap, flow = face_load(u_new[:n_sub].copy(), dp_pa, p_other, face, flow_settings)
+    return (status, u_new, v_new, a_new, load, active, lam, err, iterations, unsettled, change,
+            x, gap, flow)
+
+
+@njit(cache=True)
+def stations_flow(x, gap, dp_pa, flow_settings):
+    """The flow rate of the paper model on stations (the rigid channel's, every record)."""
+    depth_m, density, separation_ratio, upstream_area_term, closed_gap_m = flow_settings
+    return paper_flow(x, gap, dp_pa, depth_m, density, separation_ratio, upstream_area_term,
+                      closed_gap_m)[0]
