@@ -11,6 +11,7 @@ tested against (tests/test_compiled_step.py).
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -20,6 +21,12 @@ from reduced_model.flow import ChannelFlow
 #: Environment variable choosing the path: ``compiled`` (default) or ``python``.
 KERNEL_ENVIRONMENT = "REDUCED_MODEL_KERNEL"
 KERNELS = ("compiled", "python")
+
+#: The wall pressures and forces a station flow leaves empty, shared by every record's flow
+#: (read-only).
+_EMPTY = np.empty(0)
+_NO_FORCE = np.zeros(2)
+_EMPTY.flags.writeable = _NO_FORCE.flags.writeable = False
 
 
 def kernel_choice() -> str:
@@ -115,7 +122,7 @@ class CompiledStep:
                 f"load iteration unconverged at t = {t + dt:.6g} s with the smallest step "
                 f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
         sub = u_new[: len(f_n)]
-        self.last.update(dp=dp, sub=sub, flow=self.channel_flow(x, gap, dp, flow))
+        self.last.update(dp=dp, sub=sub, state=u_new, flow=self.channel_flow(x, gap, dp, flow))
         return StepResult(u=u_new, v=v_new, a=a_new, load=load, active=active,
                           contact_multipliers=lam, error=float(error))
 
@@ -124,12 +131,10 @@ class CompiledStep:
         q, x_sep, closed, a_min, x_min, ratio, pressure, attached = flow
         settings = self.model.params.flow
         return ChannelFlow(
-            flow_m3s=float(q), dp_pa=float(dp_pa), p_inlet_pa=float(max(dp_pa, 0.0)),
-            area_min_m2=float(a_min), x_min_m=float(x_min),
-            x_sep_m=None if np.isnan(x_sep) else float(x_sep), closed=bool(closed), x_m=x,
-            gap_m=gap, pressure_pa=pressure, lower_pressure_pa=np.empty(0),
-            upper_pressure_pa=np.empty(0), lower_force_n=np.zeros(2),
-            upper_force_n=np.zeros(2), model="paper",
-            separation_area_ratio=None if np.isnan(ratio) else float(ratio),
+            flow_m3s=q, dp_pa=dp_pa, p_inlet_pa=max(dp_pa, 0.0), area_min_m2=a_min,
+            x_min_m=x_min, x_sep_m=None if math.isnan(x_sep) else x_sep, closed=closed, x_m=x,
+            gap_m=gap, pressure_pa=pressure, lower_pressure_pa=_EMPTY,
+            upper_pressure_pa=_EMPTY, lower_force_n=_NO_FORCE, upper_force_n=_NO_FORCE,
+            model="paper", separation_area_ratio=None if math.isnan(ratio) else ratio,
             attached_pressure_pa=attached, separated_pressure_pa=None,
-            reynolds=abs(float(q)) / (settings.depth_m * settings.kinematic_viscosity_m2_s))
+            reynolds=abs(q) / (settings.depth_m * settings.kinematic_viscosity_m2_s))

@@ -385,11 +385,14 @@ class CoupledModel:
 
         def on_step(t, state, active, _result):
             dp = drive.dp_pa(t)
-            sub = state[space.load_dofs]
-            if last.get("dp") == dp and np.array_equal(last["sub"], sub):
-                flow = last["flow"]
+            if last.get("state") is state and last.get("dp") == dp:
+                flow = last["flow"]  # the compiled step's, of this very state
             else:
-                flow = self.fluid.station_flow(face_positions(sub), dp)
+                sub = state[space.load_dofs]
+                if last.get("dp") == dp and np.array_equal(last["sub"], sub):
+                    flow = last["flow"]
+                else:
+                    flow = self.fluid.station_flow(face_positions(sub), dp)
             run.records.append(Record(
                 t_s=t, dp_pa=dp, flow=flow, contact=bool(np.any(active)),
                 rigid_flow_m3s=rigid_flow_m3s(dp), state=state, expansion=space.expansion,

@@ -159,9 +159,11 @@ def upstream_factor(xq, x_sep, forward, n_facets, ends, moments_to_weights, weig
             moments = np.empty(n_qp)
             for k in range(1, n_qp + 1):
                 moments[k - 1] = (b ** k - a ** k) / k
-            fitted = moments_to_weights @ moments
             for q in range(n_qp):
-                out[f * n_qp + q] = fitted[q] / weights[q]
+                fitted = 0.0
+                for k in range(n_qp):
+                    fitted += moments_to_weights[q, k] * moments[k]
+                out[f * n_qp + q] = fitted / weights[q]
     return out
 
 
@@ -318,6 +320,7 @@ def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, t, dt, alpha, 
     iterations = 0
     converged = False
     f_new = f_n
+    new = y0_sub.copy()
     lam = np.zeros(0)
     WG = np.zeros((W.shape[0], 0))
     for _ in range(max_fixed_point):
@@ -363,9 +366,13 @@ def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, t, dt, alpha, 
             status = UNCONVERGED
         elif change >= 1.0:
             status = FORCED
-    u_new = y0 + W @ ((1 - af) * f_new)
+    # u = y0 + W (1 - af) f + WG lam: on the load subset that is the last iterate's ``new``
+    # itself (S = W[R], Z = WG[R]), so only the modal rows take a product
+    u_new = np.empty(y0.shape[0])
+    u_new[:n_sub] = new
+    u_new[n_sub:] = y0[n_sub:] + W[n_sub:] @ ((1 - af) * f_new)
     if WG.shape[1]:
-        u_new = u_new + WG @ lam
+        u_new[n_sub:] += WG[n_sub:] @ lam
     a_new = (u_new - u_hat) / (b * dt ** 2)
     v_new = v_hat + g * dt * a_new
     error = (b - 1 / 6) * dt ** 2 * (a_new - a)
