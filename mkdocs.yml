@@ -54,6 +54,7 @@ nav:
       - The CFD reference: theory/cfd.md
       - The channels in 3D: theory/three-d.md
   - Verification: verification.md
+  - Sensitivity: sensitivity.md
   - Performance: performance.md
   - API: api.md
   - Changelog: changelog.md

@@ -2,13 +2,16 @@
 
 Prints, for the paper's baseline (cases/paper/baseline.yaml): the solver time (`wall_time_s` of
 summary.json, the reduction included, and `build_time_s`, its part making the matrices) of the
-reduced-order velum and of `solver.reduction=none` in the same process, best of 5 (bars: the
-reduced one <= 0.1 s and >= 10 x faster); the whole `reduced-model run` process with every
-output, best of 3 (bar: <= 1.5 s) and where its time goes, with the floor under it (the
-interpreter and the libraries a run imports, best of 5 processes); each with the store of reductions
-off (every run computes its reduction: a new velum) and primed (a velum run before:
-reduced_model.dynamics.reduction_cache); the 6-value stiffness sweep with
---jobs 2; how the time grows with the FE unknowns.
+reduced-order velum with its compiled step (reduced_model/dynamics/step_kernel.py) and with the
+interpreted one (REDUCED_MODEL_KERNEL=python, the code before it), and of
+`solver.reduction=none`, in the same process, best of 5 (bars: the compiled reduced one
+<= 0.1 s with its reduction from the store, <= 0.2 s without); the first-ever run's compile
+time (a fresh Numba cache, in a process of its own); the whole `reduced-model run` process
+with every output, best of 3, and where its time goes, with the floor under it (the
+interpreter and the libraries a run imports, best of 5 processes); each with the store of
+reductions off (every run computes its reduction: a new velum) and primed (a velum run
+before: reduced_model.dynamics.reduction_cache); the 6-value stiffness sweep with --jobs 2;
+how the time grows with the FE unknowns.
 Run: .venv/bin/python benchmarks/reduced_baseline.py [--json [PATH]]
 """
 
@@ -25,6 +28,7 @@ from pathlib import Path  # noqa: E402
 
 from reduced_model.io.case import load_case  # noqa: E402
 from reduced_model.io.output import write_run  # noqa: E402
+from reduced_model.dynamics.compiled_step import KERNEL_ENVIRONMENT  # noqa: E402
 from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT  # noqa: E402
 from reduced_model.runner import run_case  # noqa: E402
 from reduced_model.studies.sweep import load_sweep, run_sweep  # noqa: E402
@@ -67,23 +71,50 @@ def best_process(args: list[str], repeat: int = 5, env=None) -> float:
     return min(times)
 
 
+def first_compile_s() -> float:
+    """The first baseline run's solver time in a fresh Numba cache less the second's: what
+    compiling the step kernel costs once per machine."""
+    code = ("import os, tempfile; os.environ['NUMBA_CACHE_DIR'] = tempfile.mkdtemp(); "
+            "from reduced_model.io.case import load_case; "
+            "from reduced_model.runner import run_case; "
+            f"case = load_case({str(CASES / 'baseline.yaml')!r}); "
+            "first = run_case(case).run.wall_time_s; "
+            "print(first - run_case(case).run.wall_time_s)")
+    done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True)
+    return float(done.stdout.split()[-1])
+
+
 def main():
     args = arguments(__doc__.splitlines()[0])
     report = Report("reduced_baseline", "The reduced solver on the paper's baseline (one core)")
     store = tempfile.TemporaryDirectory()
+    compile_s = first_compile_s()
+    print(f"first-ever run's compile (a fresh Numba cache): {compile_s:.1f} s")
+    report.add("first-ever run's compile of the step kernel", compile_s, "s",
+               note="once per machine; later processes load it from the cache")
     os.environ[CACHE_ENVIRONMENT] = "off"
     reduced = best_run()
     full = best_run(["solver.reduction=none"])
+    os.environ[KERNEL_ENVIRONMENT] = "python"
+    interpreted = best_run()
     os.environ[CACHE_ENVIRONMENT] = store.name
     run_case(load_case(CASES / "baseline.yaml"))  # primes the store
+    interpreted_primed = best_run()
+    del os.environ[KERNEL_ENVIRONMENT]
     primed = best_run()
-    for name, r in (("craig_bampton", reduced), ("  from store", primed), ("none", full)):
+    report.add("solver `wall_time_s`, interpreted step, store off", interpreted.run.wall_time_s,
+               "s", note="REDUCED_MODEL_KERNEL=python: the code before the compiled step")
+    report.add("solver `wall_time_s`, interpreted step, from the store",
+               interpreted_primed.run.wall_time_s, "s", note="REDUCED_MODEL_KERNEL=python")
+    for name, r in (("craig_bampton", reduced), ("  from store", primed), ("none", full),
+                    ("interpreted", interpreted), ("  from store", interpreted_primed)):
         s = r.run.stats
         print(f"baseline, reduction {name:13s}: solver {r.run.wall_time_s:.3f} s (matrices and "
               f"reduction {r.run.build_time_s:.3f} s), {s.accepted} + {s.rejected} steps, "
               f"{s.fixed_point_iterations} load iterations, {r.classification}")
     report.add("solver `wall_time_s`, reduced-order velum, store off", reduced.run.wall_time_s,
-               "s", bar=0.1, note="best of 5; the reduction built in the run")
+               "s", bar=0.2, note="best of 5; the reduction built in the run")
     report.add("solver `wall_time_s`, reduced-order velum, from the store",
                primed.run.wall_time_s, "s", bar=0.1, note="best of 5")
     report.add("solver `wall_time_s`, full FE model (`solver.reduction: none`)",

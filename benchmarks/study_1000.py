@@ -1,4 +1,4 @@
-"""Wall time of the shipped 1000-run study (the bar: <= 5 minutes with --jobs 2), run as users
+"""Wall time of the shipped 1000-run study (the bar: <= 90 s with --jobs 2), run as users
 run it, into a temporary folder; prints the time and the verdict counts.
 Run: .venv/bin/python benchmarks/study_1000.py [--json [PATH]]
 """
@@ -30,7 +30,7 @@ def main():
         print(f"study_1000, --jobs 2: {seconds:.0f} s ({seconds / 60:.1f} min), "
               f"{summary['completed']} runs, {summary['failed']} failed, "
               f"verdicts {summary['classification']}")
-        report.add("1000-run study, --jobs 2", seconds, "s", bar=300.0,
+        report.add("1000-run study, --jobs 2", seconds, "s", bar=90.0,
                    note=f"{summary['completed']} runs, {summary['failed']} failed")
         report.add("runs per core-second", summary["completed"] / (2 * seconds), "1/s")
     report.write(args.json)

@@ -2,6 +2,7 @@
 
     reduced-model run CASE.yaml --out DIR [--set KEY=VALUE]...
     reduced-model sweep SWEEP.yaml --out DIR [--jobs N] [--fresh] [--chunk K/N | --merge DIR...]
+    reduced-model sensitivity STUDY.yaml --out DIR [same options as sweep]
     reduced-model keys [PREFIX]
     reduced-model outline CASE.yaml [--out PNG]
 
@@ -24,6 +25,7 @@ EPILOG = """examples:
   reduced-model run cases/paper/baseline.yaml --out results/baseline
   reduced-model run cases/paper/baseline.yaml --out results/stiff --set velum.youngs_modulus_pa=1e6
   reduced-model sweep cases/paper/stiffness_sweep.yaml --out results/stiffness --jobs 2
+  reduced-model sensitivity cases/paper/sensitivity.yaml --out results/sensitivity --jobs 2
   reduced-model keys velum
   reduced-model outline cases/examples/custom_outline/case.yaml --out outline.png
 """
@@ -80,6 +82,7 @@ def _sweep(args) -> int:
     import shutil
 
     from reduced_model.io.output import output_lock
+    from reduced_model.studies import sensitivity
     from reduced_model.studies.sweep import chunk_runs, load_sweep, merge, run_sweep
 
     if args.jobs < 1:
@@ -87,6 +90,10 @@ def _sweep(args) -> int:
     from reduced_model.io.output import resolved_destination
 
     plan = load_sweep(Path(args.sweep))
+    if args.command == "sensitivity" and not sensitivity.is_sensitivity(plan):
+        raise InputError(f"{args.sweep}: key 'sample.method' must be saltelli for a "
+                         "sensitivity study (got "
+                         f"{plan.definition.get('sample', {}).get('method', 'a grid')!r})")
     out = resolved_destination(args.out)
     runs = None
     if args.chunk:
@@ -118,7 +125,26 @@ def _sweep(args) -> int:
         print(f"warning: {len(warned)} of {len(rows)} runs have warnings (column 'warnings' "
               f"of {args.out}/sweep.csv)", file=sys.stderr)
     print(f"wrote {args.out}/sweep.csv ({len(rows)} runs, {len(failed)} failed)")
+    if sensitivity.is_sensitivity(plan) and (out / "sensitivity.json").exists():
+        print_sensitivity(out)
     return 1 if failed else 0
+
+
+def print_sensitivity(out: Path) -> None:
+    """The inputs that decide each output, by total index, from OUT/sensitivity.json."""
+    import json
+
+    summary = json.loads((out / "sensitivity.json").read_text())
+    for name, entry in summary["outputs"].items():
+        ranking = ", ".join(entry["ranking_by_ST"][:3]) or "none (no variance)"
+        width = entry["widest_ST_half_width"]
+        print(f"{name}: decided by {ranking} (total indices; widest 95 % half-width "
+              f"{'n/a' if width is None else f'{width:.3f}'}, {entry['dropped_blocks']} "
+              f"block(s) left out)")
+    if not summary["within_half_width_bar"]:
+        print(f"warning: a total index's interval is wider than "
+              f"+-{summary['half_width_bar']}: raise sample.n (indices.csv)", file=sys.stderr)
+    print(f"wrote {out}/indices.csv, sensitivity_indices.png, classification_share.png")
 
 
 def _keys(args) -> int:
@@ -165,6 +191,22 @@ def _ranges(edges) -> str:
     return ", ".join(parts)
 
 
+def _study_options(parser) -> None:
+    """The options a sweep and a sensitivity study share."""
+    parser.add_argument("--out", required=True,
+                        help="study folder: sweep.csv, runs/, plan.json, pictures, summary.json")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="runs in parallel, one process and one BLAS thread each "
+                        "(default 1)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--fresh", action="store_true",
+                        help="start over: remove OUT's earlier runs instead of resuming them")
+    parser.add_argument("--chunk", metavar="K/N",
+                        help="run only the K-th of N slices of the runs (0-based), no pictures")
+    parser.add_argument("--merge", nargs="+", metavar="CHUNK_DIR",
+                        help="merge the chunks' results into OUT (tables, pictures)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="reduced-model", formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -192,19 +234,19 @@ def build_parser() -> argparse.ArgumentParser:
                            "or samples under 'sample'); rows are written as runs end, and the "
                            "same command again resumes, skipping the runs already done.")
     sweep.add_argument("sweep", help="sweep file (YAML): base, vary or sample, set")
-    sweep.add_argument("--out", required=True,
-                       help="study folder: sweep.csv, runs/, plan.json, pictures, summary.json")
-    sweep.add_argument("--jobs", type=int, default=1,
-                       help="runs in parallel, one process and one BLAS thread each "
-                            "(default 1)")
-    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
-    sweep.add_argument("--fresh", action="store_true",
-                       help="start over: remove OUT's earlier runs instead of resuming them")
-    sweep.add_argument("--chunk", metavar="K/N",
-                       help="run only the K-th of N slices of the runs (0-based), no pictures")
-    sweep.add_argument("--merge", nargs="+", metavar="CHUNK_DIR",
-                       help="merge the chunks' results into OUT (tables, pictures)")
+    _study_options(sweep)
     sweep.set_defaults(func=_sweep)
+    sens = sub.add_parser("sensitivity", help="run a global sensitivity study (Sobol' "
+                          "indices)", description="Run a sweep file with sample.method "
+                          "saltelli (Saltelli's design, SALib) like a sweep, resumable and "
+                          "chunked; then Sobol' first-order and total indices with bootstrap "
+                          "intervals of the volume ratio, the first closure time, NED and "
+                          "the apnea verdict: OUT/indices.csv, sensitivity.json and the "
+                          "pictures.")
+    sens.add_argument("sweep", metavar="study", help="sweep file (YAML) with sample.method "
+                      "saltelli")
+    _study_options(sens)
+    sens.set_defaults(func=_sweep)
     keys = sub.add_parser("keys", help="list the case keys with their defaults and ranges",
                           description="Every case key (or those under PREFIX): its default, "
                           "the allowed values and its meaning and source.")
@@ -219,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     outline.add_argument("case", help="case file (YAML)")
     outline.add_argument("--out", help="PNG to write (default: CASE_outline.png here)")
     outline.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                         help="override a case key by its dotted name; repeatable")
+                        help="override a case key by its dotted name; repeatable")
     outline.set_defaults(func=_outline)
     return parser
 

@@ -22,6 +22,16 @@ def die_with_parent(signum: int = signal.SIGKILL) -> None:
         os._exit(1)
 
 
+def pool_worker() -> None:
+    """A pool's worker process: :func:`die_with_parent`, and SIGTERM back to its default. A
+    worker forked from a command line inherits :func:`terminate_as_interrupt`'s handler; the
+    pool ends its workers with SIGTERM, and an exception raised in a worker waiting on the
+    pool's queue left its lock held: the other worker, and the pool joining it, then waited
+    for ever (seen once in 2816 runs of a sensitivity study)."""
+    die_with_parent()
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised where the program is, so that it ends as Ctrl-C ends it: the run's
     staged folder removed, its lock released."""

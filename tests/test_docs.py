@@ -84,7 +84,8 @@ def test_the_site_builds_strictly(tmp_path):
     project.mkdir()
     shutil.copytree(ROOT / "docs", project / "docs",
                     ignore=shutil.ignore_patterns("generated", "keys.md", "verification.md",
-                                                  "performance.md", "changelog.md"))
+                                                  "performance.md", "sensitivity.md",
+                                                  "changelog.md"))
     for name in ("mkdocs.yml", "CHANGELOG.md", "README.md"):
         shutil.copy(ROOT / name, project / name)
     for name in ("reduced_model", "channel_format", "pipeline", "verification", "workflow",
@@ -97,7 +98,8 @@ def test_the_site_builds_strictly(tmp_path):
     assert sorted(p.relative_to(ROOT) for p in (ROOT / "docs").rglob("*")) == before
     assert run.returncode == 0, run.stdout + run.stderr
     for page in ("index.html", "guide/keys/index.html", "verification/index.html",
-                 "performance/index.html", "api/index.html", "changelog/index.html"):
+                 "performance/index.html", "sensitivity/index.html", "api/index.html",
+                 "changelog/index.html"):
         assert (tmp_path / "site" / page).is_file(), page
 
 

@@ -207,3 +207,27 @@ def test_a_grid_over_a_named_key_draws_its_names(tmp_path):
     other = ticks["y" if model_axis == "x" else "x"]
     assert [float(t) for t in other] == sorted(float(t) for t in other)
     assert float(other[0]) == 1e4
+
+
+def _worker_that_gets_sigterm():
+    import signal
+    import time
+
+    from reduced_model.processes import pool_worker, terminate_as_interrupt
+
+    terminate_as_interrupt()  # what a worker forked from the command line inherits
+    pool_worker()
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(30)
+
+
+def test_a_sweep_worker_ends_at_sigterm_without_raising():
+    """A pool ends its workers with SIGTERM: they must die of it, not raise (an exception in
+    a worker waiting on the pool's queue held its lock and hung the pool's join)."""
+    import multiprocessing
+    import signal
+
+    process = multiprocessing.get_context("fork").Process(target=_worker_that_gets_sigterm)
+    process.start()
+    process.join(20)
+    assert process.exitcode == -signal.SIGTERM

@@ -24,8 +24,8 @@ from reduced_model.flow.calibrated import CALIBRATION_FILE
 ROOT = Path(".")
 
 #: The pages this module writes, relative to the docs folder (kept out of git).
-GENERATED = ("guide/keys.md", "verification.md", "performance.md", "changelog.md",
-             "generated")
+GENERATED = ("guide/keys.md", "verification.md", "performance.md", "sensitivity.md",
+             "changelog.md", "generated")
 
 
 def _cell(text: str) -> str:
@@ -242,6 +242,36 @@ def performance_markdown(output: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+SENSITIVITY_INTRO = """Which uncertain input decides apnea? The global sensitivity study
+(`cases/paper/sensitivity.yaml`, `reduced_model/studies/sensitivity.py`) varies nine inputs
+nobody knows well for a patient over stated and sourced ranges, runs Saltelli's design (SALib)
+and splits the variance of each output into Sobol' indices: S1, the share an input carries
+alone, and ST, its share with all its interactions. The outputs are the volume ratio (the
+airflow left), the first closure time, the negative effort dependence and the apnea verdict
+itself. Read the indices as statements about this model over these ranges: a narrower range
+of an input lowers its index."""
+
+
+def sensitivity_markdown(study: Path, figures: Path, figures_link: str) -> str:
+    """The Sensitivity page from the study's folder (``snakemake sensitivity`` writes it):
+    its own report (sensitivity.md, every number from its indices) and pictures."""
+    lines = ["# Sensitivity", "", " ".join(SENSITIVITY_INTRO.split()), ""]
+    report = study / "sensitivity.md"
+    if not report.is_file():
+        return "\n".join(lines + ["Not produced yet: `snakemake sensitivity --cores 2` writes "
+                                  "`results/sensitivity/` (about 10 minutes on 2 cores).",
+                                  ""]) + "\n"
+    lines += ["Made by `snakemake sensitivity`: `results/sensitivity/indices.csv`, "
+              "`sensitivity.json`.", ""]
+    for name in ("sensitivity_indices.png", "classification_share.png"):
+        if (study / name).is_file():
+            figures.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(study / name, figures / f"sensitivity_{name}")
+            lines += [f"![{name}]({figures_link}/sensitivity_{name})", ""]
+    lines += [_demoted(report.read_text(), 1), ""]
+    return "\n".join(lines) + "\n"
+
+
 def _outline_picture(case_file: Path, png: Path) -> None:
     """The custom-outline tutorial's picture, drawn by ``reduced-model outline``'s code."""
     from reduced_model.io.case import load_case
@@ -264,6 +294,8 @@ def write_generated(docs: Path, root: Path = ROOT) -> list[Path]:
             root / "results", generated / "figures", "generated/figures",
             CALIBRATION),
         "performance.md": performance_markdown(root / "benchmarks" / "output"),
+        "sensitivity.md": sensitivity_markdown(root / "results" / "sensitivity",
+                                               generated / "figures", "generated/figures"),
         "changelog.md": (root / "CHANGELOG.md").read_text(),
     }
     _outline_picture(root / "cases" / "examples" / "custom_outline" / "case.yaml",

@@ -12,12 +12,18 @@ A sweep file (YAML) grids values, or samples ranges::
     name: study
     base: baseline.yaml
     sample:                          # instead of vary
-      method: latin_hypercube        # random, latin_hypercube or sobol (scipy.stats.qmc)
-      n: 1000
+      method: latin_hypercube        # random, latin_hypercube or sobol (scipy.stats.qmc),
+      n: 1000                        # or saltelli (below)
       seed: 1
       ranges:
         velum.youngs_modulus_pa: {low: 3.0e3, high: 1.0e5, scale: log}
         drive.pmax_pa: {low: 200.0, high: 2000.0}          # scale: linear by default
+        velum.other_faces_pressure: {choices: [upstream, downstream]}   # equally likely
+
+``method: saltelli`` is a global sensitivity study (reduced_model.studies.sensitivity): the
+Saltelli design of SALib for Sobol' first-order and total indices, n base samples (a power of
+two) and n (d + 2) runs for d inputs; a choice input is a uniform variable cut into equal
+parts, one for each choice.
 
 Results go to OUT/sweep.csv (a row per run, written as each run ends, in the order they end)
 and OUT/runs/run_NNNN.csv; OUT/plan.json holds what was asked (with the fingerprint of the
@@ -44,17 +50,19 @@ import numpy as np
 
 from reduced_model.io.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.base import FlowModelRangeWarning
+from reduced_model.studies import sensitivity
 from reduced_model.studies.metrics import CLASSES
 from reduced_model.io.output import (mark_result_folder, run_warnings, timeseries_rows,
                                   validity_reasons)
-from reduced_model.processes import die_with_parent
+from reduced_model.processes import pool_worker
 from reduced_model.runner import run_case
 from reduced_model.studies.sweep_plots import MAX_DRAWN_SERIES
 
 SWEEP_KEYS = {"name", "base", "vary", "sample", "set"}
 SAMPLE_KEYS = {"method", "n", "seed", "ranges"}
 RANGE_KEYS = {"low", "high", "scale"}
-METHODS = ("random", "latin_hypercube", "sobol")
+CHOICE_KEYS = {"choices"}
+METHODS = ("random", "latin_hypercube", "sobol", "saltelli")
 SCALES = ("linear", "log")
 #: Largest sampled study one file may ask for (each run writes its series: ~30 kB).
 MAX_SAMPLES = 1_000_000
@@ -119,12 +127,25 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
     if not isinstance(ranges, dict) or not ranges:
         raise CaseError(f"{source}: key 'sample.ranges' must map case keys to "
                         "{low, high, scale}")
-    keys, lows, highs, scales = [], [], [], {}
+    keys, lows, highs, scales, choices = [], [], [], {}, {}
     for key, spec in ranges.items():
         at = f"{source}: key 'sample.ranges.{key}'"
+        if isinstance(spec, dict) and set(spec) == CHOICE_KEYS:
+            options = spec["choices"]
+            if not isinstance(options, list) or len(options) < 2 or len(set(map(str, options))) \
+                    != len(options) or not all(isinstance(o, (str, int, float)) and
+                                               not isinstance(o, bool) for o in options):
+                raise CaseError(f"{at}.choices: {options!r} is not allowed; allowed: a list of "
+                                "two or more distinct strings or numbers")
+            keys.append(str(key))
+            lows.append(0.0)
+            highs.append(1.0)
+            scales[str(key)] = "choice"
+            choices[str(key)] = list(options)
+            continue
         if not isinstance(spec, dict) or set(spec) - RANGE_KEYS or not {"low", "high"} <= set(spec):
             raise CaseError(f"{at} must be a mapping with low, high and optionally scale "
-                            f"({' or '.join(SCALES)})")
+                            f"({' or '.join(SCALES)}), or with choices only")
         low, high, scale = spec["low"], spec["high"], spec.get("scale", "linear")
         for name, value in (("low", low), ("high", high)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or \
@@ -145,7 +166,11 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
     from scipy.stats import qmc
 
     d = len(keys)
-    if method == "random":
+    if method == "saltelli":
+        from reduced_model.studies import sensitivity
+
+        unit = sensitivity.saltelli_unit_sample(keys, n, seed, source)
+    elif method == "random":
         unit = np.random.default_rng(seed).random((n, d))
     elif method == "latin_hypercube":
         unit = qmc.LatinHypercube(d=d, seed=seed).random(n)
@@ -153,16 +178,22 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
         sobol = qmc.Sobol(d=d, scramble=True, seed=seed)
         m = int(np.ceil(np.log2(n)))
         unit = sobol.random_base2(m)[:n]  # the first n of a balanced 2^m sequence
-    values = np.empty_like(unit)
+    columns = []
     for j, key in enumerate(keys):
         lo, hi = lows[j], highs[j]
-        if scales[key] == "log":
-            values[:, j] = np.exp(np.log(lo) + unit[:, j] * (np.log(hi) - np.log(lo)))
+        if scales[key] == "choice":
+            options = choices[key]
+            index = np.minimum((unit[:, j] * len(options)).astype(int), len(options) - 1)
+            columns.append([options[i] for i in index])
+        elif scales[key] == "log":
+            columns.append(np.exp(np.log(lo) + unit[:, j] * (np.log(hi) - np.log(lo))).tolist())
         else:
-            values[:, j] = lo + unit[:, j] * (hi - lo)
-    combinations = [tuple(float(v) for v in row) for row in values]
+            columns.append((lo + unit[:, j] * (hi - lo)).tolist())
+    combinations = [tuple(v if isinstance(v, str) else float(v) if key not in choices else v
+                          for v, key in zip(row, keys)) for row in zip(*columns)]
     definition = {"method": method, "n": n, "seed": seed,
-                  "ranges": {k: {"low": lo, "high": hi, "scale": scales[k]}
+                  "ranges": {k: ({"choices": choices[k]} if k in choices else
+                                 {"low": lo, "high": hi, "scale": scales[k]})
                              for k, lo, hi in zip(keys, lows, highs)}}
     return keys, combinations, scales, definition
 
@@ -354,7 +385,7 @@ def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
             bar.update()
 
         if jobs > 1 and len(todo) > 1:
-            with multiprocessing.get_context("fork").Pool(jobs, initializer=die_with_parent) \
+            with multiprocessing.get_context("fork").Pool(jobs, initializer=pool_worker) \
                     as pool:
                 for item in pool.imap_unordered(_run_one, todo, chunksize=1):
                     finished(*item)
@@ -377,6 +408,8 @@ def finish(plan: SweepPlan, out: Path, rows: list[dict]) -> None:
         writer.writerows(rows)
     os.replace(tmp, out / "sweep.csv")
     _plot(plan, rows, out)
+    if sensitivity.is_sensitivity(plan):
+        sensitivity.write(plan, rows, out)
     counts = {c: sum(r.get("classification") == c for r in rows) for c in (*CLASSES, "stopped")}
     summary = {"name": plan.name, "runs": len(plan.combinations), "completed": len(rows),
                "failed": sum(r["status"] != "ok" for r in rows), "classification": counts,

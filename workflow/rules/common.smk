@@ -37,6 +37,7 @@ MODEL_FORM_LEVEL = config["model_form_level"]
 LEVELS = ["small", "medium", "fine"]
 THREADS = int(config["threads_per_case"])
 STUDY = config["study"]
+SENSITIVITY = config["sensitivity"]
 
 
 def rule_code(*modules, exclude=()):
@@ -65,6 +66,8 @@ ENVELOPE_CODE = rule_code("pipeline.envelope")
 VERDICT_CODE = rule_code("pipeline.verdict")
 COUPLED_CODE = rule_code("pipeline.coupled")
 STUDY_CODE = rule_code("reduced_model.studies.sweep")
+# a chunk runs `python -m reduced_model sensitivity` (the command line and what it imports)
+SENSITIVITY_CODE = rule_code("reduced_model.cli", "reduced_model.studies.sweep")
 PAPER_CODE = rule_code("verification.paper_figures")
 MATERIALS_CODE = rule_code("verification.materials")
 INVITRO_CODE = rule_code("verification.invitro")

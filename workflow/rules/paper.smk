@@ -95,3 +95,50 @@ rule study:
         with steps.logged(log[0]):
             study.merge_chunks(Path(input.sweep), [Path(c) for c in input.chunks],
                                Path("results/study"))
+
+
+# The global sensitivity study (reduced_model/studies/sensitivity.py) of config
+# sensitivity.file: Saltelli's runs as chunks, each a process of its own, merged with their
+# Sobol' indices (results/sensitivity/).
+#   snakemake sensitivity --cores 2
+#   snakemake sensitivity --profile profiles/slurm --config sensitivity='{chunks: 64}'
+rule sensitivity_chunk:
+    """One chunk of the sensitivity study's runs."""
+    input:
+        sweep=SENSITIVITY["file"],
+        base=study_base(SENSITIVITY["file"]),
+        code=code_digest("sensitivity", SENSITIVITY_CODE),
+    output:
+        directory("results/sensitivity/chunks/{chunk}"),
+    params:
+        chunks=SENSITIVITY["chunks"],
+        python=sys.executable,
+    log:
+        "results/logs/sensitivity/chunk_{chunk}.log",
+    shell:
+        "{params.python:q} -m reduced_model sensitivity {input.sweep:q} --out {output:q} "
+        "--chunk {wildcards.chunk}/{params.chunks} --fresh --quiet > {log:q} 2>&1"
+
+
+rule sensitivity:
+    """The global sensitivity study (config sensitivity.file): Sobol' indices with their intervals (results/sensitivity/)."""
+    input:
+        chunks=expand("results/sensitivity/chunks/{chunk}", chunk=range(SENSITIVITY["chunks"])),
+        sweep=SENSITIVITY["file"],
+        base=study_base(SENSITIVITY["file"]),
+        code=code_digest("sensitivity", SENSITIVITY_CODE),
+    output:
+        indices="results/sensitivity/indices.csv",
+        summary="results/sensitivity/sensitivity.json",
+        chart=report("results/sensitivity/sensitivity_indices.png",
+                     caption="../report/sensitivity.rst", category="Sensitivity",
+                     labels={"figure": "Sobol' indices"}),
+        share=report("results/sensitivity/classification_share.png",
+                     caption="../report/sensitivity.rst", category="Sensitivity",
+                     labels={"figure": "verdicts along each input"}),
+    log:
+        "results/logs/sensitivity/merge.log",
+    run:
+        with steps.logged(log[0]):
+            study.merge_chunks(Path(input.sweep), [Path(c) for c in input.chunks],
+                               Path("results/sensitivity"))

@@ -212,6 +212,16 @@ properties:
     properties:
       file: {type: string, default: cases/paper/study_1000.yaml}
       chunks: {type: integer, minimum: 1, maximum: 100000, default: 8}
+  sensitivity:
+    description: >-
+      the global sensitivity study `snakemake sensitivity` runs as chunks (one process each;
+      through a cluster profile for larger n) and merges with its Sobol' indices
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      file: {type: string, default: cases/paper/sensitivity.yaml}
+      chunks: {type: integer, minimum: 1, maximum: 100000, default: 2}
   calibration:
     description: >-
       the envelope-style cosine bumps (same height as the envelope's) whose CFD the calibrated

@@ -1,0 +1,109 @@
+"""The reduced step against its floor, one core: how far the compiled step
+(reduced_model/dynamics/step_kernel.py) is from the work it cannot avoid.
+
+On the paper's baseline, every 25th step of a run is replayed: the whole kernel step, and its
+floor, the reduced matrices' products that step takes whatever the code (M, D, K and the
+level's inverse on the state, one S = A^-1[R, R] product per load iterate and the predictor,
+W = A^-1[:, R] on the load), by NumPy on the same arrays; then one face load (stations, the
+paper flow, the pressure at the face's quadrature points, the load map) and one flow
+evaluation on the face's stations alone. Prints the ratio step / floor: the gap to the floor
+as a number.
+Run: .venv/bin/python benchmarks/step_floor.py [--json [PATH]]
+"""
+
+import os
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[var] = "1"
+
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from reduced_model.dynamics import compiled_step, step_kernel  # noqa: E402
+from reduced_model.io.case import load_case  # noqa: E402
+from reduced_model.runner import run_case  # noqa: E402
+
+from report import Report, arguments  # noqa: E402
+
+CASES = Path(__file__).resolve().parents[1] / "cases" / "paper"
+
+
+def best_s(fn, number: int, repeat: int = 5) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - start) / number)
+    return min(times)
+
+
+def captured_steps() -> list[tuple]:
+    """The kernel's arguments and load iterations of every step of the baseline's run."""
+    steps = []
+    kernel_step = step_kernel.step
+
+    class Recording:
+        def __getattr__(self, name):
+            return getattr(step_kernel, name)
+
+        @staticmethod
+        def step(*args):
+            out = kernel_step(*args)
+            steps.append((args, int(out[8])))
+            return out
+
+    original = compiled_step.CompiledStep.__init__
+
+    def recording_init(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        self.kernel = Recording()
+
+    compiled_step.CompiledStep.__init__ = recording_init
+    try:
+        run_case(load_case(CASES / "baseline.yaml"))
+    finally:
+        compiled_step.CompiledStep.__init__ = original
+    return steps
+
+
+def main():
+    args = arguments(__doc__.splitlines()[0])
+    report = Report("step_floor", "The reduced step against its floor (one core)")
+    run_case(load_case(CASES / "baseline.yaml"))  # compiled and loaded
+    steps = captured_steps()
+    kernel, floor, loads, flows = [], [], [], []
+    for arguments_, iterations in steps[::25]:
+        M, D, K, W, S, inverse = arguments_[:6]
+        u, f_n = arguments_[7], arguments_[10]
+        dp, p_other, face, settings = arguments_[21:25]
+        kernel.append(best_s(lambda: step_kernel.step(*arguments_), 20))
+        x, f = np.ones(M.shape[0]), np.ones(S.shape[0])
+        products = iterations + 1  # the load iterates and the predictor
+        floor.append(best_s(lambda: (M @ x, D @ x, K @ x, inverse @ x, W @ f)
+                            + tuple(S @ f for _ in range(products)), 20))
+        sub = np.ascontiguousarray(u[: len(f_n)])
+        loads.append(best_s(lambda: step_kernel.face_load(sub, dp, p_other, face, settings),
+                            200))
+        stations = step_kernel.face_stations(sub, *face[:6], face[7])
+        flows.append(best_s(lambda: step_kernel.paper_flow(*stations, dp, *settings), 500))
+    step_us, floor_us = 1e6 * np.mean(kernel), 1e6 * np.mean(floor)
+    print(f"baseline: {len(steps)} steps, {len(kernel)} replayed")
+    print(f"  kernel step             {step_us:7.1f} us")
+    print(f"  its matrix products     {floor_us:7.1f} us (the floor)")
+    print(f"  ratio step / floor      {step_us / floor_us:7.2f}")
+    print(f"  one face load           {1e6 * np.mean(loads):7.1f} us (a Python call each)")
+    print(f"  one paper flow, stations {1e6 * np.mean(flows):6.1f} us (a Python call each)")
+    report.add("kernel step, mean over the replayed steps", step_us, "us")
+    report.add("its matrix products (the floor)", floor_us, "us",
+               note="M, D, K, A^-1 on the state; S per load iterate and the predictor; W")
+    report.add("ratio step / floor", step_us / floor_us, "")
+    report.add("one face load from Python", 1e6 * np.mean(loads), "us")
+    report.add("one paper flow on the face's stations from Python", 1e6 * np.mean(flows), "us")
+    report.write(args.json)
+
+
+if __name__ == "__main__":
+    main()
