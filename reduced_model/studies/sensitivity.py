@@ -169,6 +169,17 @@ def write(plan, rows: list[dict], out: Path) -> dict:
     summary["within_half_width_bar"] = all(
         o["within_half_width_bar"] is not False for o in summary["outputs"].values())
     (out / "sensitivity.json").write_text(json.dumps(summary, indent=1))
+    summary["verdicts"] = {c: sum(r.get("classification") == c for r in rows)
+                           for c in (*CLASSES, "stopped")}
+    summary["verdicts"]["failed"] = sum(r["status"] != "ok" for r in rows)
+    widest = max((o["widest_ST_half_width"] or 0.0) for o in summary["outputs"].values())
+    #: half-widths fall as 1 / sqrt(n): the base samples the bar asks for at this rate
+    summary["n_base_for_half_width_bar"] = int(2 ** math.ceil(math.log2(
+        max(n, n * (widest / CONFIDENCE_HALF_WIDTH) ** 2))))
+    summary["widest_ST_half_width_at_half_n"] = max(
+        float(np.nanmax(h["ST_conf"])) if np.any(np.isfinite(h["ST_conf"])) else 0.0
+        for h in half.values())
+    (out / "sensitivity.json").write_text(json.dumps(summary, indent=1))
     (out / "sensitivity.md").write_text(report_markdown(plan.name, summary, full, plan.keys))
     _indices_figure(plan, full, out / "sensitivity_indices.png")
     _share_figure(plan, rows, out / "classification_share.png")
@@ -186,6 +197,18 @@ def report_markdown(name: str, summary: dict, indices: dict, keys: list[str]) ->
              f"output when its total index ST is {DECIDES_ST:g} or more (a tenth of the "
              f"variance with its interactions); it is *negligible* when ST's whole interval "
              f"lies below {NEGLIGIBLE_ST:g}.", ""]
+    verdicts = summary.get("verdicts", {})
+    if verdicts:
+        lines += ["Verdicts over the runs: " + ", ".join(
+            f"{name} {count}" for name, count in verdicts.items() if count) + ".", ""]
+    widest = max((o["widest_ST_half_width"] or 0.0) for o in summary["outputs"].values())
+    if widest > CONFIDENCE_HALF_WIDTH:
+        lines += [f"**Not converged to the bar**: the widest total index's half-width is "
+                  f"± {widest:.3f} (± {summary['widest_ST_half_width_at_half_n']:.3f} at half "
+                  f"the base samples), above ± {CONFIDENCE_HALF_WIDTH:g}; were it to fall "
+                  f"as 1/√n, the bar would need about n = "
+                  f"{summary['n_base_for_half_width_bar']} base samples. The rankings below "
+                  "hold where the intervals do not overlap.", ""]
     for output, entry in indices.items():
         info = summary["outputs"][output]
         st, conf, s1 = entry["ST"], entry["ST_conf"], entry["S1"]
@@ -240,13 +263,21 @@ def _indices_figure(plan, indices: dict, path: Path) -> None:
     np.atleast_1d(axes)[-1].set_xticks(x, labels, rotation=30, ha="right", fontsize=7)
     fig.suptitle(f"{plan.name}: Sobol' indices with {int(CONFIDENCE_LEVEL * 100)} % "
                  "bootstrap intervals", fontsize=10)
-    np.atleast_1d(axes)[0].legend(fontsize=7, ncol=2, loc="upper right")
+    handles, texts = np.atleast_1d(axes)[0].get_legend_handles_labels()
+    fig.legend(handles, texts, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
 #: Bins along each input of the classification's share (quantiles of its sampled values).
 SHARE_BINS = 5
+
+
+def _stratified_share(hits: np.ndarray, strata: np.ndarray) -> float:
+    """The share of ``hits``, each stratum's own share weighing alike (0 for no runs)."""
+    if not hits.size:
+        return 0.0
+    return float(np.mean([hits[strata == level].mean() for level in np.unique(strata)]))
 
 
 def _share_figure(plan, rows: list[dict], path: Path) -> None:
@@ -276,9 +307,16 @@ def _share_figure(plan, rows: list[dict], path: Path) -> None:
             factor = key_axis(key)[1]
             ticks = [f"{edges[b] * factor:.3g}–{edges[b + 1] * factor:.3g}"
                      for b in range(SHARE_BINS)]
+        # the other choice inputs' levels weigh alike in every bin (post-stratified): a
+        # Saltelli design's bins do not hold a choice's levels in equal parts (measured: the
+        # upstream share 0.35-0.60 across the gap's quintiles), and a dominant choice would
+        # paint its own effect onto every other input
+        others = [k for k in plan.keys if plan.scales.get(k) == "choice" and k != key]
+        strata = np.array([" | ".join(str(c[plan.keys.index(k)]) for k in others)
+                           for c in plan.combinations])
         bottom = np.zeros(len(groups))
         for colour, verdict in zip(colours, classes):
-            share = np.array([np.mean(verdicts[g] == verdict) if g.any() else 0.0
+            share = np.array([_stratified_share(verdicts[g] == verdict, strata[g])
                               for g in groups])
             ax.bar(range(len(groups)), share, bottom=bottom, color=colour, label=verdict)
             bottom += share
@@ -290,6 +328,9 @@ def _share_figure(plan, rows: list[dict], path: Path) -> None:
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(classes), fontsize=7,
                frameon=False)
-    fig.suptitle(f"{plan.name}: the verdicts' shares along each input", fontsize=10)
+    title = f"{plan.name}: the verdicts' shares along each input"
+    if any(plan.scales.get(k) == "choice" for k in plan.keys):
+        title += "\n(each level of the other choice inputs weighing alike in every bar)"
+    fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=130)
     plt.close(fig)
