@@ -231,3 +231,29 @@ def test_a_sweep_worker_ends_at_sigterm_without_raising():
     process.start()
     process.join(20)
     assert process.exitcode == -signal.SIGTERM
+
+
+def test_a_sampled_study_of_new_velums_stores_no_reductions(tmp_path, monkeypatch):
+    """Every run of a sampled study over a body key is a velum of its own: its reduction
+    would never be met again, and storing it would evict one that would."""
+    from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT
+    from reduced_model.studies.sweep import _run_one, makes_own_velums
+
+    assert makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "study_1000.yaml"))
+    assert makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "sensitivity.yaml"))
+    assert not makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "stiffness_sweep.yaml"))
+    drive_only = tmp_path / "drive.yaml"
+    drive_only.write_text(yaml.safe_dump({"base": str(BASELINE), "sample": {
+        "n": 2, "ranges": {"drive.pmax_pa": {"low": 100.0, "high": 900.0},
+                           "velum.other_faces_pressure": {"choices": ["upstream",
+                                                                      "downstream"]}}}}))
+    assert not makes_own_velums(load_sweep(drive_only))
+    store = tmp_path / "store"
+    monkeypatch.setenv(CACHE_ENVIRONMENT, str(store))
+    case = load_sweep(drive_only).cases[0]
+    case.config["drive"]["duration_s"] = 0.002
+    _run_one((0, case, False))
+    assert not store.exists() or not any(store.iterdir())
+    assert os.environ[CACHE_ENVIRONMENT] == str(store)
+    _run_one((0, case, True))
+    assert any(store.iterdir())

@@ -254,14 +254,38 @@ def _spans_decades(values) -> bool:
     return len(numbers) == len(values) and min(numbers) > 0 and max(numbers) / min(numbers) > 20
 
 
+#: Case keys that do not change the body: a sampled study over any other velum (or ring)
+#: key, or the gap the outline is shifted to, makes a new velum every run.
+BODY_FREE_KEYS = ("velum.other_faces_pressure", "velum.load_past_separation")
+
+
+def makes_own_velums(plan: SweepPlan) -> bool:
+    """Whether every run of ``plan`` builds a velum no other run has: a sampled study over a
+    body's key. Its runs then store no reduction (reduced_model.dynamics.reduction_cache):
+    none would be met again, and each would write 8 MB and evict an entry that would."""
+    return plan.sampled and any(
+        (k.startswith(("velum.", "ring.")) and k not in BODY_FREE_KEYS)
+        or k == "airway.min_gap_m" for k in plan.keys)
+
+
 def _run_one(args):
-    index, case = args
+    index, case, store_reductions = args
+    from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT
+
+    chosen = os.environ.get(CACHE_ENVIRONMENT)
+    if not store_reductions:
+        os.environ[CACHE_ENVIRONMENT] = "off"
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FlowModelRangeWarning)  # in the row's warnings
             result = run_case(case)
     except Exception as exc:  # a failed run is reported in its row, never dropped
         return index, None, f"{type(exc).__name__}: {exc}"
+    finally:
+        if chosen is None:
+            os.environ.pop(CACHE_ENVIRONMENT, None)
+        else:
+            os.environ[CACHE_ENVIRONMENT] = chosen
     rows = timeseries_rows(result)
     series = {k: [row[k] for row in rows] for k in SERIES}
     return index, {"measures": result.measures, "classification": result.classification,
@@ -361,7 +385,8 @@ def run_sweep(plan: SweepPlan, out: Path, jobs: int = 1, progress: bool = True,
     table = out / "sweep.csv"
     done = _read_done(plan, table)
     wanted = range(len(plan.cases)) if runs is None else runs
-    todo = [(i, plan.cases[i]) for i in wanted if i not in done]
+    store_reductions = not makes_own_velums(plan)
+    todo = [(i, plan.cases[i], store_reductions) for i in wanted if i not in done]
     skipped = len(wanted) - len(todo)
     if skipped:
         print(f"{table}: {skipped} of {len(wanted)} runs already done, skipped; running the "
