@@ -133,10 +133,15 @@ def test_the_command_refuses_a_study_without_saltelli(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_the_paper_study_states_a_source_for_every_range():
+def test_the_paper_study_states_a_source_for_every_range(tmp_path):
     """cases/paper/sensitivity.yaml: at least eight inputs, each with a comment above it."""
     path = ROOT / "cases" / "paper" / "sensitivity.yaml"
-    plan = load_sweep(path)
+    study = yaml.safe_load(path.read_text())
+    assert study["sample"]["n"] >= 256  # its intervals measured at 256 (docs: Sensitivity)
+    study["base"], study["sample"]["n"] = str(BASELINE), 2  # its keys, two samples: fast
+    small = tmp_path / "sensitivity.yaml"
+    small.write_text(yaml.safe_dump(study, sort_keys=False))
+    plan = load_sweep(small)
     assert len(plan.keys) >= 8 and sensitivity.is_sensitivity(plan)
     lines = path.read_text().splitlines()
     for key in plan.keys:

@@ -239,8 +239,16 @@ def test_a_sampled_study_of_new_velums_stores_no_reductions(tmp_path, monkeypatc
     from reduced_model.dynamics.reduction_cache import CACHE_ENVIRONMENT
     from reduced_model.studies.sweep import _run_one, makes_own_velums
 
-    assert makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "study_1000.yaml"))
-    assert makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "sensitivity.yaml"))
+    def small(name):  # the shipped study's keys, two samples (the same keys, fast)
+        study = yaml.safe_load((ROOT / "cases" / "paper" / name).read_text())
+        study["base"] = str(BASELINE)
+        study["sample"]["n"] = 2
+        path = tmp_path / name
+        path.write_text(yaml.safe_dump(study, sort_keys=False))
+        return load_sweep(path)
+
+    assert makes_own_velums(small("study_1000.yaml"))
+    assert makes_own_velums(small("sensitivity.yaml"))
     assert not makes_own_velums(load_sweep(ROOT / "cases" / "paper" / "stiffness_sweep.yaml"))
     drive_only = tmp_path / "drive.yaml"
     drive_only.write_text(yaml.safe_dump({"base": str(BASELINE), "sample": {
