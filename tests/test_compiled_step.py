@@ -7,6 +7,7 @@ import pytest
 
 from reduced_model.dynamics import compiled_step, step_kernel
 from reduced_model.dynamics.fluid_load import CLOSED_GAP_M
+from reduced_model.errors import InputError
 from reduced_model.flow import FlowSettings, flow_on_stations
 from reduced_model.io.case import load_case
 from reduced_model.runner import run_case
@@ -156,5 +157,5 @@ def test_what_the_kernel_lacks_runs_interpreted(overrides, monkeypatch):
 
 def test_an_unknown_kernel_choice_is_refused(monkeypatch):
     monkeypatch.setenv(compiled_step.KERNEL_ENVIRONMENT, "fortran")
-    with pytest.raises(ValueError, match="REDUCED_MODEL_KERNEL='fortran'; allowed: compiled"):
+    with pytest.raises(InputError, match="REDUCED_MODEL_KERNEL='fortran'; allowed: compiled"):
         compiled_step.kernel_choice()

@@ -16,6 +16,7 @@ import os
 
 import numpy as np
 
+from reduced_model.errors import InputError
 from reduced_model.flow import ChannelFlow
 
 #: Environment variable choosing the path: ``compiled`` (default) or ``python``.
@@ -30,10 +31,10 @@ _EMPTY.flags.writeable = _NO_FORCE.flags.writeable = False
 
 
 def kernel_choice() -> str:
-    """The path the environment asks for; ValueError naming the variable if it is unknown."""
+    """The path the environment asks for; InputError naming the variable if it is unknown."""
     choice = os.environ.get(KERNEL_ENVIRONMENT, "compiled")
     if choice not in KERNELS:
-        raise ValueError(f"environment variable {KERNEL_ENVIRONMENT}={choice!r}; allowed: "
+        raise InputError(f"environment variable {KERNEL_ENVIRONMENT}={choice!r}; allowed: "
                          f"{', '.join(KERNELS)}")
     return choice
 
