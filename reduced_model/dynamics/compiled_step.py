@@ -16,6 +16,7 @@ import os
 
 import numpy as np
 
+from reduced_model.dynamics.fluid_load import CLOSED_GAP_M
 from reduced_model.errors import InputError
 from reduced_model.flow import ChannelFlow
 
@@ -50,7 +51,7 @@ def eligible(model, space, finite_strain: bool, side) -> bool:
 
 
 def _csr(matrix):
-    matrix = matrix.tocsr()
+    matrix = matrix.tocsr(copy=True)
     matrix.sort_indices()
     return (np.ascontiguousarray(matrix.indptr, dtype=np.int64),
             np.ascontiguousarray(matrix.indices, dtype=np.int64),
@@ -82,8 +83,6 @@ class CompiledStep:
             np.ascontiguousarray(cut._moments_to_weights), np.ascontiguousarray(cut.weights),
             bool(fluid.load_past_separation))
         settings = model.params.flow
-        from reduced_model.dynamics.fluid_load import CLOSED_GAP_M
-
         self.flow_settings = (float(settings.depth_m), float(settings.density_kg_m3),
                               float(settings.separation_ratio),
                               bool(settings.upstream_area_term), float(CLOSED_GAP_M))
