@@ -244,12 +244,12 @@ def performance_markdown(output: Path) -> str:
 
 SENSITIVITY_INTRO = """Which uncertain input decides apnea? The global sensitivity study
 (`cases/paper/sensitivity.yaml`, `reduced_model/studies/sensitivity.py`) varies the inputs
-nobody knows well for a patient over ranges the file states and sources, runs Saltelli's design (SALib)
-and splits the variance of each output into Sobol' indices: S1, the share an input carries
-alone, and ST, its share with all its interactions. The outputs are the volume ratio (the
-airflow left), the first closure time, the negative effort dependence and the apnea verdict
-itself. Read the indices as statements about this model over these ranges: a narrower range
-of an input lowers its index."""
+nobody knows well for a patient over ranges the file states and sources, runs Saltelli's
+design (SALib) and splits the variance of each output into Sobol' indices: S1, the share an
+input carries alone, and ST, its share with all its interactions. The outputs are the volume
+ratio (the airflow left), the first closure time, the negative effort dependence and the
+apnea verdict itself. Read the indices as statements about this model over these ranges: a
+narrower range of an input lowers its index."""
 
 
 def sensitivity_markdown(study: Path, figures: Path, figures_link: str) -> str:
