@@ -78,7 +78,7 @@ def main():
     for arguments_, iterations in steps[::25]:
         M, D, K, W, S, inverse = arguments_[:6]
         u, f_n = arguments_[7], arguments_[10]
-        dp, p_other, face, settings = arguments_[21:25]
+        dp, p_other, face, settings = arguments_[20:24]
         kernel.append(best_s(lambda: step_kernel.step(*arguments_), 20))
         x, f = np.ones(M.shape[0]), np.ones(S.shape[0])
         products = iterations + 1  # the load iterates and the predictor

@@ -261,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     outline.add_argument("case", help="case file (YAML)")
     outline.add_argument("--out", help="PNG to write (default: CASE_outline.png here)")
     outline.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a case key by its dotted name; repeatable")
+                         help="override a case key by its dotted name; repeatable")
     outline.set_defaults(func=_outline)
     return parser
 

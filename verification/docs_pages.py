@@ -259,7 +259,7 @@ def sensitivity_markdown(study: Path, figures: Path, figures_link: str) -> str:
     report = study / "sensitivity.md"
     if not report.is_file():
         return "\n".join(lines + ["Not produced yet: `snakemake sensitivity --cores 2` writes "
-                                  "`results/sensitivity/` (about 10 minutes on 2 cores).",
+                                  "`results/sensitivity/`.",
                                   ""]) + "\n"
     lines += ["Made by `snakemake sensitivity`: `results/sensitivity/indices.csv`, "
               "`sensitivity.json`.", ""]

@@ -95,7 +95,8 @@ class CompiledStep:
     def step(self, integrator, level, t, dt, u, v, a, f_n, active, force):
         """GeneralizedAlpha.step on the dense ``level``: a StepResult, or None when the load
         iteration does not converge (and ``force`` is False)."""
-        from reduced_model.dynamics.timeint import StepResult
+        from reduced_model.dynamics.timeint import (CONTACT_UNSETTLED, StepResult,
+                                                    unconverged_load_warning)
 
         stats = integrator.stats
         level.steps += 1
@@ -109,18 +110,16 @@ class CompiledStep:
         (status, u_new, v_new, a_new, load, active, lam, error, iterations, unsettled, change,
          x, gap, flow) = self.kernel.step(
             integrator.M, integrator.D, integrator.K, level.W, level.S, level.inverse,
-            integrator.mask, u, v, a, f_n, predicted, t, dt, alpha, integrator.rtol,
+            integrator.mask, u, v, a, f_n, predicted, dt, alpha, integrator.rtol,
             integrator.atol, integrator.max_fixed_point, integrator.fixed_point_tol,
             bool(force), active, dp, self.model.fluid.other_faces_pressure(dp), self.face,
             self.flow_settings)
         stats.fixed_point_iterations += iterations
-        stats.warnings.extend(["contact active set did not settle in one step"] * unsettled)
+        stats.warnings.extend([CONTACT_UNSETTLED] * unsettled)
         if status == self.kernel.UNCONVERGED:
             return None
         if status == self.kernel.FORCED:
-            stats.warnings.append(
-                f"load iteration unconverged at t = {t + dt:.6g} s with the smallest step "
-                f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
+            stats.warnings.append(unconverged_load_warning(t + dt, dt, change))
         sub = u_new[: len(f_n)]
         self.last.update(dp=dp, sub=sub, state=u_new, flow=self.channel_flow(x, gap, dp, flow))
         return StepResult(u=u_new, v=v_new, a=a_new, load=load, active=active,

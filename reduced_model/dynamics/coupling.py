@@ -399,7 +399,6 @@ class CoupledModel:
                 cavity_pressure_pa=None if side is None else
                 self.params.cavity_pressure_pa + integrator.volume_pressure))
 
-        compiled = None
         if compiled_step.eligible(self, space, finite_strain, side):
             compiled = compiled_step.CompiledStep(self, face, space, drive, last)
             integrator.step_kernel = compiled.step

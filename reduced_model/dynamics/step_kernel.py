@@ -287,7 +287,7 @@ def _max_abs(v):
 
 
 @njit(cache=True)
-def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, t, dt, alpha, rtol, atol,
+def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, dt, alpha, rtol, atol,
          max_fixed_point, fixed_point_tol, force, active, dp_pa, p_other, face, flow_settings):
     """GeneralizedAlpha.step on a dense level with the coupled face load and contact.
     ``alpha`` = (alpha_m, alpha_f, beta, gamma); ``f_predicted`` the load predictor's first

@@ -69,6 +69,16 @@ def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
     return alpha_m, alpha_f, 0.25 * (1 - alpha_m + alpha_f) ** 2, gamma
 
 
+#: The warning of a step whose contact active set did not settle.
+CONTACT_UNSETTLED = "contact active set did not settle in one step"
+
+
+def unconverged_load_warning(t_end: float, dt: float, change: float) -> str:
+    """The warning of a step accepted at the smallest step with its load unconverged."""
+    return (f"load iteration unconverged at t = {t_end:.6g} s with the smallest step "
+            f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
+
+
 #: Steps taken with one step size before its full condensation W = A^-1 E_R is built: W costs
 #: |R| solves and saves about one solve per step, so it pays off only for a step size in use.
 CONDENSE_AFTER_STEPS = 24
@@ -307,7 +317,7 @@ class GeneralizedAlpha:
                 return x, active, lam, WG
             active = new_active
         if warn:
-            self.stats.warnings.append("contact active set did not settle in one step")
+            self.stats.warnings.append(CONTACT_UNSETTLED)
         return x, active, lam, WG
 
     #: Bytes of contact operators a level keeps before it starts afresh: the baseline's
@@ -413,9 +423,7 @@ class GeneralizedAlpha:
             if change >= 1.0 and not force:
                 return None
             if change >= 1.0:
-                self.stats.warnings.append(
-                    f"load iteration unconverged at t = {t + dt:.6g} s with the smallest step "
-                    f"{dt:.3g} s (last change {change:.2g} x the error scale); step accepted")
+                self.stats.warnings.append(unconverged_load_warning(t + dt, dt, change))
         if condensed:
             u_new = y0 + level.W @ ((1 - af) * f_new)
         else:

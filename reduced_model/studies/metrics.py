@@ -30,6 +30,12 @@ FLOW_LIMITED_NED = 0.10
 CLASSES = ("normal", "flow-limited", "hypopnea", "apnea")
 
 
+def verdict_counts(verdicts) -> dict[str, int]:
+    """How many of ``verdicts`` (classifications) are each class, and ``stopped``."""
+    verdicts = list(verdicts)
+    return {c: verdicts.count(c) for c in (*CLASSES, "stopped")}
+
+
 def first_closure_s(t_s: np.ndarray, closed: np.ndarray) -> float | None:
     """The first time at which the channel is closed, or None."""
     shut = np.flatnonzero(closed)

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from reduced_model.io.case import CaseError
-from reduced_model.studies.metrics import CLASSES
+from reduced_model.studies.metrics import CLASSES, verdict_counts
 
 #: What the indices are computed of: name -> (sweep.csv column or verdict, label).
 OUTPUTS = {
@@ -168,11 +168,10 @@ def write(plan, rows: list[dict], out: Path) -> dict:
             "within_half_width_bar": None if widest is None else widest <= CONFIDENCE_HALF_WIDTH}
     summary["within_half_width_bar"] = all(
         o["within_half_width_bar"] is not False for o in summary["outputs"].values())
-    (out / "sensitivity.json").write_text(json.dumps(summary, indent=1))
-    summary["verdicts"] = {c: sum(r.get("classification") == c for r in rows)
-                           for c in (*CLASSES, "stopped")}
+    summary["verdicts"] = verdict_counts(r.get("classification") for r in rows)
     summary["verdicts"]["failed"] = sum(r["status"] != "ok" for r in rows)
     widest = max((o["widest_ST_half_width"] or 0.0) for o in summary["outputs"].values())
+    summary["widest_ST_half_width"] = widest
     #: half-widths fall as 1 / sqrt(n): the base samples the bar asks for at this rate
     summary["n_base_for_half_width_bar"] = int(2 ** math.ceil(math.log2(
         max(n, n * (widest / CONFIDENCE_HALF_WIDTH) ** 2))))
@@ -201,7 +200,7 @@ def report_markdown(name: str, summary: dict, indices: dict, keys: list[str]) ->
     if verdicts:
         lines += ["Verdicts over the runs: " + ", ".join(
             f"{name} {count}" for name, count in verdicts.items() if count) + ".", ""]
-    widest = max((o["widest_ST_half_width"] or 0.0) for o in summary["outputs"].values())
+    widest = summary["widest_ST_half_width"]
     if widest > CONFIDENCE_HALF_WIDTH:
         lines += [f"**Not converged to the bar**: the widest total index's half-width is "
                   f"± {widest:.3f} (± {summary['widest_ST_half_width_at_half_n']:.3f} at half "

@@ -51,7 +51,7 @@ import numpy as np
 from reduced_model.io.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.base import FlowModelRangeWarning
 from reduced_model.studies import sensitivity
-from reduced_model.studies.metrics import CLASSES
+from reduced_model.studies.metrics import verdict_counts
 from reduced_model.io.output import (mark_result_folder, run_warnings, timeseries_rows,
                                   validity_reasons)
 from reduced_model.processes import pool_worker
@@ -167,8 +167,6 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
 
     d = len(keys)
     if method == "saltelli":
-        from reduced_model.studies import sensitivity
-
         unit = sensitivity.saltelli_unit_sample(keys, n, seed, source)
     elif method == "random":
         unit = np.random.default_rng(seed).random((n, d))
@@ -189,8 +187,8 @@ def _sample(raw_sample, source: str) -> tuple[list[str], list[tuple], dict[str, 
             columns.append(np.exp(np.log(lo) + unit[:, j] * (np.log(hi) - np.log(lo))).tolist())
         else:
             columns.append((lo + unit[:, j] * (hi - lo)).tolist())
-    combinations = [tuple(v if isinstance(v, str) else float(v) if key not in choices else v
-                          for v, key in zip(row, keys)) for row in zip(*columns)]
+    combinations = [tuple(v if key in choices else float(v) for v, key in zip(row, keys))
+                    for row in zip(*columns)]
     definition = {"method": method, "n": n, "seed": seed,
                   "ranges": {k: ({"choices": choices[k]} if k in choices else
                                  {"low": lo, "high": hi, "scale": scales[k]})
@@ -435,7 +433,7 @@ def finish(plan: SweepPlan, out: Path, rows: list[dict]) -> None:
     _plot(plan, rows, out)
     if sensitivity.is_sensitivity(plan):
         sensitivity.write(plan, rows, out)
-    counts = {c: sum(r.get("classification") == c for r in rows) for c in (*CLASSES, "stopped")}
+    counts = verdict_counts(r.get("classification") for r in rows)
     summary = {"name": plan.name, "runs": len(plan.combinations), "completed": len(rows),
                "failed": sum(r["status"] != "ok" for r in rows), "classification": counts,
                "wall_time_s_total": float(sum(float(r["wall_time_s"] or 0) for r in rows))}
