@@ -392,21 +392,42 @@ def test_picard_steps_rescue_newton_where_its_direction_fails_the_line_search():
 
 def test_the_newton_homotopy_reaches_the_full_drive_from_outside_newton_s_basin():
     """The Re 100 bump at level small from its Stokes flow at the full drive (a start as
-    far from the solution as a poor coarse level's): Newton's method alone fails within 12
-    iterations (measured: residual 0.095 after 12), the homotopy from that start (t = 1
-    failed, then t = 0.5 and 1, measured) converges to the solution the continuation from
-    Stokes flow finds, to the tolerance's size (measured 4e-11 of the largest value)."""
+    far from the solution as a poor coarse level's), Newton's method held to 6 iterations a
+    solve: alone it fails (measured: relative residual 0.42 after 6), the homotopy from
+    that start (t = 1 failed, then t = 0.5, 1 failed, 0.75 and 1, measured) converges to the
+    solution the continuation from Stokes flow finds, to the tolerance's size (measured
+    9e-11 of the largest value)."""
     from pipeline.fe_cfd.newton import newton
 
     ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
     flow = build(ch, "small", mesh_settings({})).flow
     start = flow.stokes_solution(1.0)
-    assert not newton(flow, start, 1.0, 1e-10, 12).converged
-    along, report = solve(flow, initial=start)
+    assert not newton(flow, start, 1.0, 1e-10, 6, monotonicity="error").converged
+    along, report = solve(flow, initial=start, max_iterations=6)
     assert report.status == "steady" and "homotopy" in report.message
     assert report.continuation_steps >= 2
     own, _ = solve(flow, first_step=0.5)
     assert np.allclose(along, own, rtol=0, atol=1e-8 * np.abs(own).max())
+
+
+def test_the_restricted_monotonicity_test_takes_newton_where_the_residual_s_does_not():
+    """The Re 100 bump at level small from rest at the full drive (the prescribed inflow in
+    place, zero inside): damped by Deuflhard's error test Newton's method converges in 12
+    iterations (measured), damped by Armijo's test on the residual's norm it does not
+    (measured: relative residual 0.11 after 12); both end, where they end, at the same
+    solution (the continuation's)."""
+    from pipeline.fe_cfd.newton import newton
+
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    rest = flow.with_prescribed(np.zeros(flow.n_u + flow.n_p), 1.0)
+    by_error = newton(flow, rest, 1.0, 1e-10, 16, monotonicity="error")
+    assert by_error.converged
+    assert not newton(flow, rest, 1.0, 1e-10, 12).converged
+    own, _ = solve(flow, first_step=0.5)
+    assert np.allclose(by_error.state, own, rtol=0, atol=1e-8 * np.abs(own).max())
+    with pytest.raises(ValueError, match="residual or error"):
+        newton(flow, rest, 1.0, 1e-10, 1, monotonicity="armijo")
 
 
 def test_chord_steps_change_the_cost_not_the_answer(monkeypatch):
