@@ -23,9 +23,9 @@ Prescribed = tuple[str, tuple[int, ...], Callable[[np.ndarray], np.ndarray]]
 
 
 def _pardiso_solver():
-    """A PARDISO solver (pypardiso), or None where it is not installed. pypardiso looks for
-    MKL's runtime by a recursive glob of the environment (0.7 s); its usual place is given
-    first."""
+    """A PARDISO solver (pypardiso), or None where it is not installed, with the parameters
+    of :data:`PARDISO_PARAMETERS`. pypardiso looks for MKL's runtime by a recursive glob of
+    the environment (0.7 s); its usual place is given first."""
     if "PYPARDISO_MKL_RT" not in os.environ:
         found = sorted(Path(sys.prefix).glob("lib/libmkl_rt.so*"))
         if found:
@@ -34,7 +34,22 @@ def _pardiso_solver():
         from pypardiso import PyPardisoSolver
     except ImportError:
         return None
-    return PyPardisoSolver(mtype=11)
+    solver = PyPardisoSolver(mtype=11)
+    for index, value in PARDISO_PARAMETERS.items():
+        solver.iparm[index - 1] = value
+    return solver
+
+
+#: PARDISO's iparm (1-based as in MKL's reference) for these real nonsymmetric systems: its
+#: own defaults for mtype 11 (iparm(1) = 1: the values given here are used; the parallel
+#: nested-dissection ordering, pivots perturbed at 1e-13, scaling and weighted matching,
+#: which a saddle-point system needs: without them a solve's residual was 1e-5 of its
+#: right-hand side), but no iterative refinement (iparm(8) = 0, where the defaults make two
+#: steps, each a further back-substitution): every solve is checked anyway
+#: (:data:`SOLVE_TOLERANCE`). Measured on the Re 100 cosine bump at level small (14,267
+#: unknowns): a back-substitution 3 ms instead of 11 ms, its residual 2e-13 of the
+#: right-hand side's.
+PARDISO_PARAMETERS = {1: 1, 2: 3, 8: 0, 10: 13, 11: 1, 13: 1}
 
 
 #: A back-substitution is accepted when its residual ‖A δ − b‖ is at most this fraction of
@@ -46,9 +61,9 @@ SOLVE_TOLERANCE = 1e-8
 class DirectSolver:
     """Sparse LU solves with matrices that share one sparsity pattern (a Newton run's
     Jacobians): Intel MKL's PARDISO (pypardiso, in the lock) where installed, its analysis
-    (the fill-reducing ordering and symbolic factorization, 0.14 s of a 0.25 s solve on the
+    (the fill-reducing ordering and symbolic factorization, 0.13 s of a 0.18 s solve on the
     14,267 unknowns of the cosine bump at level small) done once per pattern, the numerical
-    factorization once per matrix (0.09 s) and each back-substitution reusing it (0.015 s);
+    factorization once per matrix (0.04 s) and each back-substitution reusing it (0.003 s);
     else SciPy's SuperLU (COLAMD ordering, the fastest of its orderings on these saddle-point
     systems: 0.40 s a factorization there).
 
