@@ -87,10 +87,14 @@ class Convection:
         self.phi = np.array([np.asarray(b[0]) for b in scalar.basis])      # (6, e, q)
         self.dphi = np.array([np.asarray(b[0].grad) for b in scalar.basis])  # (6, 2, e, q)
         self.dx = np.asarray(scalar.dx)                                    # (e, q)
-        shape = (6, 6, self.dofs.shape[1])
-        component_dofs = [c[self.dofs] for c in self.components]          # (6, e) each
-        self.rows = [np.broadcast_to(d[:, None, :], shape).ravel() for d in component_dofs]
-        self.cols = [np.broadcast_to(d[None, :, :], shape).ravel() for d in component_dofs]
+        # element-major copies for the element matrices as batched products (e, 6, q)(e, q, 6)
+        self._phi_aq = np.ascontiguousarray(self.phi.transpose(1, 0, 2))  # (e, a, q)
+        self._phi_qb = np.ascontiguousarray(self.phi.transpose(1, 2, 0))  # (e, q, b)
+        self._dphi_qb = np.ascontiguousarray(self.dphi.transpose(1, 2, 3, 0))  # (d, e, q, b)
+        shape = (self.dofs.shape[1], 6, 6)
+        component_dofs = [c[self.dofs].T for c in self.components]        # (e, 6) each
+        self.rows = [np.broadcast_to(d[:, :, None], shape).ravel() for d in component_dofs]
+        self.cols = [np.broadcast_to(d[:, None, :], shape).ravel() for d in component_dofs]
 
     def _fields(self, u: np.ndarray):
         coefficients = [u[c][self.dofs] for c in self.components]         # (6, e) each
@@ -104,30 +108,35 @@ class Convection:
         out = np.zeros(self.n)
         for i in range(2):
             c = w[0] * dw[i, 0] + w[1] * dw[i, 1]
-            np.add.at(out, self.components[i][self.dofs],
-                      np.einsum("aeq,eq->ae", self.phi, c * self.dx))
+            out += np.bincount(self.components[i][self.dofs].ravel(),
+                               np.einsum("aeq,eq->ae", self.phi, c * self.dx).ravel(), self.n)
         return out
 
     def jacobian_entries(self, u: np.ndarray) -> np.ndarray:
         """The values of ((w·∇)δu + (δu·∇)w, v) at the (row, column) pairs
-        :attr:`entries` (duplicates summed in the matrix), w = ``u``."""
+        :attr:`entries` (duplicates summed in the matrix), w = ``u``: per block (i, j) and
+        element the 6×6 matrix Σ_q φ_a (δ_ij w·∇φ_b + φ_b ∂_j w_i) dx."""
         w, dw = self._fields(u)
-        advect = np.einsum("deq,bdeq->beq", w, self.dphi)                # w·∇φ_b
+        advect = self._advection(w)
         data = []
         for i in range(2):
             for j in range(2):
-                weight = (dw[i, j] * self.dx)[None] * self.phi           # φ_b ∂_j w_i dx
+                block = self._phi_aq @ (self._phi_qb * (dw[i, j] * self.dx)[:, :, None])
                 if i == j:
-                    weight = weight + advect * self.dx[None]
-                data.append(np.einsum("aeq,beq->abe", self.phi, weight).ravel())
+                    block += advect
+                data.append(block.ravel())
         return np.concatenate(data)
+
+    def _advection(self, w: np.ndarray) -> np.ndarray:
+        """(w·∇φ_b, φ_a) per element, (e, a, b)."""
+        grad_along = (w[0][:, :, None] * self._dphi_qb[0] + w[1][:, :, None] * self._dphi_qb[1])
+        return self._phi_aq @ (grad_along * self.dx[:, :, None])
 
     def oseen_entries(self, u: np.ndarray) -> np.ndarray:
         """The values of ((w·∇)δu, v) at :attr:`entries`, w = ``u``: the convective term
         linearized with its advecting velocity frozen (Oseen's, Picard's iteration)."""
         w, _ = self._fields(u)
-        advect = np.einsum("deq,bdeq->beq", w, self.dphi) * self.dx[None]
-        diagonal = np.einsum("aeq,beq->abe", self.phi, advect).ravel()
+        diagonal = self._advection(w).ravel()
         zero = np.zeros_like(diagonal)
         return np.concatenate([diagonal, zero, zero, diagonal])
 
