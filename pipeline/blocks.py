@@ -96,6 +96,22 @@ def end_sizes_cells(length: float, s0: float, s1: float) -> tuple[int, float]:
     return n, _filling_ratio(s0, n, length, lo, hi)
 
 
+def graded_sizes(cuts: list[float], sizes: list[float], ratio: float) -> list[float]:
+    """The cell sizes wanted at ``cuts`` lowered where a neighbour's cannot be reached with
+    cells growing by at most ``ratio`` a cell: cells from s growing by r over a length L end
+    at most at (s + (r − 1) L)/r (their sum s(rⁿ − 1)/(r − 1) = L), applied from left to
+    right and back. Where a short column joins sizes far apart (past the in-vitro ring's
+    separated zone the gap opens a hundredfold within 9 mm), one progression between them
+    would grow at up to 2.4 a cell; the smaller size then governs both ends' neighbourhood."""
+    out = list(sizes)
+    lengths = np.diff(cuts)
+    for k in range(len(out) - 1):
+        out[k + 1] = min(out[k + 1], (out[k] + (ratio - 1) * lengths[k]) / ratio)
+    for k in range(len(out) - 2, -1, -1):
+        out[k] = min(out[k], (out[k + 1] + (ratio - 1) * lengths[k]) / ratio)
+    return out
+
+
 def wall_y(wall: np.ndarray, x: float, side: str) -> float:
     """y of a wall at x; at a vertical piece, its value just before (side 'left') or after."""
     xs = wall[:, 0]

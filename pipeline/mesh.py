@@ -15,8 +15,8 @@ import gmsh
 import numpy as np
 
 from channel_format import Channel
-from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, refine, vertical_pieces,
-                             wall_y)
+from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, graded_sizes, refine,
+                             vertical_pieces, wall_y)
 from pipeline.settings import MeshSettings
 from reduced_model.fem.mesh import gmsh_session
 
@@ -202,6 +202,7 @@ def structured_blocks(channel: Channel, level: str, settings: MeshSettings):
             cap_gaps = 2.0 if x >= channel.x_throat_m else settings.upstream_cap_min_gaps
             scale = local if cap_gaps is None else min(local, cap_gaps * channel.min_gap_m)
             sizes.append(min(scale / settings.cells_along_gap, 3.0 * near))
+    sizes = graded_sizes(cuts, sizes, settings.max_growth_along)
     columns = refine(block_channel(lower, upper, cuts, sizes, settings.first_cell_fraction,
                                    settings.max_growth), LEVELS[level])
     return lower, upper, cuts, sizes, columns

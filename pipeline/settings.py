@@ -75,6 +75,7 @@ class MeshSettings:
     structured: bool
     first_cell_fraction: float
     max_growth: float
+    max_growth_along: float
     cells_along_gap: float
     upstream_cap_min_gaps: float | None
     inlet_end_size_gaps: float

@@ -9,7 +9,7 @@ import pytest
 
 from channel_format import channel_from_dict, load_channel
 from pipeline.blocks import (NotBlockable, SmoothWall, block_channel, end_sizes_cells,
-                             geometric_cells, refine)
+                             geometric_cells, graded_sizes, refine, x_nodes)
 from pipeline.mesh import mesh_channel
 from pipeline.post import pressure_roughness
 from pipeline.settings import complete, mesh_settings
@@ -31,6 +31,29 @@ def test_end_sizes_progression_keeps_the_first_size():
         sizes = s0 * q ** np.arange(n)
         assert sizes.sum() == pytest.approx(40.0, rel=1e-9)
         assert sizes[-1] == pytest.approx(s1, rel=0.35)
+
+
+def test_graded_sizes_keep_neighbouring_cells_along_x_within_the_ratio():
+    """Sizes wanted at cuts a hundredfold apart on short columns (the in-vitro ring's
+    separated zone, 0.04 mm, then the gap's 10 mm within 9 mm): the graded sizes are the
+    largest that cells growing by r reach, (s + (r − 1) L) / r, each column's progression
+    between them then grows by at most about r (within the rounding of its cell count, and
+    never the 2.4 the raw sizes give); sizes already within reach are left as they were."""
+    cuts, wanted, r = [0.0, 4.86, 13.58, 118.0], [0.03, 0.043, 10.0, 10.0], 1.35
+    sizes = graded_sizes(cuts, wanted, r)
+    assert sizes[:2] == wanted[:2]
+    assert sizes[2] == pytest.approx((0.043 + (r - 1) * 8.72) / r, rel=1e-12)
+    assert sizes[3] == 10.0  # within reach of the cut before it over 104 mm
+
+    def largest_ratio(s):
+        nodes = np.unique(np.concatenate([x_nodes(a, b, s0, s1) for a, b, s0, s1
+                                          in zip(cuts[:-1], cuts[1:], s[:-1], s[1:])]))
+        d = np.diff(nodes)
+        return np.max(np.maximum(d[1:] / d[:-1], d[:-1] / d[1:]))
+    assert largest_ratio(wanted) > 2.0
+    assert largest_ratio(sizes) < 1.1 * r
+    feasible = [1.0, 1.2, 1.44, 1.2]
+    assert graded_sizes([0.0, 10.0, 20.0, 30.0], feasible, r) == feasible
 
 
 def test_refinement_splits_every_cell_in_two_in_both_directions(tmp_path):

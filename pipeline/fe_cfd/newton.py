@@ -176,6 +176,42 @@ def bordered_step(flow: SteadyFlow, jacobian: sparse.csr_matrix, column: np.ndar
     return step[:-1], float(step[-1])
 
 
+def _fixed_drive(flow: SteadyFlow) -> tuple[np.ndarray, np.ndarray]:
+    """(g, rows): the prescribed values at a drive of 1 (x_f = s g) and the mask of their
+    rows."""
+    g = np.zeros(flow.n_u + flow.n_p)
+    g[flow.fixed] = flow.fixed_values
+    rows = np.zeros(g.size, dtype=bool)
+    rows[flow.fixed] = True
+    return g, rows
+
+
+def _drive_column(flow: SteadyFlow, x: np.ndarray) -> np.ndarray:
+    """∂/∂s of the extended residual (the fixed rows x_f − s g) at x."""
+    g, rows = _fixed_drive(flow)
+    column = flow.drive_derivative(x)
+    column[rows] = -g[rows]
+    return column
+
+
+def keller_tangent(flow: SteadyFlow, x: np.ndarray, previous: tuple[float, np.ndarray]
+                   ) -> tuple[float, np.ndarray]:
+    """The branch's unit tangent (ṫₛ, ṫₓ) at a solution x (Keller 1977; Seydel 2010,
+    §4.5): ∂R/∂x ṫₓ + ∂R/∂s ṫₛ = 0, of unit length in :func:`distance`'s metric, oriented as
+    ``previous`` (ṫₓ_prev·ṫₓ/N + ṫₛ_prev ṫₛ = 1 > 0), from the bordered system with that row,
+    which is regular at a fold where ∂R/∂x is singular. Near a fold it turns toward the
+    null vector of ∂R/∂x, where a secant through the last two solutions still points along
+    s: where the branch's change is confined to a few unknowns (a jet's shear layer), the
+    metric's |δx|²/N is small beside δs², the secant's step overshoots the fold in s and its
+    hyperplane misses the branch at every length."""
+    ts_prev, tx_prev = previous
+    n = x.size
+    dx, ds = bordered_step(flow, flow.jacobian(x), _drive_column(flow, x), tx_prev / n,
+                           ts_prev, np.zeros(n), -1.0)
+    size = distance(dx, ds)
+    return ds / size, dx / size
+
+
 def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
                      tangent: tuple[float, np.ndarray], length: float, tolerance: float,
                      max_iterations: int) -> tuple[bool, np.ndarray, float, int, float]:
@@ -187,10 +223,7 @@ def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[fl
     step's length)."""
     (s0, x0), (ts, tx) = anchor, tangent
     n = x.size
-    g = np.zeros(n)
-    g[flow.fixed] = flow.fixed_values
-    fixed_rows = np.zeros(n, dtype=bool)
-    fixed_rows[flow.fixed] = True
+    g, fixed_rows = _fixed_drive(flow)
     x = x.copy()
 
     def extended(x, s):
@@ -205,9 +238,8 @@ def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[fl
 
     r, arc, relative, size = merit(x, s)
     for iteration in range(1, max_iterations + 1):
-        column = flow.drive_derivative(x)
-        column[fixed_rows] = -g[fixed_rows]
-        dx, ds = bordered_step(flow, flow.jacobian(x), column, tx / n, ts, r, arc)
+        dx, ds = bordered_step(flow, flow.jacobian(x), _drive_column(flow, x), tx / n, ts, r,
+                               arc)
         fraction = 1.0
         while True:
             trial = merit(x + fraction * dx, s + fraction * ds)
@@ -227,13 +259,14 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                progress) -> tuple[float, np.ndarray]:
     """Pseudo-arclength continuation from the last two converged ``points`` [(s, x), …]
     until the branch crosses s = 1 (returns (1, x)) or the step or the budget runs out
-    (returns the last converged (s, x), s < 1)."""
+    (returns the last converged (s, x), s < 1); each step's predictor and hyperplane along
+    the branch's tangent at the last solution (:func:`keller_tangent`, the first one
+    oriented by the secant through the two points)."""
     (s_a, x_a), (s_b, x_b) = points[-2:]
     length = distance(x_b - x_a, s_b - s_a)
+    tangent = keller_tangent(flow, x_b, ((s_b - s_a) / length, (x_b - x_a) / length))
     while report.newton_steps < max_newton_steps:
         (s_a, x_a), (s_b, x_b) = points[-2:]
-        chord = distance(x_b - x_a, s_b - s_a)
-        tangent = ((s_b - s_a) / chord, (x_b - x_a) / chord)
         guess_s, guess_x = s_b + length * tangent[0], x_b + length * tangent[1]
         ok, x, s, iterations, relative = arclength_newton(
             flow, guess_x, guess_s, (s_b, x_b), tangent, length, tolerance, max_iterations)
@@ -261,6 +294,7 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                 report.turning_points.append(s_b)
             points.append((s, x))
             del points[:-2]
+            tangent = keller_tangent(flow, x, tangent)
             report.continuation_steps += 1
             report.residual = relative
             if iterations <= 4:

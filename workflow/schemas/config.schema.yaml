@@ -373,6 +373,19 @@ properties:
         exclusiveMinimum: 1
         maximum: 2
         default: 1.15
+      max_growth_along:
+        description: >
+          largest ratio of neighbouring cell lengths along the channel at level small (its
+          square root at medium): where a column's end sizes are far apart on a short column
+          (past the in-vitro ring's separated zone the gap opens from 0.1 to 10 mm within 9
+          mm), its cells grow at this ratio from the smaller end instead of one progression
+          between the ends (ratios up to 2.4 there); 1.35 lies above every other channel's
+          largest ratio (1.30, the cosine bumps' inlet extension), whose meshes it leaves as
+          they were
+        type: number
+        exclusiveMinimum: 1
+        maximum: 2
+        default: 1.35
       cells_along_gap:
         description: >
           cells along the channel per local gap (at most twice the minimum gap) at the cuts
