@@ -430,6 +430,18 @@ def test_the_restricted_monotonicity_test_takes_newton_where_the_residual_s_does
         newton(flow, rest, 1.0, 1e-10, 1, monotonicity="armijo")
 
 
+def test_a_stalled_branch_s_tangent_peak_is_the_node_where_it_is_largest():
+    """tangent_peak names the velocity node of the tangent's largest entry (pressures not
+    counted), in the mesh's nondimensional coordinates."""
+    from pipeline.fe_cfd.newton import tangent_peak
+
+    ch = load_channel(CHANNELS / "cosine_bump_re100.yaml")
+    flow = build(ch, "small", mesh_settings({})).flow
+    tx = np.zeros(flow.n_u + flow.n_p)
+    tx[1234], tx[flow.n_u + 5] = -0.3, 9.0
+    assert tangent_peak(flow, tx) == tuple(flow.u_basis.doflocs[:, 1234])
+
+
 def test_chord_steps_change_the_cost_not_the_answer(monkeypatch):
     """The Re 100 bump at q/nu = 50, level small: Newton's method with chord steps on kept
     factorizations and without them (CHORD_CONTRACTION = 0) reach the same state to the

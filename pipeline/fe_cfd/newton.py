@@ -38,6 +38,7 @@ class NewtonReport:
     drive_reached: float = 0.0     # the last s solved (1 when steady)
     residual: float | None = None  # the last solve's relative residual
     turning_points: list = field(default_factory=list)  # s where the branch turned back
+    stall_point: tuple | None = None  # where a stalled branch's tangent peaks (tangent_peak)
     wall_time_s: float = 0.0
     message: str = ""
     history: list = field(default_factory=list)  # (s, Newton iterations, relative residual)
@@ -200,16 +201,24 @@ def keller_tangent(flow: SteadyFlow, x: np.ndarray, previous: tuple[float, np.nd
     §4.5): ∂R/∂x ṫₓ + ∂R/∂s ṫₛ = 0, of unit length in :func:`distance`'s metric, oriented as
     ``previous`` (ṫₓ_prev·ṫₓ/N + ṫₛ_prev ṫₛ = 1 > 0), from the bordered system with that row,
     which is regular at a fold where ∂R/∂x is singular. Near a fold it turns toward the
-    null vector of ∂R/∂x, where a secant through the last two solutions still points along
-    s: where the branch's change is confined to a few unknowns (a jet's shear layer), the
-    metric's |δx|²/N is small beside δs², the secant's step overshoots the fold in s and its
-    hyperplane misses the branch at every length."""
+    null vector of ∂R/∂x as the branch does, where a secant through the last two solutions
+    lags a step behind."""
     ts_prev, tx_prev = previous
     n = x.size
     dx, ds = bordered_step(flow, flow.jacobian(x), _drive_column(flow, x), tx_prev / n,
                            ts_prev, np.zeros(n), -1.0)
     size = distance(dx, ds)
     return ds / size, dx / size
+
+
+def tangent_peak(flow: SteadyFlow, tx: np.ndarray) -> tuple[float, float]:
+    """The point (nondimensional x, y) of the velocity unknown where a branch's tangent ṫₓ is
+    largest: where a stalled continuation's branch changes. A fold of the flow moves a region
+    (a shear layer, a recirculation); a tangent peaked on one line of nodes where the cells
+    are coarse is the mark of a grid-scale mode of the discretization instead."""
+    k = int(np.argmax(np.abs(tx[:flow.n_u])))
+    x, y = flow.u_basis.doflocs[:, k]
+    return float(x), float(y)
 
 
 def arclength_newton(flow: SteadyFlow, x: np.ndarray, s: float, anchor: tuple[float, np.ndarray],
@@ -276,6 +285,8 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
             progress(f"arclength {length:.3g}: s = {s:.5g} "
                      f"{'converged' if ok else 'failed'} in {iterations} Newton steps, "
                      f"residual {relative:.2e}")
+        if ok and (s - s_b) * (s_b - s_a) < 0 and s_b not in report.turning_points[-1:]:
+            report.turning_points.append(s_b)
         if ok and s >= 1.0:
             guess = x_b + (x - x_b) * (1.0 - s_b) / (s - s_b)
             ok_end, x_end, iterations, relative, chords, picards = newton(
@@ -290,8 +301,6 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
                 return 1.0, x_end
             ok = False
         if ok:
-            if (s - s_b) * (s_b - s_a) < 0:
-                report.turning_points.append(s_b)
             points.append((s, x))
             del points[:-2]
             tangent = keller_tangent(flow, x, tangent)
@@ -304,6 +313,7 @@ def arclength(flow: SteadyFlow, points: list, report: NewtonReport, tolerance: f
             if length < min_length:
                 report.message = (f"the arclength continuation stalled at s = {s_b:.4g} "
                                   f"of the drive (step below {min_length:g})")
+                report.stall_point = tangent_peak(flow, tangent[1])
                 return points[-1]
     report.message = (f"{report.newton_steps} Newton steps spent before the full drive "
                       f"(reached s = {points[-1][0]:.4g})")

@@ -69,6 +69,11 @@ def fe_solve_step(channel_file: Path, level: str, summary_json: Path, walls_csv:
         except Exception as exc:  # a singular or failed linear solve: a failure, no crash
             traceback.print_exc()
             report = NewtonReport(status="diverged", message=f"{type(exc).__name__}: {exc}")
+    if run is not None and report.stall_point is not None:
+        x_m, y_m = (c * run.length_m for c in report.stall_point)
+        summary["stall_point_m"] = [x_m, y_m]
+        report.message += (f"; the branch's tangent there is largest at x = {x_m * 1e3:.3f} mm, "
+                           f"y = {y_m * 1e3:.3f} mm")
     summary.update({"status": report.status, "converged": report.status == "steady",
                     "status_message": report.message, "iterations": report.newton_steps,
                     "newton_steps": report.newton_steps, "chord_steps": report.chord_steps,
