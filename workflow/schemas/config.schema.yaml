@@ -376,12 +376,12 @@ properties:
       max_growth_along:
         description: >
           largest ratio of neighbouring cell lengths along the channel at level small (its
-          square root at medium): where a column's end sizes are far apart on a short column
-          (past the in-vitro ring's separated zone the gap opens from 0.1 to 10 mm within 9
-          mm), its cells grow at this ratio from the smaller end instead of one progression
-          between the ends (ratios up to 2.4 there); 1.35 lies above every other channel's
-          largest ratio (1.30, the cosine bumps' inlet extension), whose meshes it leaves as
-          they were
+          square root at medium): where the sizes wanted at two cuts are out of reach of each
+          other (past the in-vitro ring's separated zone, where the gap opens by two orders of
+          magnitude within a few millimetres), the larger one is lowered to what cells growing
+          by this ratio reach (pipeline.blocks.graded_sizes); 1.35 lies above the largest ratio
+          of every other channel's mesh (the cosine bumps' inlet extensions), which it leaves
+          as it was
         type: number
         exclusiveMinimum: 1
         maximum: 2
