@@ -78,6 +78,25 @@ def test_the_reduced_velum_answers_a_static_face_load_exactly(velum):
                        atol=1e-9 * np.abs(full[boundary]).max())
 
 
+def test_the_rayleigh_damping_projects_as_its_own_product_does(velum):
+    """V^T D V from the projections of M and K (the production path, D = alpha M + beta K_uu)
+    against the product itself: the same to round-off. 1e-8 of its largest entry: the
+    constraint modes' own round-off between two sparse orderings of K_II (2e-8, measured)
+    bounds what either product can claim; measured 7e-10."""
+    solid = velum.solid
+    M, D, K, mask = solid.matrices(1000.0, 0.1)
+    boundary = solid.face_operators().R
+    rayleigh = solid.damping_coefficients(0.1)
+    fast = craig_bampton(M, D, K, boundary, mask, 300.0, rayleigh=rayleigh)
+    product = craig_bampton(M, D, K, boundary, mask, 300.0)
+    np.testing.assert_array_equal(fast.M, product.M)
+    np.testing.assert_array_equal(fast.K, product.K)
+    np.testing.assert_allclose(fast.D, product.D, rtol=0, atol=1e-8 * np.abs(product.D).max())
+    alpha, beta = rayleigh
+    with pytest.raises(ValueError, match="Rayleigh"):
+        craig_bampton(M, D, K, boundary, mask, 300.0, rayleigh=(alpha, 1.01 * beta))
+
+
 def test_the_reduced_velum_keeps_the_full_models_lowest_frequencies(velum):
     # The velum's four lowest modes (4.7-37.5 Hz) from the full FE body; the reduction's are
     # Ritz upper bounds that tighten with the cutoff, within 0.3 % at the default 300 Hz

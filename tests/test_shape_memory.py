@@ -55,6 +55,52 @@ def test_other_shapes_and_sizes_are_other_keys():
     assert mesh_module.polygon_shape(stretched, 1e-3).key != key
 
 
+def test_each_edge_holds_its_facets_in_order_along_it():
+    """The facets found on each outline edge by where they lie: on that edge, from its first
+    vertex to its second, every boundary facet on exactly one edge."""
+    mesh = mesh_module.mesh_polygon(OUTLINE, 1e-3)
+    ends = np.roll(OUTLINE, -1, axis=0)
+    found = []
+    for i, (start, end) in enumerate(zip(OUTLINE, ends)):
+        facets = mesh.boundaries[mesh_module.edge_boundary_name(i)]
+        assert len(facets)
+        middle = mesh.p[:, mesh.facets[:, facets]].mean(axis=1).T
+        along = (middle - start) @ (end - start) / np.dot(end - start, end - start)
+        normal = np.array([-(end - start)[1], (end - start)[0]]) / np.linalg.norm(end - start)
+        # 1e-9 of the 31 mm velum: coordinates on a 2^-40 grid, far below it
+        assert np.abs((middle - start) @ normal).max() < 1e-9 * 0.031
+        assert np.all((0 < along) & (along < 1)) and np.all(np.diff(along) > 0)
+        found.extend(facets)
+    assert sorted(found) == sorted(mesh.boundary_facets())
+
+
+def test_the_operators_from_scalar_blocks_are_the_vector_forms():
+    """The unit operators assembled from scalar P2 blocks against scikit-fem's vector forms
+    (reduced_model.fem.forms): the same sparsity, the same entries to round-off (3e-16 of
+    the largest, measured; 1e-14 allows a few roundings more), the mass exactly."""
+    from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, asm
+
+    from reduced_model.fem import forms
+
+    shape = mesh_module.polygon_shape(OUTLINE, 2e-3)
+    mesh = mesh_module.shape_mesh(shape)
+    u_basis = Basis(mesh, ElementVector(ElementTriP2()), intorder=body_module.INTORDER)
+    p_basis = Basis(mesh, ElementTriP1(), intorder=body_module.INTORDER)
+    vector = {"shear": asm(BilinearForm(forms.shear_stiffness), u_basis, mu=1.0),
+              "divergence": asm(BilinearForm(forms.divergence), u_basis, p_basis),
+              "mass": asm(BilinearForm(forms.mass), u_basis, density=1.0)}
+    blocks = body_module._assembled_unit_operators(shape)
+    for name, want in vector.items():
+        got = getattr(blocks, name)[: want.shape[0], : want.shape[1]].tocsr()
+        want = want.tocsr()
+        got.sort_indices()
+        want.sort_indices()
+        np.testing.assert_array_equal(got.indptr, want.indptr, err_msg=name)
+        np.testing.assert_array_equal(got.indices, want.indices, err_msg=name)
+        tolerance = 0.0 if name == "mass" else 1e-14 * np.abs(want.data).max()
+        np.testing.assert_allclose(got.data, want.data, rtol=0, atol=tolerance, err_msg=name)
+
+
 def test_the_memory_keeps_the_last_shapes_only():
     body_module.forget_shapes()
     sizes = 2e-3 * (1 + 0.01 * np.arange(mesh_module.SHAPE_MEMORY + 1))

@@ -118,11 +118,17 @@ class VelumOperator:
     def n_reduced(self) -> int:
         return self.T.shape[1]
 
+    @staticmethod
+    def damping_coefficients(damping_ratio: float) -> tuple[float, float]:
+        """(alpha, beta) of the Rayleigh damping D = alpha M + beta K_uu (K_uu: the
+        displacement block of K, its shear stiffness) that :meth:`matrices` builds."""
+        return rayleigh_coefficients(damping_ratio, *defaults.DAMPING_FREQUENCIES_HZ)
+
     def matrices(self, density_kg_m3: float, damping_ratio: float):
         """(M, D, K, mask) on the reduced unknowns; ``mask`` marks the displacement ones (the
         pressure unknowns carry no mass and stay out of the error estimate)."""
         T, body = self.T, self.body
-        alpha, beta = rayleigh_coefficients(damping_ratio, *defaults.DAMPING_FREQUENCIES_HZ)
+        alpha, beta = self.damping_coefficients(damping_ratio)
         M = T.T @ body.mass_matrix(density_kg_m3) @ T
         D = T.T @ body.damping_matrix(density_kg_m3, alpha, beta) @ T
         K = T.T @ body.stiffness_matrix @ T

@@ -352,7 +352,8 @@ class CoupledModel:
             return M, D, K, boundary, mask
 
         return cached_reduction(("velum", *self._velum_inputs, density, damping), matrices,
-                                cutoff_hz, self.solid.n_reduced, boundary)
+                                cutoff_hz, self.solid.n_reduced, boundary,
+                                rayleigh=self.solid.damping_coefficients(damping))
 
     def run(self, drive: Drive, duration_s: float, rtol: float = defaults.RTOL,
             atol_m: float = defaults.ATOL_M, output_times=(), progress=None,

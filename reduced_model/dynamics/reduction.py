@@ -110,23 +110,30 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
                 f"{freqs[-1]:.4g} Hz, or no reduction (solver.reduction: none)")
         count = min(2 * count, n_disp - 2, MAX_MODES)
     keep = freqs <= cutoff_hz
-    shapes = np.zeros((n_all, int(keep.sum())))
-    for j, (value, v) in enumerate(zip(values[keep], vectors[:, keep].T)):
-        rhs = np.zeros(n_all)
-        rhs[idx] = M_uu @ v
-        shapes[:, j] = value * solve(rhs)  # [phi; p(phi)] = omega^2 K_II^-1 M phi
+    rhs = np.zeros((n_all, int(keep.sum())))
+    rhs[idx] = M_uu @ vectors[:, keep]
+    # [phi; p(phi)] = omega^2 K_II^-1 M phi
+    shapes = solve(rhs) * values[keep]
     dropped = float(freqs[~keep][0]) if np.any(~keep) else None
     return shapes, freqs[keep], dropped
 
 
 def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
-                  cutoff_hz: float) -> ReducedSystem:
+                  cutoff_hz: float, rayleigh: tuple[float, float] | None = None
+                  ) -> ReducedSystem:
     """Craig-Bampton reduction of M a + D v + K u = f with f on ``boundary``; ``displacement``
     marks the unknowns with mass (the others are the body's pressures). Fixed-interface modes
     up to ``cutoff_hz`` are kept; each is scaled to a largest displacement of 1 so that the
-    modal coordinates are lengths like the boundary's (the step's error estimate mixes both)."""
+    modal coordinates are lengths like the boundary's (the step's error estimate mixes both).
+
+    ``rayleigh``: (alpha, beta) where D = alpha M + beta K_uu, K_uu the displacement block of K
+    (the mixed body's Rayleigh damping, reduced_model.fem.body.ElasticBody.damping_matrix):
+    V^T D V then comes from the projections of M and K (:func:`_displacement_block`) instead
+    of a product of its own; ValueError if D is not that."""
     if not (np.isfinite(cutoff_hz) and cutoff_hz > 0):
         raise InputError(f"the reduction's cutoff must be > 0 Hz, got {cutoff_hz}")
+    if rayleigh is not None:
+        _check_rayleigh(M, D, K, displacement, *rayleigh)
     n = K.shape[0]
     boundary = np.asarray(boundary)
     interior = np.setdiff1d(np.arange(n), boundary)
@@ -159,7 +166,43 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     def project(A):
         return V.T @ (sp.csr_matrix(A)[moving][:, moving] @ V)
 
-    Mr, Dr = project(M), project(D)
-    return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=0.5 * (Kr + Kr.T),
+    Mr = project(M)
+    Kr = 0.5 * (Kr + Kr.T)
+    if rayleigh is None:
+        Dr = project(D)
+    else:
+        alpha, beta = rayleigh
+        Dr = alpha * Mr + beta * _displacement_block(K, Kr, basis, displacement)
+    return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=Kr,
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
+
+
+def _displacement_block(K, Kr: np.ndarray, basis: np.ndarray,
+                        displacement: np.ndarray) -> np.ndarray:
+    """V_u^T K_uu V_u, the basis' projection of K's displacement block, from its projection
+    of the whole Kr = V^T K V: with V = [V_u; V_p] (displacement and pressure rows),
+
+        V_u^T K_uu V_u = Kr - X - X^T - V_p^T K_pp V_p,   X = V_p^T K_pu V_u,
+
+    products over the few pressure rows where V_u^T (K_uu V_u) is one over all displacement
+    rows (the same to round-off: 7e-10 of its largest entry on the baseline velum,
+    tests/test_reduction.py)."""
+    u, p = np.flatnonzero(displacement), np.flatnonzero(~np.asarray(displacement))
+    K = sp.csr_matrix(K)
+    K_p = K[p]
+    V_p = basis[p]
+    X = V_p.T @ (K_p[:, u] @ basis[u])
+    return Kr - X - X.T - V_p.T @ (K_p[:, p] @ V_p)
+
+
+def _check_rayleigh(M, D, K, displacement, alpha: float, beta: float) -> None:
+    """ValueError unless D = alpha M + beta K_uu (on a probe vector, to 1e-10 of D's size)."""
+    n = K.shape[0]
+    probe = np.cos(np.arange(n) * 0.7) * np.asarray(displacement, dtype=float)
+    K_probe = sp.csr_matrix(K) @ probe
+    want = alpha * (M @ probe) + beta * K_probe * displacement
+    got = D @ probe
+    if not np.allclose(got, want, rtol=0, atol=1e-10 * np.abs(got).max(initial=1e-300)):
+        raise ValueError(f"D is not alpha M + beta K_uu with (alpha, beta) = ({alpha:g}, "
+                         f"{beta:g}): the damping's Rayleigh coefficients do not match it")

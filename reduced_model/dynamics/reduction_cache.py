@@ -113,9 +113,10 @@ def _code(path: str) -> bytes:
     return Path(path).read_bytes()
 
 
-def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
-    """SHA-256 (hex) of a reduction's inputs, the reduction module's source, the versions of
-    numpy and scipy and the BLAS in use (:func:`_blas_signature`)."""
+def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float, rayleigh=None) -> str:
+    """SHA-256 (hex) of a reduction's inputs (``rayleigh``: craig_bampton's), the reduction
+    module's source, the versions of numpy and scipy and the BLAS in use
+    (:func:`_blas_signature`)."""
     digest = hashlib.sha256()
 
     def add(array):
@@ -125,7 +126,9 @@ def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float) -> str:
 
     digest.update(f"format {FORMAT} numpy {np.__version__} scipy {scipy.__version__} "
                   f"blas {_blas_signature()} cutoff {float(cutoff_hz)!r} "
-                  f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES}".encode())
+                  f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES} "
+                  f"rayleigh {None if rayleigh is None else tuple(map(float, rayleigh))!r}"
+                  .encode())
     digest.update(_code(reduction.__file__))
     for matrix in (M, D, K):
         matrix = sp.csr_matrix(matrix)
@@ -221,27 +224,28 @@ def trim(directory: Path, limit_bytes: float = CACHE_BYTES) -> None:
 
 
 def cached_craig_bampton(M, D, K, boundary, displacement, cutoff_hz: float,
-                         directory: Path | None = None) -> ReducedSystem:
+                         directory: Path | None = None, rayleigh=None) -> ReducedSystem:
     """:func:`reduced_model.dynamics.reduction.craig_bampton`, from the store when it holds the same
     computation (``directory``: the store's, :func:`cache_directory` by default; None and the
     store off: computed every time)."""
     if directory is None and memory_only():
-        return _from_memory(M, D, K, boundary, displacement, cutoff_hz)
+        return _from_memory(M, D, K, boundary, displacement, cutoff_hz, rayleigh)
     directory = cache_directory() if directory is None else directory
     if directory is None:
-        return craig_bampton(M, D, K, boundary, displacement, cutoff_hz)
-    return _stored(directory, M, D, K, boundary, displacement, cutoff_hz)[0]
+        return craig_bampton(M, D, K, boundary, displacement, cutoff_hz, rayleigh)
+    return _stored(directory, M, D, K, boundary, displacement, cutoff_hz, rayleigh)[0]
 
 
-def _stored(directory: Path, M, D, K, boundary, displacement, cutoff_hz: float
-            ) -> tuple[ReducedSystem, Path]:
+def _stored(directory: Path, M, D, K, boundary, displacement, cutoff_hz: float,
+            rayleigh=None) -> tuple[ReducedSystem, Path]:
     """(the reduction, its entry's path) from the store in ``directory``, computed and
     stored where it is not there."""
-    path = directory / f"cb-{reduction_key(M, D, K, boundary, displacement, cutoff_hz)}"
+    key = reduction_key(M, D, K, boundary, displacement, cutoff_hz, rayleigh)
+    path = directory / f"cb-{key}"
     found = load(path, K.shape[0], boundary)
     if found is not None:
         return found, path
-    system = craig_bampton(M, D, K, boundary, displacement, cutoff_hz)
+    system = craig_bampton(M, D, K, boundary, displacement, cutoff_hz, rayleigh)
     store(path, system)
     if path.is_dir():
         system = dataclasses.replace(system, levels=LevelStore(path))
@@ -282,20 +286,22 @@ def input_key(inputs: tuple, code: bool = True) -> str:
 
 
 def cached_reduction(inputs: tuple, matrices, cutoff_hz: float, n_full: int,
-                     boundary: np.ndarray) -> ReducedSystem:
+                     boundary: np.ndarray, rayleigh=None) -> ReducedSystem:
     """The reduction of the matrices ``matrices()`` returns ((M, D, K, boundary,
-    displacement) of a model of ``n_full`` unknowns with this ``boundary``), found by
+    displacement) of a model of ``n_full`` unknowns with this ``boundary``; ``rayleigh``:
+    craig_bampton's), found by
     ``inputs`` (picklable: all they are made from) without making them where the store holds
     it (module docstring); otherwise :func:`cached_craig_bampton` of them, then linked from
     ``inputs``. With the memory store, kept by ``inputs`` in this process."""
     if memory_only():
         key = input_key((inputs, float(cutoff_hz)), code=False)
         found = key in _memory
-        system = _kept(_memory, key, lambda: _shared(craig_bampton(*matrices(), cutoff_hz)))
+        system = _kept(_memory, key, lambda: _shared(
+            craig_bampton(*matrices(), cutoff_hz, rayleigh)))
         return dataclasses.replace(system, from_cache=True) if found else system
     directory = cache_directory()
     if directory is None:
-        return craig_bampton(*matrices(), cutoff_hz)
+        return craig_bampton(*matrices(), cutoff_hz, rayleigh)
     link = directory / f"in-{input_key((inputs, float(cutoff_hz)))}"
     try:
         target = os.readlink(link)
@@ -305,7 +311,7 @@ def cached_reduction(inputs: tuple, matrices, cutoff_hz: float, n_full: int,
         found = load(directory / target, n_full, boundary)
         if found is not None:
             return found
-    system, path = _stored(directory, *matrices(), cutoff_hz)
+    system, path = _stored(directory, *matrices(), cutoff_hz, rayleigh)
     if path.is_dir():
         _replace(link, lambda temporary: os.symlink(path.name, temporary))
     return system
@@ -378,13 +384,14 @@ class LevelStore:
         _replace(self.directory / f"{name}.npy", write)
 
 
-def _from_memory(M, D, K, boundary, displacement, cutoff_hz: float) -> ReducedSystem:
+def _from_memory(M, D, K, boundary, displacement, cutoff_hz: float,
+                 rayleigh=None) -> ReducedSystem:
     """The reduction from the memory store (:data:`MEMORY`), computed and kept where it is
     not there; its arrays are read-only, shared by every run that finds them."""
-    key = reduction_key(M, D, K, boundary, displacement, cutoff_hz)
+    key = reduction_key(M, D, K, boundary, displacement, cutoff_hz, rayleigh)
     found = key in _memory
     system = _kept(_memory, key, lambda: _shared(
-        craig_bampton(M, D, K, boundary, displacement, cutoff_hz)))
+        craig_bampton(M, D, K, boundary, displacement, cutoff_hz, rayleigh)))
     return dataclasses.replace(system, from_cache=True) if found else system
 
 

@@ -158,12 +158,11 @@ def mesh_polygon_here(outline: np.ndarray, mesh_size: float, holes=()) -> MeshTr
         gmsh.option.setNumber("Mesh.MeshSizeMax", mesh_size)
         gmsh.model.add("outline")
         geo = gmsh.model.geo
-        lines, loops = [], []
+        loops = []
         for polygon in (outline, *holes):
             n = len(polygon)
             points = [geo.addPoint(float(x), float(y), 0.0) for x, y in polygon]
             ring = [geo.addLine(points[i], points[(i + 1) % n]) for i in range(n)]
-            lines.extend(ring)
             loops.append(geo.addCurveLoop(ring))
         geo.addPlaneSurface(loops)
         geo.synchronize()
@@ -175,22 +174,33 @@ def mesh_polygon_here(outline: np.ndarray, mesh_size: float, holes=()) -> MeshTr
         index_of_tag[tags.astype(np.int64)] = np.arange(len(tags))
         _, _, tri_nodes = gmsh.model.mesh.getElements(2)
         triangles = index_of_tag[np.concatenate(tri_nodes).astype(np.int64)].reshape(-1, 3)
-        edge_segments = []
-        for line in lines:
-            _, _, seg_nodes = gmsh.model.mesh.getElements(1, line)
-            edge_segments.append(
-                index_of_tag[np.concatenate(seg_nodes).astype(np.int64)].reshape(-1, 2))
 
     used = np.unique(triangles)
     renumber = np.full(len(xy), -1, dtype=np.int64)
     renumber[used] = np.arange(len(used))
     mesh = MeshTri(np.ascontiguousarray(xy[used].T), np.ascontiguousarray(renumber[triangles].T))
     mesh = mesh.oriented() if hasattr(mesh, "oriented") else mesh
+    return mesh.with_boundaries(_edge_boundaries(mesh, (outline, *holes)))
 
-    facet_of_pair = {tuple(pair): k for k, pair in enumerate(np.sort(mesh.facets, axis=0).T)}
-    boundaries = {}
-    for i, seg in enumerate(edge_segments):
-        pairs = np.sort(renumber[seg], axis=1)
-        boundaries[edge_boundary_name(i)] = np.array(
-            [facet_of_pair[tuple(p)] for p in pairs], dtype=np.int64)
-    return mesh.with_boundaries(boundaries)
+
+def _edge_boundaries(mesh: MeshTri, polygons) -> dict[str, np.ndarray]:
+    """The boundary facets of ``mesh`` on each edge of ``polygons`` (edges numbered polygon
+    by polygon), each edge's in order from its first vertex to its second: a boundary facet
+    lies on the edge nearest its midpoint (at zero distance: every polygon vertex is a mesh
+    node, so the facets subdivide the edges), ordered by where its midpoint projects."""
+    starts = np.concatenate([np.asarray(q, dtype=float) for q in polygons])
+    ends = np.concatenate([np.roll(np.asarray(q, dtype=float), -1, axis=0) for q in polygons])
+    facets = mesh.boundary_facets()
+    middle = mesh.p[:, mesh.facets[:, facets]].mean(axis=1).T  # (n_facets, 2)
+    along = ends - starts
+    length2 = np.einsum("ij,ij->i", along, along)
+    offset = middle[:, None, :] - starts[None, :, :]
+    t = np.clip(np.einsum("fej,ej->fe", offset, along) / length2, 0.0, 1.0)
+    distance2 = np.sum((offset - t[..., None] * along[None]) ** 2, axis=2)
+    edge = np.argmin(distance2, axis=1)
+    order = np.lexsort((t[np.arange(len(facets)), edge], edge))
+    edge, facets = edge[order], facets[order]
+    bounds = np.searchsorted(edge, np.arange(len(starts) + 1))
+    return {edge_boundary_name(i): np.ascontiguousarray(facets[bounds[i]:bounds[i + 1]],
+                                                        dtype=np.int64)
+            for i in range(len(starts))}
