@@ -7,7 +7,9 @@ level's inverse on the state, one S = A^-1[R, R] product per load iterate and th
 W = A^-1[:, R] on the load), by NumPy on the same arrays; then one face load (stations, the
 paper flow, the pressure at the face's quadrature points, the load map) and one flow
 evaluation on the face's stations alone. Prints the ratio step / floor: the gap to the floor
-as a number.
+as a number. Then a new velum's largest solve, its constraint modes -K_II^-1 K_IR (one
+block as wide as the face's unknowns), through SuperLU's own solve and through its factors
+in compiled code (reduced_model/dynamics/factor_solve.py, what the reduction uses).
 Run: .venv/bin/python benchmarks/step_floor.py [--json [PATH]]
 """
 
@@ -69,6 +71,29 @@ def captured_steps() -> list[tuple]:
     return steps
 
 
+def constraint_modes_s() -> tuple[float, float, int]:
+    """(SuperLU's solve, solve_many) of the baseline velum's constraint modes, best of 7 (s),
+    and the block's width."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from reduced_model.dynamics.coupling import CoupledModel
+    from reduced_model.dynamics.factor_solve import solve_many
+    from reduced_model.runner import build_geometry, build_parameters
+
+    case = load_case(CASES / "baseline.yaml")
+    model = CoupledModel(build_geometry(case), build_parameters(case))
+    _, _, K, _ = model.solid.matrices(model.params.density_kg_m3, model.params.damping_ratio)
+    boundary = model.solid.face_operators().R
+    interior = np.setdiff1d(np.arange(K.shape[0]), boundary)
+    K = sp.csr_matrix(K)
+    lu = spla.splu(K[interior][:, interior].tocsc())
+    block = K[interior][:, boundary].toarray()
+    solve_many(lu, block)  # compiled and loaded
+    return best_s(lambda: lu.solve(block), 1, 7), best_s(lambda: solve_many(lu, block), 1, 7), \
+        block.shape[1]
+
+
 def main():
     args = arguments(__doc__.splitlines()[0])
     report = Report("step_floor", "The reduced step against its floor (one core)")
@@ -102,6 +127,13 @@ def main():
     report.add("ratio step / floor", step_us / floor_us, "")
     report.add("one face load from Python", 1e6 * np.mean(loads), "us")
     report.add("one paper flow on the face's stations from Python", 1e6 * np.mean(flows), "us")
+    superlu_s, ours_s, width = constraint_modes_s()
+    print(f"constraint modes of a new velum ({width} right-hand sides): SuperLU's solve "
+          f"{1e3 * superlu_s:.1f} ms, through its factors compiled {1e3 * ours_s:.1f} ms")
+    report.add(f"constraint modes, {width} right-hand sides: SuperLU's solve", 1e3 * superlu_s,
+               "ms")
+    report.add(f"constraint modes, {width} right-hand sides: its factors, compiled "
+               "(factor_solve.solve_many)", 1e3 * ours_s, "ms", note="what the reduction uses")
     report.write(args.json)
 
 

@@ -134,6 +134,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
         raise InputError(f"the reduction's cutoff must be > 0 Hz, got {cutoff_hz}")
     if rayleigh is not None:
         _check_rayleigh(M, D, K, displacement, *rayleigh)
+    from reduced_model.dynamics.factor_solve import solve_many  # Numba: when one is computed
     n = K.shape[0]
     boundary = np.asarray(boundary)
     interior = np.setdiff1d(np.arange(n), boundary)
@@ -141,7 +142,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     K_II = K[interior][:, interior].tocsc()
     K_IR = K[interior][:, boundary]
     lu = spla.splu(K_II)
-    psi = -lu.solve(K_IR.toarray())
+    psi = -solve_many(lu, K_IR.toarray())
     phi, freqs, dropped = _fixed_interface_modes(
         sp.csr_matrix(M)[interior][:, interior], np.asarray(displacement)[interior],
         cutoff_hz, lu.solve)
