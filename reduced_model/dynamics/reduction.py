@@ -142,7 +142,8 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     K_II = K[interior][:, interior].tocsc()
     K_IR = K[interior][:, boundary]
     lu = spla.splu(K_II)
-    psi = -solve_many(lu, K_IR.toarray())
+    psi = solve_many(lu, K_IR.toarray())
+    np.negative(psi, out=psi)
     phi, freqs, dropped = _fixed_interface_modes(
         sp.csr_matrix(M)[interior][:, interior], np.asarray(displacement)[interior],
         cutoff_hz, lu.solve)
@@ -173,27 +174,27 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
         Dr = project(D)
     else:
         alpha, beta = rayleigh
-        Dr = alpha * Mr + beta * _displacement_block(K, Kr, basis, displacement)
+        pressure = np.flatnonzero(~np.asarray(displacement, dtype=bool))
+        Dr = alpha * Mr + beta * _displacement_block(K, Kr, V, basis[pressure], displacement)
     return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=Kr,
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
 
 
-def _displacement_block(K, Kr: np.ndarray, basis: np.ndarray,
+def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,
                         displacement: np.ndarray) -> np.ndarray:
     """V_u^T K_uu V_u, the basis' projection of K's displacement block, from its projection
-    of the whole Kr = V^T K V: with V = [V_u; V_p] (displacement and pressure rows),
+    of the whole Kr = V^T K V: with V = [V_u; V_p] (its displacement and pressure rows),
 
         V_u^T K_uu V_u = Kr - X - X^T - V_p^T K_pp V_p,   X = V_p^T K_pu V_u,
 
     products over the few pressure rows where V_u^T (K_uu V_u) is one over all displacement
     rows (the same to round-off: 7e-10 of its largest entry on the baseline velum,
     tests/test_reduction.py)."""
-    u, p = np.flatnonzero(displacement), np.flatnonzero(~np.asarray(displacement))
-    K = sp.csr_matrix(K)
-    K_p = K[p]
-    V_p = basis[p]
-    X = V_p.T @ (K_p[:, u] @ basis[u])
+    moving = np.asarray(displacement, dtype=bool)
+    u, p = np.flatnonzero(moving), np.flatnonzero(~moving)
+    K_p = sp.csr_matrix(K)[p]
+    X = V_p.T @ (K_p[:, u] @ V_u)
     return Kr - X - X.T - V_p.T @ (K_p[:, p] @ V_p)
 
 
