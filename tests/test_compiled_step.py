@@ -5,6 +5,7 @@ channels, the same series on the baseline and on cases of the stress set, to rou
 import numpy as np
 import pytest
 
+from reduced_model import defaults
 from reduced_model.dynamics import compiled_step, step_kernel
 from reduced_model.dynamics.fluid_load import CLOSED_GAP_M
 from reduced_model.errors import InputError
@@ -116,30 +117,44 @@ def test_stress_cases_give_the_same_series(overrides, monkeypatch):
     _assert_same_series(load_case(BASELINE, overrides=overrides), monkeypatch)
 
 
-#: Cases whose tip chatters on the wall for thousands of steps: round-off alone moves their
-#: steps. Measured with the interpreted path itself, the air's density changed by 1e-13
-#: (relative): the first took 4245 steps instead of 4325 and its inspired volume moved
-#: 0.08 %, the second (a sloped polyline wall) 1484 instead of 1481 and 0.04 %; the compiled
-#: path took 4331 and 1501 steps, 2.1 % and 0.01 % off. What holds there is the physics: the
-#: verdict and every measure within 5 %, a tolerance of the chatter, not of the kernel.
+#: Cases whose tip chatters on the wall for a thousand steps and more: round-off alone moves
+#: their steps, and with them measures such as the closure fraction. Measured with the
+#: interpreted path itself, the air's density changed by +-1e-13 and +-2e-13 (relative), on
+#: the second (a sloped polyline wall): 1464-1488 steps, closure fraction 0.344-0.375 (7 %
+#: apart), inspired volume within 0.2 %; the compiled path, the same perturbations: 1437-1501
+#: steps, 0.348-0.377. What holds there is the physics, not the digits: the compiled run's
+#: verdict is one of the interpreted path's under round-off, and each of its measures lies
+#: within that path's own round-off spread, widened by half of it.
 CHATTERING_CASES = [
     ["velum.youngs_modulus_pa=3.0e3", "airway.min_gap_m=0.0008", "drive.pmax_pa=2500",
      "velum.damping_ratio=0.02", "flow.separation_ratio=1.0"],
     ["airway.wall=[[-0.01, 0.0], [0.012, 0.001], [0.05, -0.0005]]", "drive.duration_s=0.5",
      "velum.load_past_separation=false", "velum.other_faces_pressure=150"],
 ]
-CHATTER_TOLERANCE = 0.05
+#: The relative changes of the air's density that sample the interpreted path's round-off.
+ROUND_OFF_PERTURBATIONS = (0.0, 1e-13, -1e-13, 2e-13)
 
 
 @pytest.mark.parametrize("overrides", CHATTERING_CASES, ids=range(len(CHATTERING_CASES)))
 def test_chattering_cases_keep_their_verdict_and_measures(overrides, monkeypatch):
-    case = load_case(BASELINE, overrides=overrides)
-    interpreted = _series(case, monkeypatch, "python")[0]
-    compiled = _series(case, monkeypatch, "compiled")[0]
-    assert compiled.classification == interpreted.classification
-    for name, value in interpreted.measures.items():
-        if isinstance(value, float):
-            assert compiled.measures[name] == pytest.approx(value, rel=CHATTER_TOLERANCE), name
+    from reduced_model.defaults import AIR_DENSITY_KG_M3
+
+    compiled = _series(load_case(BASELINE, overrides=overrides), monkeypatch, "compiled")[0]
+    ensemble = [_series(load_case(BASELINE, overrides=overrides + [
+        f"fluid.density_kg_m3={AIR_DENSITY_KG_M3 * (1 + eps)!r}"]), monkeypatch, "python")[0]
+        for eps in ROUND_OFF_PERTURBATIONS]
+    assert compiled.classification in {r.classification for r in ensemble}
+    for name, value in compiled.measures.items():
+        if not isinstance(value, float):
+            continue
+        spread = np.array([r.measures[name] for r in ensemble])
+        low, high = spread.min(), spread.max()
+        # half the spread again on either side, and at least the step control's relative
+        # tolerance: two step sequences held to it (the compiled run's differs from all of
+        # the ensemble's) agree to it on a measure that round-off leaves alone, such as the
+        # rigid channel's volume integrated over the records (4e-5 apart here)
+        margin = max(0.5 * (high - low), defaults.RTOL * max(abs(low), abs(high)))
+        assert low - margin <= value <= high + margin, (name, value, spread)
 
 
 @pytest.mark.parametrize("overrides", [["flow.model=viscous"], ["solver.reduction=none"],

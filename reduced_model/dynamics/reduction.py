@@ -36,7 +36,7 @@ REDUCTIONS = ("craig_bampton", "none")
 #: while the highest found is still below the cutoff.
 MODE_BATCH = 16
 #: Most fixed-interface modes a reduction may keep: past it the reduced model is no longer
-#: small (the baseline keeps 12 at its 300 Hz cutoff) and ARPACK's cost grows as their square.
+#: small (the baseline keeps 11 at its 300 Hz cutoff) and ARPACK's cost grows as their square.
 MAX_MODES = 200
 
 
