@@ -201,6 +201,7 @@ def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,
 def _check_rayleigh(M, D, K, displacement, alpha: float, beta: float) -> None:
     """ValueError unless D = alpha M + beta K_uu (on a probe vector, to 1e-10 of D's size)."""
     n = K.shape[0]
+    # a probe with no structure of the mesh's (0.7 rad: no period in the numbering)
     probe = np.cos(np.arange(n) * 0.7) * np.asarray(displacement, dtype=float)
     K_probe = sp.csr_matrix(K) @ probe
     want = alpha * (M @ probe) + beta * K_probe * displacement

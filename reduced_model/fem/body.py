@@ -111,8 +111,8 @@ def _assembled_unit_operators(shape: PolygonShape) -> UnitOperators:
     shear = _interleaved([[laplace + H[0, 0], H[1, 0]], [H[0, 1], laplace + H[1, 1]]])
     divergence = _interleaved([[asm(BilinearForm(forms.divergence_component(c)), scalar,
                                     p_basis) for c in range(2)]], rows=1)
-    mass = _interleaved([[asm(BilinearForm(forms.scalar_mass), scalar), None],
-                         [None, "same"]])
+    scalar_mass = asm(BilinearForm(forms.scalar_mass), scalar)
+    mass = _interleaved([[scalar_mass, None], [None, scalar_mass]])
     return UnitOperators(
         shear=_read_only(shear), divergence=_read_only(divergence),
         pressure_mass=_read_only(asm(BilinearForm(forms.pressure_mass), p_basis)),
@@ -120,19 +120,18 @@ def _assembled_unit_operators(shape: PolygonShape) -> UnitOperators:
 
 
 def _interleaved(blocks, rows: int = 2) -> sp.csr_matrix:
-    """The matrix whose entry (rows i + d, 2 j + c) is blocks[d][c][i, j] (None: no block;
-    "same": blocks[0][0] again): scalar blocks on vector P2 dofs (2 components)."""
+    """The matrix whose entry (rows i + d, 2 j + c) is blocks[d][c][i, j] (None: no block):
+    scalar blocks on vector P2 dofs (2 components), the rows vector ones too (rows = 2) or
+    not (rows = 1)."""
     first = blocks[0][0]
     parts = []
     for d, row in enumerate(blocks):
         for c, block in enumerate(row):
-            if block is None:
-                continue
-            coo = sp.coo_matrix(first if isinstance(block, str) else block)
-            parts.append((coo.data, rows * coo.row + d, 2 * coo.col + c))
+            if block is not None:
+                coo = sp.coo_matrix(block)
+                parts.append((coo.data, rows * coo.row + d, 2 * coo.col + c))
     data, i, j = (np.concatenate(x) for x in zip(*parts))
-    shape = (rows * first.shape[0] if rows > 1 else first.shape[0], 2 * first.shape[1])
-    return sp.csr_matrix((data, (i, j)), shape=shape)
+    return sp.csr_matrix((data, (i, j)), shape=(rows * first.shape[0], 2 * first.shape[1]))
 
 
 def forget_shapes() -> None:
