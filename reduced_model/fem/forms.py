@@ -87,7 +87,7 @@ def follower_pressure_tangent(du, v, w):
 
 
 # -- the same operators from scalar P2 blocks (reduced_model.fem.body.unit_operators): the
-# vector forms above are their reference (tests/test_fem_forms.py)
+# vector forms above are their reference (tests/test_shape_memory.py)
 
 def scalar_mass(u, v, w):
     """int u v (a scalar field's mass)."""
