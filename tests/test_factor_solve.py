@@ -6,7 +6,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from reduced_model.dynamics.factor_solve import solve_many
+from reduced_model.dynamics.factor_solve import Factor, solve_many
 
 
 def _matrix(n: int, seed: int, symmetric: bool) -> sp.csc_matrix:
@@ -60,3 +60,15 @@ def test_a_block_of_the_wrong_height_is_refused():
         solve_many(lu, np.ones((19, 3)))
     with pytest.raises(ValueError, match=r"\(20, m\)"):
         solve_many(lu, np.ones(20))
+
+
+def test_a_block_given_on_some_rows_is_the_block_zero_elsewhere():
+    A = _matrix(120, 3, False)
+    lu = spla.splu(A)
+    rows = np.sort(np.random.default_rng(4).choice(120, 70, replace=False))
+    part = np.random.default_rng(5).normal(size=(70, 5))
+    whole = np.zeros((120, 5))
+    whole[rows] = part
+    np.testing.assert_array_equal(Factor(lu).solve(part, rows=rows), solve_many(lu, whole))
+    with pytest.raises(ValueError, match=r"\(70, m\)"):
+        Factor(lu).solve(whole, rows=rows)

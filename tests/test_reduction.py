@@ -7,7 +7,8 @@ import scipy.sparse as sp
 
 from reduced_model.io.case import CaseError, load_case
 from reduced_model.dynamics.coupling import CoupledModel, Drive
-from reduced_model.dynamics.reduction import ReductionError, craig_bampton
+from reduced_model.dynamics.reduction import (ReductionError, _constraint_modes,
+                                              backward_error, craig_bampton)
 from reduced_model.runner import build_geometry, build_parameters, run_case
 
 CASES = "cases/paper"
@@ -95,6 +96,77 @@ def test_the_rayleigh_damping_projects_as_its_own_product_does(velum):
     alpha, beta = rayleigh
     with pytest.raises(ValueError, match="Rayleigh"):
         craig_bampton(M, D, K, boundary, mask, 300.0, rayleigh=(alpha, 1.01 * beta))
+
+
+def test_the_backward_error_of_a_diagonal_system_is_oettli_pragers():
+    # a_i x_i = b_i solved as x_i (1 + e_i): the entries a_i (1 - w), b_i (1 + w) make it
+    # exact for w = e_i / (2 + e_i) (Oettli & Prager 1964), the largest over the rows.
+    a, x = np.array([3.0, -2.0, 5.0]), np.array([2.0, 1.0, -4.0])
+    errors = np.array([1e-3, -4e-6, 0.0])
+    got = backward_error(sp.diags(a), x * (1 + errors), a * x)
+    assert got == pytest.approx(1e-3 / (2 + 1e-3), rel=1e-12)
+    assert backward_error(sp.diags(a), x, a * x) == 0.0
+
+
+def _interior(velum):
+    _, _, K, _ = velum.solid.matrices(1000.0, 0.1)
+    boundary = velum.solid.face_operators().R
+    interior = np.setdiff1d(np.arange(K.shape[0]), boundary)
+    K = sp.csr_matrix(K)
+    return K[interior][:, interior].tocsc(), K[interior][:, boundary].toarray()
+
+
+def test_the_velums_constraint_modes_are_exact_to_round_off(velum):
+    """K_II is symmetric quasi-definite and factored without pivoting: the constraint modes
+    carry a componentwise backward error of a few eps, and a step of iterative refinement
+    leaves them where they are (SuperLU's pivoted factors leave 1e-5 and move by 1e-8)."""
+    from reduced_model.dynamics.factor_solve import Factor
+
+    K_II, K_IR = _interior(velum)
+    lu, factor, psi = _constraint_modes(K_II, K_IR, Factor)
+    np.testing.assert_array_equal(lu.perm_r, lu.perm_c)  # a symmetric ordering, no pivot
+    # 1e-13: a few hundred eps (measured 5e-15)
+    assert backward_error(K_II, psi, -K_IR) <= 1e-13
+    refined = psi - factor.solve(K_II @ psi + K_IR)
+    displacement = np.asarray(velum.solid.matrices(1000.0, 0.1)[3])[
+        np.setdiff1d(np.arange(K_II.shape[0] + K_IR.shape[1]),
+                     velum.solid.face_operators().R)]
+    for rows in (displacement, ~displacement):  # displacements and pressures, apart
+        change = np.abs(refined[rows] - psi[rows]).max() / np.abs(psi[rows]).max()
+        assert change <= 1e-12  # measured 1e-15
+
+
+@pytest.mark.parametrize("matrix, pivoted", [
+    # a tiny pivot wherever the elimination starts: growth 1e20, so the check refuses it
+    ([[1e-20, 1.0], [1.0, 1e-20]], True),
+    # a zero diagonal: SuperLU takes an off-diagonal pivot itself, and the check passes
+    ([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 5.0]], False),
+])
+def test_constraint_modes_of_matrices_that_are_not_quasi_definite(monkeypatch, matrix,
+                                                                   pivoted):
+    from reduced_model.dynamics import reduction
+    from reduced_model.dynamics.factor_solve import Factor
+
+    calls = []
+    splu = reduction.spla.splu
+    monkeypatch.setattr(reduction.spla, "splu",
+                        lambda *a, **k: calls.append(k) or splu(*a, **k))
+    A = sp.csc_matrix(np.array(matrix))
+    rhs = np.arange(1.0, 2 * A.shape[0] + 1).reshape(A.shape[0], 2)
+    _, _, psi = _constraint_modes(A, rhs, Factor)
+    # the second factorization: SuperLU's default, threshold pivoting
+    assert (len(calls) == 2 and calls[1] == {}) == pivoted
+    np.testing.assert_allclose(-psi, np.linalg.solve(A.toarray(), rhs), rtol=1e-14,
+                               atol=1e-14)
+
+
+def test_the_clamps_restriction_is_the_triple_product(velum):
+    solid = velum.solid
+    for A in (solid.body.stiffness_matrix, solid.body.mass_matrix(1000.0)):
+        product = (solid.T.T @ A @ solid.T).tocsr()
+        taken = solid.restricted(A)
+        assert taken.shape == product.shape
+        assert abs(taken - product).max() == 0.0
 
 
 def test_the_reduced_velum_keeps_the_full_models_lowest_frequencies(velum):

@@ -3,6 +3,7 @@ computed one bit for bit, any change of its inputs misses, a broken or unwritabl
 error, and a run that finds its reduction gives the same series."""
 
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -56,11 +57,15 @@ def test_any_change_of_the_inputs_misses(tmp_path, change):
     assert len(list(tmp_path.glob("cb-*"))) == 2
 
 
-def test_the_key_follows_the_reduction_code(monkeypatch, tmp_path):
+@pytest.mark.parametrize("name", ["reduction.py", "factor_solve.py"])
+def test_the_key_follows_the_reduction_code(monkeypatch, tmp_path, name):
+    """A change to the reduction or to its block solves is another key."""
     key = store.reduction_key(*inputs(), CUTOFF_HZ)
-    source = tmp_path / "reduction.py"
-    source.write_text("# another version of the reduction\n")
-    monkeypatch.setattr(store.reduction, "__file__", str(source))
+    source = tmp_path / name
+    source.write_text("# another version\n")
+    sources = [str(source) if Path(s).name == name else s for s in store.REDUCTION_SOURCES]
+    assert sources != list(store.REDUCTION_SOURCES)
+    monkeypatch.setattr(store, "REDUCTION_SOURCES", tuple(sources))
     assert store.reduction_key(*inputs(), CUTOFF_HZ) != key
 
 

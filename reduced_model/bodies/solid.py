@@ -127,14 +127,28 @@ class VelumOperator:
     def matrices(self, density_kg_m3: float, damping_ratio: float):
         """(M, D, K, mask) on the reduced unknowns; ``mask`` marks the displacement ones (the
         pressure unknowns carry no mass and stay out of the error estimate)."""
-        T, body = self.T, self.body
+        body = self.body
         alpha, beta = self.damping_coefficients(damping_ratio)
-        M = T.T @ body.mass_matrix(density_kg_m3) @ T
-        D = T.T @ body.damping_matrix(density_kg_m3, alpha, beta) @ T
-        K = T.T @ body.stiffness_matrix @ T
+        M = self.restricted(body.mass_matrix(density_kg_m3))
+        D = self.restricted(body.damping_matrix(density_kg_m3, alpha, beta))
+        K = self.restricted(body.stiffness_matrix)
         mask = np.zeros(K.shape[0], dtype=bool)
         mask[: self.constraints.n_free] = True
         return M, D, K, mask
+
+    def restricted(self, A) -> sp.csr_matrix:
+        """T^T A T: where the constraints are a selection of unknowns (a clamp: T's columns
+        unit vectors), the rows and columns of A that T keeps, taken out instead of
+        multiplied (the same entries: each is one product with 1)."""
+        if self._selection:
+            return sp.csr_matrix(A)[self._kept][:, self._kept]
+        return (self.T.T @ A @ self.T).tocsr()
+
+    @cached_property
+    def _selection(self) -> bool:
+        T = self.T.tocsc()
+        return bool(np.all(np.diff(T.indptr) == 1) and np.all(T.data == 1.0)
+                    and len(np.unique(T.indices)) == T.shape[1])
 
     def internal_force(self, z: np.ndarray) -> np.ndarray:
         """T^T f_int(T z) on the reduced unknowns (the neo-Hookean body's internal force)."""

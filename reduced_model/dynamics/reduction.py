@@ -75,11 +75,13 @@ class ReducedSystem:
 
 
 def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
-                           solve) -> tuple[np.ndarray, np.ndarray, float | None]:
+                           solve, solve_block=None
+                           ) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Lowest modes of K_II phi = omega^2 M_II phi below ``cutoff_hz``, their frequencies and
-    the first frequency above it (None if there is none). ``solve`` applies K_II^-1 (mixed:
-    the pressure unknowns, massless, are eliminated exactly by it); ARPACK's shift-invert
-    mode about 0 needs only that and M."""
+    the first frequency above it (None if there is none). ``solve`` applies K_II^-1 to a
+    vector (mixed: the pressure unknowns, massless, are eliminated exactly by it); ARPACK's
+    shift-invert mode about 0 needs only that and M. ``solve_block``: the same for a block
+    of right-hand sides (default ``solve``), for the kept modes' pressures."""
     idx = np.flatnonzero(displacement)
     n_all, n_disp = len(displacement), len(idx)
     M_uu = sp.csr_matrix(M_II)[idx][:, idx].tocsc()
@@ -113,7 +115,7 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
     rhs = np.zeros((n_all, int(keep.sum())))
     rhs[idx] = M_uu @ vectors[:, keep]
     # [phi; p(phi)] = omega^2 K_II^-1 M phi
-    shapes = solve(rhs) * values[keep]
+    shapes = (solve if solve_block is None else solve_block)(rhs) * values[keep]
     dropped = float(freqs[~keep][0]) if np.any(~keep) else None
     return shapes, freqs[keep], dropped
 
@@ -134,19 +136,17 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
         raise InputError(f"the reduction's cutoff must be > 0 Hz, got {cutoff_hz}")
     if rayleigh is not None:
         _check_rayleigh(M, D, K, displacement, *rayleigh)
-    from reduced_model.dynamics.factor_solve import solve_many  # Numba: when one is computed
+    from reduced_model.dynamics.factor_solve import Factor  # Numba: when one is computed
     n = K.shape[0]
     boundary = np.asarray(boundary)
     interior = np.setdiff1d(np.arange(n), boundary)
     K = sp.csr_matrix(K)
     K_II = K[interior][:, interior].tocsc()
     K_IR = K[interior][:, boundary]
-    lu = spla.splu(K_II)
-    psi = solve_many(lu, K_IR.toarray())
-    np.negative(psi, out=psi)
+    lu, factor, psi = _constraint_modes(K_II, K_IR.toarray(), Factor)
     phi, freqs, dropped = _fixed_interface_modes(
         sp.csr_matrix(M)[interior][:, interior], np.asarray(displacement)[interior],
-        cutoff_hz, lu.solve)
+        cutoff_hz, lu.solve, factor.solve)
     disp_rows = np.asarray(displacement)[interior]
     if phi.shape[1]:
         phi /= np.abs(phi[disp_rows]).max(axis=0)
@@ -179,6 +179,63 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=Kr,
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
+
+
+#: Largest componentwise backward error (Oettli & Prager 1964) of the constraint modes
+#: through the pivot-free factorization before the pivoted one is used instead. A stable
+#: solve gives a few eps (1e-15 on the velum at nu 0-0.49, E 100 Pa-1 GPa; 5e-10 at
+#: nu = 0.4999999, measured); a pivot's growth shows as far more.
+PIVOT_FREE_BACKWARD_ERROR = 1e-8
+
+
+def _constraint_modes(K_II, K_IR: np.ndarray, factor_of):
+    """(SuperLU's factorization of K_II, the same as ``factor_of(lu)``
+    (reduced_model.dynamics.factor_solve.Factor), Psi = -K_II^-1 K_IR).
+
+    K_II is symmetric quasi-definite (the displacements' block positive definite, the
+    pressures' negative definite), and every symmetric ordering of such a matrix factors
+    without pivoting (Vanderbei 1995, SIAM J. Optim. 5:100). So it is factored in SuperLU's
+    symmetric mode: minimum degree on A^T + A, the diagonal as pivot. Threshold pivoting
+    with COLAMD, SuperLU's default, mixes the displacements' and the pressures' rows, 16
+    orders apart in scale: its solves carry a componentwise backward error of 2e-5 on the
+    baseline velum (1e-3 at E = 1 GPa) and a relative error of 1e-8 (7e-7), which moves
+    with the order the matrix's entries come in; the symmetric factors give 1e-15, with
+    20 % less fill (measured; tests/test_reduction.py). The factors are checked on a combination of
+    Psi's columns (:data:`PIVOT_FREE_BACKWARD_ERROR`: a pivot's growth spoils every generic
+    one); where the check fails (a tiny pivot's growth), or SuperLU finds the matrix
+    singular this way, SuperLU's pivoted factorization is used instead. (A zero diagonal
+    SuperLU pivots off itself.)"""
+    try:
+        lu = spla.splu(K_II, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+    except RuntimeError:  # singular without pivoting
+        lu = None
+    if lu is not None:
+        factor = factor_of(lu)
+        psi = factor.solve(K_IR)
+        np.negative(psi, out=psi)
+        # a probe with no structure of the mesh's (0.7 rad: no period in the numbering)
+        probe = np.cos(np.arange(K_IR.shape[1]) * 0.7)
+        if backward_error(K_II, psi @ probe, -(K_IR @ probe)) <= PIVOT_FREE_BACKWARD_ERROR:
+            return lu, factor, psi
+    lu = spla.splu(K_II)
+    factor = factor_of(lu)
+    psi = factor.solve(K_IR)
+    np.negative(psi, out=psi)
+    return lu, factor, psi
+
+
+def backward_error(A, x: np.ndarray, b: np.ndarray) -> float:
+    """Componentwise backward error max_i |A x - b|_i / (|A| |x| + |b|)_i of x as the
+    solution of A x = b (Oettli & Prager 1964, Numer. Math. 6:405; Higham, Accuracy and
+    Stability of Numerical Algorithms, 2002, thm. 7.3): the smallest relative change of the
+    entries of A and b that makes x exact. A row where both sides vanish counts 0."""
+    A = sp.csr_matrix(A)
+    residual = np.abs(A @ x - b)
+    scale = abs(A) @ np.abs(x) + np.abs(b)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(scale > 0, residual / scale, np.where(residual > 0, np.inf, 0.0))
+    return float(ratio.max(initial=0.0))
 
 
 def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,

@@ -107,15 +107,21 @@ def _blas_signature() -> str:
         if lib.get("user_api") == "blas"))
 
 
+#: The sources a reduction's answer comes from: the reduction and its block solves (found by
+#: path: importing factor_solve would import Numba).
+REDUCTION_SOURCES = tuple(str(Path(reduction.__file__).with_name(name))
+                          for name in ("reduction.py", "factor_solve.py"))
+
+
 @functools.lru_cache(maxsize=4)
 def _code(path: str) -> bytes:
-    """The reduction module's source (read once a process)."""
+    """A source file of the reduction's (read once a process)."""
     return Path(path).read_bytes()
 
 
 def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float, rayleigh=None) -> str:
-    """SHA-256 (hex) of a reduction's inputs (``rayleigh``: craig_bampton's), the reduction
-    module's source, the versions of numpy and scipy and the BLAS in use
+    """SHA-256 (hex) of a reduction's inputs (``rayleigh``: craig_bampton's), the reduction's
+    sources (:data:`REDUCTION_SOURCES`), the versions of numpy and scipy and the BLAS in use
     (:func:`_blas_signature`)."""
     digest = hashlib.sha256()
 
@@ -129,7 +135,8 @@ def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float, rayleigh=No
                   f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES} "
                   f"rayleigh {None if rayleigh is None else tuple(map(float, rayleigh))!r}"
                   .encode())
-    digest.update(_code(reduction.__file__))
+    for source in REDUCTION_SOURCES:
+        digest.update(_code(source))
     for matrix in (M, D, K):
         matrix = sp.csr_matrix(matrix)
         matrix.sort_indices()

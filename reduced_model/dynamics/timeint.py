@@ -208,8 +208,12 @@ def dense_inverse(matrix: np.ndarray) -> np.ndarray:
     if info == 0:
         inverse, info = lapack.dpotri(factor, lower=True)
         if info == 0:
-            lower = np.tril(inverse)
-            return lower + np.tril(inverse, -1).T
+            # dpotri fills the lower triangle only: mirror it (the diagonal doubled and
+            # halved, exactly)
+            inverse = np.tril(inverse)
+            inverse += inverse.T
+            inverse[np.diag_indices_from(inverse)] *= 0.5
+            return inverse
     return np.linalg.inv(matrix)
 
 
