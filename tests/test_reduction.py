@@ -7,8 +7,8 @@ import scipy.sparse as sp
 
 from reduced_model.io.case import CaseError, load_case
 from reduced_model.dynamics.coupling import CoupledModel, Drive
-from reduced_model.dynamics.reduction import (ReductionError, _constraint_modes,
-                                              backward_error, craig_bampton)
+from reduced_model.dynamics.reduction import ReductionError, craig_bampton
+from reduced_model.fem.factorization import backward_error, factor_quasi_definite
 from reduced_model.runner import build_geometry, build_parameters, run_case
 
 CASES = "cases/paper"
@@ -35,6 +35,29 @@ def test_fixed_interface_modes_of_a_chain_are_the_fixed_fixed_chain():
     assert len(j) >= 3
     assert np.allclose(system.mode_frequencies_hz, exact, rtol=1e-9)
     assert system.first_dropped_hz > cutoff
+
+
+def test_a_cutoff_below_the_lowest_mode_computes_that_mode_alone(monkeypatch):
+    # the fixed-fixed chain's lowest mode, 2 sin(pi / (2 n)) / (2 pi) Hz (Meirovitch, sec.
+    # 4.5), is the first one left out; a stiff velum's reduction needs no other
+    from reduced_model.dynamics import reduction
+
+    asked = []
+    eigsh = reduction.spla.eigsh
+    monkeypatch.setattr(reduction.spla, "eigsh",
+                        lambda *a, **k: asked.append(k["k"]) or eigsh(*a, **k))
+    n = 40
+    M, K = chain(n)
+    lowest_hz = 2 * np.sin(np.pi / (2 * n)) / (2 * np.pi)
+    system = craig_bampton(M, 0 * M, K, np.array([n - 1]), np.ones(n, bool), 0.5 * lowest_hz)
+    assert asked == [1] and len(system.mode_frequencies_hz) == 0
+    assert system.first_dropped_hz == pytest.approx(lowest_hz, rel=1e-9)
+    asked.clear()
+    # below the cutoff: then a batch from Weyl's law, (cutoff / f1)^2 WEYL_FACTOR + WEYL_SPARE
+    # (the chain is 1D, its count grows as f, so one batch holds them: a regression lock)
+    system = craig_bampton(M, 0 * M, K, np.array([n - 1]), np.ones(n, bool), 2.5 * lowest_hz)
+    assert asked == [1, int(np.ceil(2.5**2 * reduction.WEYL_FACTOR)) + reduction.WEYL_SPARE]
+    assert len(system.mode_frequencies_hz) == 2  # sin(j x) < 2.5 sin(x) for j = 1, 2 only
 
 
 def test_reduced_chain_frequencies_are_upper_bounds_that_converge_with_the_cutoff():
@@ -119,21 +142,36 @@ def _interior(velum):
 def test_the_velums_constraint_modes_are_exact_to_round_off(velum):
     """K_II is symmetric quasi-definite and factored without pivoting: the constraint modes
     carry a componentwise backward error of a few eps, and a step of iterative refinement
-    leaves them where they are (SuperLU's pivoted factors leave 1e-5 and move by 1e-8)."""
+    leaves them where they are (SuperLU's pivoted factors leave 2e-5 and move by 1e-8)."""
     from reduced_model.dynamics.factor_solve import Factor
 
     K_II, K_IR = _interior(velum)
-    lu, factor, psi = _constraint_modes(K_II, K_IR, Factor)
+    lu = factor_quasi_definite(K_II)
     np.testing.assert_array_equal(lu.perm_r, lu.perm_c)  # a symmetric ordering, no pivot
+    factor = Factor(lu)
+    psi = -factor.solve(K_IR)
     # 1e-13: a few hundred eps (measured 5e-15)
     assert backward_error(K_II, psi, -K_IR) <= 1e-13
     refined = psi - factor.solve(K_II @ psi + K_IR)
-    displacement = np.asarray(velum.solid.matrices(1000.0, 0.1)[3])[
-        np.setdiff1d(np.arange(K_II.shape[0] + K_IR.shape[1]),
-                     velum.solid.face_operators().R)]
+    interior = np.setdiff1d(np.arange(K_II.shape[0] + K_IR.shape[1]),
+                            velum.solid.face_operators().R)
+    displacement = np.asarray(velum.solid.matrices(1000.0, 0.1)[3])[interior]
     for rows in (displacement, ~displacement):  # displacements and pressures, apart
         change = np.abs(refined[rows] - psi[rows]).max() / np.abs(psi[rows]).max()
         assert change <= 1e-12  # measured 1e-15
+
+
+def test_the_static_response_is_linear_in_its_load_to_round_off(velum):
+    """The full body's static solve (the one-way response check's) through the same
+    factorization: s times a load gives s times the displacement, to round-off (the pivoted
+    factors' solves move by 1e-8 with the load's rounding)."""
+    load = velum.solid.face_load.assemble_pressure(
+        np.cos(np.arange(velum.solid.face_load.n) * 0.7))
+    once = velum.static_response(load)
+    for scale in (0.8, 1.1, 3.0):
+        # 1e-13: the rounding of a solve through pivot-free factors (measured 1e-16)
+        np.testing.assert_allclose(velum.static_response(scale * load), scale * once,
+                                   rtol=0, atol=1e-13 * np.abs(scale * once).max())
 
 
 @pytest.mark.parametrize("matrix, pivoted", [
@@ -142,21 +180,19 @@ def test_the_velums_constraint_modes_are_exact_to_round_off(velum):
     # a zero diagonal: SuperLU takes an off-diagonal pivot itself, and the check passes
     ([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 5.0]], False),
 ])
-def test_constraint_modes_of_matrices_that_are_not_quasi_definite(monkeypatch, matrix,
-                                                                   pivoted):
-    from reduced_model.dynamics import reduction
-    from reduced_model.dynamics.factor_solve import Factor
+def test_matrices_that_are_not_quasi_definite_are_still_solved(monkeypatch, matrix, pivoted):
+    from reduced_model.fem import factorization
 
     calls = []
-    splu = reduction.spla.splu
-    monkeypatch.setattr(reduction.spla, "splu",
+    splu = factorization.spla.splu
+    monkeypatch.setattr(factorization.spla, "splu",
                         lambda *a, **k: calls.append(k) or splu(*a, **k))
     A = sp.csc_matrix(np.array(matrix))
     rhs = np.arange(1.0, 2 * A.shape[0] + 1).reshape(A.shape[0], 2)
-    _, _, psi = _constraint_modes(A, rhs, Factor)
+    lu = factor_quasi_definite(A)
     # the second factorization: SuperLU's default, threshold pivoting
     assert (len(calls) == 2 and calls[1] == {}) == pivoted
-    np.testing.assert_allclose(-psi, np.linalg.solve(A.toarray(), rhs), rtol=1e-14,
+    np.testing.assert_allclose(lu.solve(rhs), np.linalg.solve(A.toarray(), rhs), rtol=1e-14,
                                atol=1e-14)
 
 

@@ -26,6 +26,7 @@ import scipy.sparse.linalg as spla
 from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import Clamped
+from reduced_model.fem.factorization import factor_quasi_definite
 from reduced_model.flow import ChannelFlow, FlowSettings
 from reduced_model.dynamics import compiled_step
 from reduced_model.dynamics.fluid_load import CLOSED_GAP_M, FaceFlowLoad, SeparationCut
@@ -329,7 +330,7 @@ class CoupledModel:
     @cached_property
     def _static_factor(self):
         T = self.solid.T
-        return T, spla.splu((T.T @ self.body.stiffness_matrix @ T).tocsc())
+        return T, factor_quasi_definite(self.solid.restricted(self.body.stiffness_matrix))
 
     def face_gaps(self, dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Gap and wall slope at each face vertex of the state ``dofs``."""

@@ -28,13 +28,19 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from reduced_model.errors import InputError
+from reduced_model.fem.factorization import factor_quasi_definite
 
 #: Reductions a case may ask for (``solver.reduction``).
 REDUCTIONS = ("craig_bampton", "none")
 
-#: Fixed-interface modes computed in one go before the cutoff is checked; more are asked for
-#: while the highest found is still below the cutoff.
-MODE_BATCH = 16
+#: How many fixed-interface modes are asked for after the lowest, f1, where it lies below the
+#: cutoff: WEYL_FACTOR (cutoff / f1)^2 + WEYL_SPARE. By Weyl's law a 2D body's count of modes
+#: below f grows as f^2 (Courant & Hilbert, Methods of Mathematical Physics I, 1953,
+#: ch. VI.4); the factor leaves room for the shape's share of it (the baseline velum keeps 11
+#: where (cutoff / f1)^2 is 6.8). The batch decides the work only: more are asked for while
+#: the highest found is still below the cutoff.
+WEYL_FACTOR = 2.0
+WEYL_SPARE = 4
 #: Most fixed-interface modes a reduction may keep: past it the reduced model is no longer
 #: small (the baseline keeps 11 at its 300 Hz cutoff) and ARPACK's cost grows as their square.
 MAX_MODES = 200
@@ -94,14 +100,19 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
     def never(_x):  # mode 3 of ARPACK applies OPinv and M only
         raise RuntimeError("shift-invert eigsh applied K itself")
 
-    count = min(MODE_BATCH, n_disp - 2)
-    while True:
+    def lowest(count):
         values, vectors = spla.eigsh(
             spla.LinearOperator((n_disp, n_disp), matvec=never, dtype=float), k=count,
             M=M_uu, sigma=0.0, which="LM", v0=np.ones(n_disp),
             OPinv=spla.LinearOperator((n_disp, n_disp), matvec=inverse, dtype=float))
         order = np.argsort(values)
-        values, vectors = values[order], vectors[:, order]
+        return values[order], vectors[:, order]
+
+    # the lowest mode alone first: a stiff velum keeps none, and that needs no more
+    count = 1
+    values, vectors = lowest(count)
+    first_hz = float(np.sqrt(abs(values[0])) / (2 * np.pi))
+    while True:
         freqs = np.sqrt(np.abs(values)) / (2 * np.pi)
         if freqs[-1] > cutoff_hz or count >= n_disp - 2:
             break
@@ -110,7 +121,12 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
                 f"a cutoff of {cutoff_hz:g} Hz keeps more than {MAX_MODES} fixed-interface "
                 f"modes (the {count}th is at {freqs[-1]:.4g} Hz); allowed: up to "
                 f"{freqs[-1]:.4g} Hz, or no reduction (solver.reduction: none)")
-        count = min(2 * count, n_disp - 2, MAX_MODES)
+        if count == 1:
+            count = int(np.ceil(WEYL_FACTOR * (cutoff_hz / first_hz) ** 2)) + WEYL_SPARE
+        else:
+            count *= 2
+        count = min(count, n_disp - 2, MAX_MODES)
+        values, vectors = lowest(count)
     keep = freqs <= cutoff_hz
     rhs = np.zeros((n_all, int(keep.sum())))
     rhs[idx] = M_uu @ vectors[:, keep]
@@ -143,7 +159,11 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     K = sp.csr_matrix(K)
     K_II = K[interior][:, interior].tocsc()
     K_IR = K[interior][:, boundary]
-    lu, factor, psi = _constraint_modes(K_II, K_IR.toarray(), Factor)
+    # quasi-definite: factored without pivoting (reduced_model.fem.factorization)
+    lu = factor_quasi_definite(K_II)
+    factor = Factor(lu)
+    psi = factor.solve(K_IR.toarray())
+    np.negative(psi, out=psi)
     phi, freqs, dropped = _fixed_interface_modes(
         sp.csr_matrix(M)[interior][:, interior], np.asarray(displacement)[interior],
         cutoff_hz, lu.solve, factor.solve)
@@ -179,63 +199,6 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=Kr,
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
-
-
-#: Largest componentwise backward error (Oettli & Prager 1964) of the constraint modes
-#: through the pivot-free factorization before the pivoted one is used instead. A stable
-#: solve gives a few eps (1e-15 on the velum at nu 0-0.49, E 100 Pa-1 GPa; 5e-10 at
-#: nu = 0.4999999, measured); a pivot's growth shows as far more.
-PIVOT_FREE_BACKWARD_ERROR = 1e-8
-
-
-def _constraint_modes(K_II, K_IR: np.ndarray, factor_of):
-    """(SuperLU's factorization of K_II, the same as ``factor_of(lu)``
-    (reduced_model.dynamics.factor_solve.Factor), Psi = -K_II^-1 K_IR).
-
-    K_II is symmetric quasi-definite (the displacements' block positive definite, the
-    pressures' negative definite), and every symmetric ordering of such a matrix factors
-    without pivoting (Vanderbei 1995, SIAM J. Optim. 5:100). So it is factored in SuperLU's
-    symmetric mode: minimum degree on A^T + A, the diagonal as pivot. Threshold pivoting
-    with COLAMD, SuperLU's default, mixes the displacements' and the pressures' rows, 16
-    orders apart in scale: its solves carry a componentwise backward error of 2e-5 on the
-    baseline velum (1e-3 at E = 1 GPa) and a relative error of 1e-8 (7e-7), which moves
-    with the order the matrix's entries come in; the symmetric factors give 1e-15, with
-    20 % less fill (measured; tests/test_reduction.py). The factors are checked on a combination of
-    Psi's columns (:data:`PIVOT_FREE_BACKWARD_ERROR`: a pivot's growth spoils every generic
-    one); where the check fails (a tiny pivot's growth), or SuperLU finds the matrix
-    singular this way, SuperLU's pivoted factorization is used instead. (A zero diagonal
-    SuperLU pivots off itself.)"""
-    try:
-        lu = spla.splu(K_II, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                       options={"SymmetricMode": True})
-    except RuntimeError:  # singular without pivoting
-        lu = None
-    if lu is not None:
-        factor = factor_of(lu)
-        psi = factor.solve(K_IR)
-        np.negative(psi, out=psi)
-        # a probe with no structure of the mesh's (0.7 rad: no period in the numbering)
-        probe = np.cos(np.arange(K_IR.shape[1]) * 0.7)
-        if backward_error(K_II, psi @ probe, -(K_IR @ probe)) <= PIVOT_FREE_BACKWARD_ERROR:
-            return lu, factor, psi
-    lu = spla.splu(K_II)
-    factor = factor_of(lu)
-    psi = factor.solve(K_IR)
-    np.negative(psi, out=psi)
-    return lu, factor, psi
-
-
-def backward_error(A, x: np.ndarray, b: np.ndarray) -> float:
-    """Componentwise backward error max_i |A x - b|_i / (|A| |x| + |b|)_i of x as the
-    solution of A x = b (Oettli & Prager 1964, Numer. Math. 6:405; Higham, Accuracy and
-    Stability of Numerical Algorithms, 2002, thm. 7.3): the smallest relative change of the
-    entries of A and b that makes x exact. A row where both sides vanish counts 0."""
-    A = sp.csr_matrix(A)
-    residual = np.abs(A @ x - b)
-    scale = abs(A) @ np.abs(x) + np.abs(b)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ratio = np.where(scale > 0, residual / scale, np.where(residual > 0, np.inf, 0.0))
-    return float(ratio.max(initial=0.0))
 
 
 def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,

@@ -107,10 +107,10 @@ def _blas_signature() -> str:
         if lib.get("user_api") == "blas"))
 
 
-#: The sources a reduction's answer comes from: the reduction and its block solves (found by
-#: path: importing factor_solve would import Numba).
-REDUCTION_SOURCES = tuple(str(Path(reduction.__file__).with_name(name))
-                          for name in ("reduction.py", "factor_solve.py"))
+#: The sources a reduction's answer comes from: the reduction, its factorization and its
+#: block solves (found by path: importing factor_solve would import Numba).
+REDUCTION_SOURCES = tuple(str(Path(reduction.__file__).parents[1] / name) for name in (
+    "dynamics/reduction.py", "dynamics/factor_solve.py", "fem/factorization.py"))
 
 
 @functools.lru_cache(maxsize=4)
@@ -132,7 +132,8 @@ def reduction_key(M, D, K, boundary, displacement, cutoff_hz: float, rayleigh=No
 
     digest.update(f"format {FORMAT} numpy {np.__version__} scipy {scipy.__version__} "
                   f"blas {_blas_signature()} cutoff {float(cutoff_hz)!r} "
-                  f"batch {reduction.MODE_BATCH} max {reduction.MAX_MODES} "
+                  f"batch {reduction.WEYL_FACTOR!r} {reduction.WEYL_SPARE} "
+                  f"max {reduction.MAX_MODES} "
                   f"rayleigh {None if rayleigh is None else tuple(map(float, rayleigh))!r}"
                   .encode())
     for source in REDUCTION_SOURCES:

@@ -27,6 +27,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from reduced_model.fem.factorization import factor_quasi_definite
+
 
 @dataclass
 class ContactPoints:
@@ -148,12 +150,10 @@ class _Level:
     S = W[R]) once :meth:`condense` has been called."""
 
     def __init__(self, matrix, load_dofs, stats, symmetric=False):
-        # a symmetric quasi-definite matrix (SPD displacement block, negative definite
-        # pressure Schur complement) factorizes stably with diagonal pivots in any symmetric
-        # order (Vanderbei 1995, SIAM J. Optim. 5:100)
-        self.lu = spla.splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                            options=dict(SymmetricMode=True)) if symmetric else \
-            spla.splu(matrix.tocsc())
+        # ``symmetric``: a symmetric quasi-definite matrix (SPD displacement block, negative
+        # definite pressure Schur complement), factored without pivoting
+        # (reduced_model.fem.factorization)
+        self.lu = factor_quasi_definite(matrix) if symmetric else spla.splu(matrix.tocsc())
         self.n = matrix.shape[0]
         self.R = load_dofs
         self.stats = stats
