@@ -146,9 +146,11 @@ class VelumOperator:
 
     @cached_property
     def _selection(self) -> bool:
-        T = self.T.tocsc()
-        return bool(np.all(np.diff(T.indptr) == 1) and np.all(T.data == 1.0)
-                    and len(np.unique(T.indices)) == T.shape[1])
+        try:
+            self._kept
+        except ValueError:
+            return False
+        return True
 
     def internal_force(self, z: np.ndarray) -> np.ndarray:
         """T^T f_int(T z) on the reduced unknowns (the neo-Hookean body's internal force)."""
@@ -163,7 +165,7 @@ class VelumOperator:
     def _kept(self) -> np.ndarray:
         """The full unknowns the reduced ones are, in order (T is a selection matrix)."""
         T = self.T.tocsc()
-        if not (np.all(np.diff(T.indptr) == 1) and np.allclose(T.data, 1.0)):
+        if not (np.all(np.diff(T.indptr) == 1) and np.all(T.data == 1.0)):
             raise ValueError("the velum's constraints are not a selection of unknowns")
         return T.indices[T.indptr[:-1]].astype(np.int64)
 

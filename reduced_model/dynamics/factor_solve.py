@@ -3,9 +3,9 @@
 scipy's ``SuperLU.solve`` takes a block of right-hand sides through SuperLU's own triangular
 solves. The same substitutions run faster done here, column by column of the factors, each
 nonzero one update of a whole row of the block: about three times on the velum's constraint
-modes (-K_II^-1 K_IR, the 264 unknowns of the face, a block as wide as the reduced model) and
-six on the blocks of 16 of the interior's modes (reduced_model.dynamics.lanczos);
-``benchmarks/step_floor.py`` prints both. The factorization itself stays SuperLU's
+modes (-K_II^-1 K_IR, the 264 unknowns of the face, a block as wide as the reduced model;
+``benchmarks/step_floor.py`` prints both) and on the kept modes' pressures (a column each). A
+single right-hand side is faster through SuperLU itself. The factorization itself stays SuperLU's
 (scipy.sparse.linalg.splu), and so do its permutations: with Pr A Pc = L U (scipy's
 convention), A x = b is L U w = Pr b, x = Pc w.
 

@@ -81,13 +81,12 @@ class ReducedSystem:
 
 
 def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
-                           solve, solve_block=None
-                           ) -> tuple[np.ndarray, np.ndarray, float | None]:
+                           solve, solve_block) -> tuple[np.ndarray, np.ndarray, float | None]:
     """Lowest modes of K_II phi = omega^2 M_II phi below ``cutoff_hz``, their frequencies and
     the first frequency above it (None if there is none). ``solve`` applies K_II^-1 to a
     vector (mixed: the pressure unknowns, massless, are eliminated exactly by it); ARPACK's
     shift-invert mode about 0 needs only that and M. ``solve_block``: the same for a block
-    of right-hand sides (default ``solve``), for the kept modes' pressures."""
+    of right-hand sides, for the kept modes' pressures."""
     idx = np.flatnonzero(displacement)
     n_all, n_disp = len(displacement), len(idx)
     M_uu = sp.csr_matrix(M_II)[idx][:, idx].tocsc()
@@ -131,7 +130,7 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
     rhs = np.zeros((n_all, int(keep.sum())))
     rhs[idx] = M_uu @ vectors[:, keep]
     # [phi; p(phi)] = omega^2 K_II^-1 M phi
-    shapes = (solve if solve_block is None else solve_block)(rhs) * values[keep]
+    shapes = solve_block(rhs) * values[keep]
     dropped = float(freqs[~keep][0]) if np.any(~keep) else None
     return shapes, freqs[keep], dropped
 
