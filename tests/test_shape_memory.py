@@ -176,3 +176,111 @@ def test_a_sweep_worker_takes_one_blas_thread_unless_the_user_set_them():
            if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
     assert set(_threads_after_limit(env)) == {1}
     assert set(_threads_after_limit({**env, "OPENBLAS_NUM_THREADS": "2"})) == {2}
+
+
+def test_a_translates_edge_operators_are_its_shapes_with_the_points_moved():
+    """A body's edge quadrature is made once per shape: a translate gets the same matrices,
+    normals and weights, its points moved, and all of it equals the operators made on its own
+    mesh (FacetBasis there) to round-off; the shared arrays are read-only."""
+    from skfem import FacetBasis
+
+    from reduced_model.fem.edge_load import EdgeLoad
+
+    shift = np.array([0.0, 3.7e-3])
+    edges = list(range(3, 12))
+    body_module.forget_shapes()
+    here = ElasticBody(OUTLINE, 1e4, 0.495, 1e-3).edge_load(edges)
+    body = ElasticBody(OUTLINE + shift, 2e4, 0.45, 1e-3)
+    there = body.edge_load(edges)
+    assert there.interpolation_matrix is here.interpolation_matrix
+    assert there.normals is here.normals and there.weights is here.weights
+    # 1e-15 m: the round-off of coordinates of order 1e-2 m
+    np.testing.assert_allclose(there.points, here.points + shift[:, None], rtol=0, atol=1e-15)
+    own = EdgeLoad(FacetBasis(body.mesh, body_module.DISPLACEMENT_ELEMENT,
+                              facets=body.edge_facets(edges), intorder=body.intorder),
+                   body.n_dofs)
+    np.testing.assert_allclose(there.points, own.points, rtol=0, atol=1e-15)
+    # 1e-12: the Jacobians of triangles from coordinates translated or not (round-off)
+    for name in ("normals", "weights", "tangents"):
+        np.testing.assert_allclose(getattr(there, name), getattr(own, name), rtol=1e-12,
+                                   atol=1e-12 * np.abs(getattr(own, name)).max(), err_msg=name)
+    for name in ("interpolation_matrix", "tangential_derivative_matrix", "assembly_matrix"):
+        want = getattr(own, name)
+        assert abs(getattr(there, name) - want).max() <= 1e-12 * abs(want).max(), name
+    with pytest.raises(ValueError):
+        there.points[0, 0] = 0.0
+    with pytest.raises(ValueError):
+        there.normals[0, 0] = 0.0
+
+
+def test_a_translates_edge_vertices_are_found_as_on_its_own_mesh():
+    """edge_nodes from the shape's memory against the vertices found on the body's own mesh
+    (sorted by their distance from each edge's start, the shared ones once): the same
+    vertices in the same order, the same normals bit for bit."""
+    shift = np.array([0.0, 3.7e-3])
+    edges = list(range(3, 12))
+    body_module.forget_shapes()
+    ElasticBody(OUTLINE, 1e4, 0.495, 1e-3).edge_nodes(edges)
+    body = ElasticBody(OUTLINE + shift, 1e4, 0.495, 1e-3)
+    vertices, normals = body.edge_nodes(edges)
+    order, want = [], []
+    for k, e in enumerate(edges):
+        facets = body.mesh.facets[:, body.mesh.boundaries[mesh_module.edge_boundary_name(e)]]
+        verts = np.unique(facets)
+        verts = verts[np.argsort(np.linalg.norm(body.mesh.p[:, verts].T - body.edge_starts[e],
+                                                axis=1))]
+        if k:
+            verts = verts[1:]
+            want[-1] = want[-1] + body.edge_normals[e]
+        order.extend(verts.tolist())
+        want.extend([body.edge_normals[e].copy() for _ in verts])
+    want = np.array(want)
+    np.testing.assert_array_equal(vertices, order)
+    np.testing.assert_array_equal(normals, want / np.linalg.norm(want, axis=1, keepdims=True))
+
+
+def test_the_unknowns_are_numbered_as_the_bases_number_them():
+    """The body's numbering (scikit-fem's Dofs) is that of its bases, built when asked for."""
+    body = ElasticBody(OUTLINE, 1e4, 0.495, 1e-3)
+    assert "displacement_basis" not in body.__dict__
+    ub, pb = body.displacement_basis, body.pressure_basis
+    assert (body.n_u, body.n_p) == (ub.N, pb.N)
+    np.testing.assert_array_equal(body.displacement_dofs.nodal_dofs, ub.nodal_dofs)
+    np.testing.assert_array_equal(body.displacement_dofs.facet_dofs, ub.facet_dofs)
+    np.testing.assert_array_equal(body.pressure_dofs.nodal_dofs, pb.nodal_dofs)
+
+
+def test_a_clamped_site_is_what_a_zero_displacement_makes():
+    """The clamp's shortcut (no least squares, no SVD) against the general path of a
+    prescribed zero displacement at the same sites: the same space entry for entry."""
+    from reduced_model.fem import Clamped
+    from reduced_model.fem.boundary import Displacement, build_constraints
+
+    site_dofs = np.arange(12).reshape(6, 2)
+    site_points = np.column_stack([np.arange(6.0), np.zeros(6)])
+    normal = np.array([0.0, -1.0])
+
+    def space(condition):
+        return build_constraints(site_dofs, site_points,
+                                 {1: [(condition, normal)], 4: [(condition, normal)] * 2}, 12)
+
+    clamped, zero = space(Clamped()), space(Displacement(0.0, 0.0))
+    assert (clamped.T != zero.T).nnz == 0 and clamped.T.shape == (12, 8)
+    np.testing.assert_array_equal(clamped.prescribed, zero.prescribed)
+    np.testing.assert_array_equal(clamped.rows, zero.rows)
+    np.testing.assert_array_equal(clamped.row_points, zero.row_points)
+
+
+def test_a_checked_outline_is_checked_again_once_changed():
+    """validate_outline keeps the outlines it passed, by their bytes: an outline changed
+    after it passed, and one that failed, are checked (and fail) every time."""
+    from reduced_model.errors import InputError
+    from reduced_model.fem.geometry import validate_outline
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert validate_outline(square) is square
+    assert validate_outline(square) is square
+    square[[1, 2]] = square[[2, 1]]  # now a bow tie
+    for _ in range(2):
+        with pytest.raises(InputError, match="self-intersecting"):
+            validate_outline(square)

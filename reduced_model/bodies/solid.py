@@ -109,7 +109,7 @@ class VelumOperator:
                                     [len(self.body.edge_facets(e)) for _, e in side_edges])
         vertices, _ = self.body.edge_nodes(geometry.airway_edges)
         self.face_points = self.body.mesh.p[:, vertices].T
-        self.face_dofs = self.body.displacement_basis.nodal_dofs[:, vertices].T  # (K, 2)
+        self.face_dofs = self.body.displacement_dofs.nodal_dofs[:, vertices].T  # (K, 2)
         held = np.asarray(self.constraints.T.getnnz(axis=1) == 0)
         #: Face vertices on the attachment cannot move; the others may touch the wall.
         self.free_face = ~(held[self.face_dofs[:, 0]] | held[self.face_dofs[:, 1]])

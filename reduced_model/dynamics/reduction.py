@@ -99,10 +99,14 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
     def never(_x):  # mode 3 of ARPACK applies OPinv and M only
         raise RuntimeError("shift-invert eigsh applied K itself")
 
+    # M as a plain product: ARPACK asks for about three a solve, and a sparse matrix's
+    # operator wrapper would take each through five more layers (the same product)
+    mass = spla.LinearOperator((n_disp, n_disp), matvec=M_uu.__matmul__, dtype=float)
+
     def lowest(count):
         values, vectors = spla.eigsh(
             spla.LinearOperator((n_disp, n_disp), matvec=never, dtype=float), k=count,
-            M=M_uu, sigma=0.0, which="LM", v0=np.ones(n_disp),
+            M=mass, sigma=0.0, which="LM", v0=np.ones(n_disp),
             OPinv=spla.LinearOperator((n_disp, n_disp), matvec=inverse, dtype=float))
         order = np.argsort(values)
         return values[order], vectors[:, order]

@@ -208,11 +208,11 @@ def dense_inverse(matrix: np.ndarray) -> np.ndarray:
     if info == 0:
         inverse, info = lapack.dpotri(factor, lower=True)
         if info == 0:
-            # dpotri fills the lower triangle only: mirror it (the diagonal doubled and
-            # halved, exactly)
+            # dpotri fills the lower triangle only: its strict part mirrored, copies exactly
+            # (from a triangle of its own: an update from the array's own transpose would
+            # first copy it whole)
             inverse = np.tril(inverse)
-            inverse += inverse.T
-            inverse[np.diag_indices_from(inverse)] *= 0.5
+            inverse += np.tril(inverse, -1).T
             return inverse
     return np.linalg.inv(matrix)
 

@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis,
                    asm)
+from skfem.assembly import Dofs
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
@@ -26,8 +27,8 @@ from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_c
                                         normalize_conditions)
 from reduced_model.fem.hyperelastic import MATERIALS, NeoHookeanOperators
 from reduced_model.fem.edge_load import EdgeLoad
-from reduced_model.fem.mesh import (PolygonShape, ShapeMemory, edge_boundary_name,
-                                    polygon_shape, shape_mesh)
+from reduced_model.fem.mesh import (SHAPE_MEMORY, PolygonShape, ShapeMemory,
+                                    edge_boundary_name, polygon_shape, shape_mesh)
 from reduced_model.fem.mesh import forget_shapes as forget_meshes
 from reduced_model.fem.probes import PointLocator
 from reduced_model.fem.solution import Solution
@@ -35,6 +36,10 @@ from reduced_model.fem.geometry import outward_normals, validate_holes, validate
 
 #: Quadrature order: exact for the P2 x P2 mass and the P2 x P1 divergence on straight triangles.
 INTORDER = 4
+
+#: Taylor-Hood: P2 displacements, P1 pressures.
+DISPLACEMENT_ELEMENT = ElementVector(ElementTriP2())
+PRESSURE_ELEMENT = ElementTriP1()
 
 #: |lambda| / mu below which the mixed form takes its nu -> 0 limit (see stiffness_matrix).
 LAMBDA_FLOOR = 1e-12
@@ -134,11 +139,32 @@ def _interleaved(blocks, rows: int = 2) -> sp.csr_matrix:
     return sp.csr_matrix((data, (i, j)), shape=(rows * first.shape[0], 2 * first.shape[1]))
 
 
+#: Each shape's edge sets' vertex runs (:meth:`ElasticBody.edge_nodes`) and quadrature
+#: operators (:meth:`ElasticBody.edge_load`), a few edge sets per shape.
+_EDGE_VERTICES = ShapeMemory(size=4 * SHAPE_MEMORY)
+_EDGE_LOADS = ShapeMemory(size=4 * SHAPE_MEMORY)
+
+
+def _edge_vertex_runs(shape: PolygonShape, edges: list[int]) -> list[np.ndarray]:
+    """The mesh vertices on each of the consecutive ``edges`` of ``shape``, from the edge's
+    start along it (by their distance from it), the vertex each shares with the edge
+    before it left out: topology only, the same for every translate."""
+    mesh = shape_mesh(shape)
+    starts = np.vstack([shape.outline, *shape.holes])
+    runs = []
+    for k, e in enumerate(edges):
+        verts = np.unique(mesh.facets[:, mesh.boundaries[edge_boundary_name(e)]])
+        verts = verts[np.argsort(np.linalg.norm(mesh.p[:, verts].T - starts[e], axis=1))]
+        runs.append(verts[1:] if k else verts)
+    return runs
+
+
 def forget_shapes() -> None:
     """Empty the memories of :func:`unit_operators` and of the meshes
     (:func:`reduced_model.fem.mesh.forget_shapes`): the next body is meshed and assembled
     anew, as in a new process (the answers are the same either way)."""
-    _UNIT_OPERATORS.clear()
+    for memory in (_UNIT_OPERATORS, _EDGE_VERTICES, _EDGE_LOADS):
+        memory.clear()
     forget_meshes()
 
 
@@ -202,11 +228,23 @@ class ElasticBody:
         self.next_edge = np.where(index == last, first, index + 1)
         self.shape = polygon_shape(self.outline, mesh_size, self.holes)
         self.mesh = shape_mesh(self.shape).translated(self.shape.origin)
-        self.displacement_basis = Basis(self.mesh, ElementVector(ElementTriP2()), intorder=INTORDER)
-        self.pressure_basis = Basis(self.mesh, ElementTriP1(), intorder=INTORDER)
-        self.n_u = self.displacement_basis.N
-        self.n_p = self.pressure_basis.N
+        #: the unknowns' numbering (scikit-fem's, the bases' own; topology only)
+        self.displacement_dofs = Dofs(self.mesh, DISPLACEMENT_ELEMENT)
+        self.pressure_dofs = Dofs(self.mesh, PRESSURE_ELEMENT)
+        self.n_u = self.displacement_dofs.N
+        self.n_p = self.pressure_dofs.N
         self.n_dofs = self.n_u + self.n_p
+
+    @cached_property
+    def displacement_basis(self) -> Basis:
+        """The P2 displacement basis on the mesh (built when first asked for: the reduced
+        velum's operators come from the shape's memory and need none)."""
+        return Basis(self.mesh, DISPLACEMENT_ELEMENT, intorder=INTORDER)
+
+    @cached_property
+    def pressure_basis(self) -> Basis:
+        """The P1 pressure basis on the mesh (built when first asked for)."""
+        return Basis(self.mesh, PRESSURE_ELEMENT, intorder=INTORDER)
 
     # -- operators -------------------------------------------------------------------------
     @cached_property
@@ -301,26 +339,30 @@ class ElasticBody:
         for a, b in zip(edges[:-1], edges[1:]):
             if b != self.next_edge[a]:
                 raise InputError(f"edge_nodes needs consecutive edges, got {edges}")
-        order, normals = [], []
-        for e in edges:
-            facets = self.mesh.facets[:, self.mesh.boundaries[edge_boundary_name(e)]]
-            start = self.edge_starts[e]
-            verts = np.unique(facets)
-            dist = np.linalg.norm(self.mesh.p[:, verts].T - start, axis=1)
-            verts = verts[np.argsort(dist)]
-            if order:
-                verts = verts[1:]
-                normals[-1] = normals[-1] + self.edge_normals[e]
-            order.extend(verts.tolist())
-            normals.extend([self.edge_normals[e].copy() for _ in verts])
-        normals = np.array(normals)
-        return np.array(order), normals / np.linalg.norm(normals, axis=1, keepdims=True)
+        runs = _EDGE_VERTICES.get(self.shape, lambda: _edge_vertex_runs(self.shape, edges),
+                                  part=np.asarray(edges, dtype=np.int64).tobytes())
+        counts = [len(run) for run in runs]
+        normals = np.repeat(self.edge_normals[edges], counts, axis=0)
+        ends = np.cumsum(counts)
+        for k in range(1, len(edges)):
+            # the vertex an edge shares with the one before it: both edges' normals
+            normals[ends[k - 1] - 1] = normals[ends[k - 1] - 1] + self.edge_normals[edges[k]]
+        return np.concatenate(runs), normals / np.linalg.norm(normals, axis=1, keepdims=True)
 
     def edge_load(self, edges) -> EdgeLoad:
-        """Quadrature operator for loads varying along outline edge(s) ``edges``."""
-        fb = FacetBasis(self.mesh, self.displacement_basis.elem, facets=self.edge_facets(edges),
-                        intorder=INTORDER)
-        return EdgeLoad(fb, self.n_dofs)
+        """Quadrature operator for loads varying along outline edge(s) ``edges``: made once
+        per process on the shape's mesh (a translate has the same operators, its points
+        moved)."""
+        edges = self._edge_list(edges)
+        facets = self.edge_facets(edges)
+
+        def make():
+            fb = FacetBasis(shape_mesh(self.shape), DISPLACEMENT_ELEMENT, facets=facets,
+                            intorder=INTORDER)
+            return EdgeLoad(fb, self.n_dofs).read_only()
+
+        load = _EDGE_LOADS.get(self.shape, make, part=np.asarray(edges, np.int64).tobytes())
+        return load.translated(self.shape.origin)
 
     def _edge_list(self, edges) -> list[int]:
         edges = [edges] if isinstance(edges, (int, np.integer)) else list(edges)
@@ -334,7 +376,7 @@ class ElasticBody:
     @cached_property
     def _sites(self) -> tuple[np.ndarray, np.ndarray]:
         """(dofs (n_sites, 2), points (n_sites, 2)) of displacement sites: vertices, midpoints."""
-        ub = self.displacement_basis
+        ub = self.displacement_dofs
         dofs = np.vstack([ub.nodal_dofs.T, ub.facet_dofs.T])
         mid = self.mesh.p[:, self.mesh.facets].mean(axis=1)
         return dofs, np.vstack([self.mesh.p.T, mid.T])

@@ -206,6 +206,8 @@ def build_constraints(site_dofs: np.ndarray, site_points: np.ndarray,
         rows_arr, values_arr = np.array(rows, dtype=float), np.array(values, dtype=float)
         all_rows.append(rows_arr)
         all_points.append(np.repeat([[x, y]], len(rows_arr), axis=0))
+        if all(isinstance(condition, Clamped) for condition, _ in site_conditions[s]):
+            continue  # rows (1, 0), (0, 1): no displacement prescribed, no direction free
         particular = np.linalg.lstsq(rows_arr, values_arr, rcond=None)[0]
         prescribed[dofs] = particular
         _, sing, vt = np.linalg.svd(rows_arr)

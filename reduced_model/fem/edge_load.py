@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import scipy.sparse as sp
 from skfem import FacetBasis
@@ -51,6 +53,23 @@ class EdgeLoad:
         self._tangential.sum_duplicates()
         self._tangential.eliminate_zeros()
         self._assemble = (self._interp.T @ sp.diags(np.tile(self.weights, 2))).tocsr()
+
+    def read_only(self) -> "EdgeLoad":
+        """This load with its arrays and matrices read-only (one shared by many bodies)."""
+        arrays = [self.facet_points, self.facet_weights, self.points, self.normals,
+                  self.weights, self.tangents]
+        for matrix in (self._interp, self._tangential, self._assemble):
+            arrays += [matrix.data, matrix.indices, matrix.indptr]
+        for array in arrays:
+            array.flags.writeable = False
+        return self
+
+    def translated(self, shift) -> "EdgeLoad":
+        """The same load on the body moved by ``shift`` (2,): only its points move."""
+        moved = copy.copy(self)
+        moved.points = self.points + np.asarray(shift, dtype=float)[:, None]
+        moved.points.flags.writeable = False
+        return moved
 
     @property
     def interpolation_matrix(self) -> sp.csr_matrix:

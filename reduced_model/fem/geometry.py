@@ -46,6 +46,9 @@ def validate_outline(outline, name: str = "outline") -> np.ndarray:
         pts = np.asarray(outline, dtype=float)
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name}: expected an (N, 2) array of numbers ({exc})") from None
+    key = (pts.shape, pts.tobytes()) if pts.ndim == 2 else None
+    if key in _VALID_OUTLINES:
+        return pts
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise InputError(f"{name}: expected shape (N, 2), got {pts.shape}")
     if len(pts) < 3:
@@ -76,7 +79,15 @@ def validate_outline(outline, name: str = "outline") -> np.ndarray:
         raise InputError(f"{name}: encloses no area (open or degenerate outline)")
     if area < 0:
         raise InputError(f"{name}: vertices are in clockwise order; give them counter-clockwise")
+    if len(_VALID_OUTLINES) >= 64:
+        _VALID_OUTLINES.clear()
+    _VALID_OUTLINES[key] = True
     return pts
+
+
+#: The outlines :func:`validate_outline` passed (their coordinates' bytes), up to 64: a run
+#: checks its velum's outline where it is built, placed and meshed, and only once computes it.
+_VALID_OUTLINES: dict = {}
 
 
 def _crossing(a: np.ndarray, b: np.ndarray, scale: float) -> bool:

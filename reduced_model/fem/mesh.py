@@ -86,24 +86,27 @@ def polygon_shape(outline: np.ndarray, mesh_size: float, holes=()) -> PolygonSha
 
 
 class ShapeMemory:
-    """What a process keeps per shape (:attr:`PolygonShape.key`), for its last
-    :data:`SHAPE_MEMORY` shapes, the least recently used dropped first."""
+    """What a process keeps per shape (:attr:`PolygonShape.key`), for its last ``size``
+    items (:data:`SHAPE_MEMORY` shapes by default), the least recently used dropped first."""
 
-    def __init__(self):
+    def __init__(self, size: int | None = None):
+        self.size = size
         self._items: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, shape: PolygonShape, make):
-        """The item kept for ``shape``, or ``make()``'s, kept from now on."""
+    def get(self, shape: PolygonShape, make, part: bytes = b""):
+        """The item kept for ``shape`` (and ``part`` of it: an edge set's, say), or
+        ``make()``'s, kept from now on."""
+        key = shape.key + b"#" + part if part else shape.key
         with self._lock:
-            found = self._items.get(shape.key)
+            found = self._items.get(key)
             if found is not None:
-                self._items.move_to_end(shape.key)
+                self._items.move_to_end(key)
                 return found
         found = make()
         with self._lock:
-            self._items[shape.key] = found
-            while len(self._items) > SHAPE_MEMORY:
+            self._items[key] = found
+            while len(self._items) > (SHAPE_MEMORY if self.size is None else self.size):
                 self._items.popitem(last=False)
         return found
 
