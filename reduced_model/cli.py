@@ -267,11 +267,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from reduced_model.processes import Terminated, interruption, terminate_as_interrupt
+    from reduced_model.processes import (Terminated, interruption, keep_lost_interrupts,
+                                         terminate_as_interrupt)
 
     args = build_parser().parse_args(argv)
     if argv is None:  # the program itself, not a caller in Python: SIGTERM ends it as Ctrl-C
         terminate_as_interrupt()
+        keep_lost_interrupts()
     try:
         return args.func(args)
     except (InputError, FileFormatError) as exc:

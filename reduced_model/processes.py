@@ -45,6 +45,38 @@ def terminate_as_interrupt() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+#: Interrupts Python could not raise where they came (:func:`keep_lost_interrupts`).
+_lost: list[KeyboardInterrupt] = []
+
+
+def keep_lost_interrupts() -> None:
+    """Keep, instead of printing, the Ctrl-C or SIGTERM that Python reports as unraisable.
+    A signal's handler runs in the main thread between any two bytecodes, also inside a
+    ctypes callback (llvmlite's object cache, called while Numba compiles a kernel on a
+    machine's first run); ctypes prints the exception raised there and drops it, and the
+    run went on to write everything (seen once in the tests on a fresh cache). The run stops
+    at its next :func:`raise_lost_interrupt`; every other unraisable exception is printed as
+    before."""
+    import sys
+
+    printed = sys.unraisablehook
+
+    def hook(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            _lost.append(unraisable.exc_value)
+            return
+        printed(unraisable)
+
+    sys.unraisablehook = hook
+
+
+def raise_lost_interrupt() -> None:
+    """Raise the interrupt :func:`keep_lost_interrupts` kept, if there is one (a run calls
+    this after each of its steps)."""
+    if _lost:
+        raise _lost.pop()
+
+
 def interruption(exc: BaseException) -> KeyboardInterrupt | None:
     """The Ctrl-C or SIGTERM behind ``exc``, or None. A signal's handler runs between any two
     bytecodes, also in a Python callback of compiled code (Numba's dispatcher unpickles its

@@ -12,6 +12,7 @@ import numpy as np
 from reduced_model import defaults
 from reduced_model.io.case import Case, CaseError, read_points_csv
 from reduced_model.dynamics.coupling import CoupledModel, Drive, ModelParameters, Run
+from reduced_model.processes import raise_lost_interrupt
 from reduced_model.flow import FlowSettings
 from reduced_model.errors import InputError
 from reduced_model.flow.base import FlowModelRangeWarning
@@ -284,6 +285,7 @@ def run_case(case: Case, progress=None) -> CaseResult:
     notes: list[str] = []
     with range_notes(notes):
         result = _run_case(case, progress)
+    raise_lost_interrupt()  # a Ctrl-C dropped while a kernel compiled after the last step
     result.run.stats.warnings[:0] = notes  # the last one stays the reason a run stopped
     return result
 

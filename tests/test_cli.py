@@ -333,3 +333,37 @@ def test_a_gap_below_the_element_size_is_flagged(tmp_path):
                  "--set", "airway.min_gap_m=0.0005", "--set", "drive.duration_s=0.01"]) == 0
     warnings = json.loads((out / "summary.json").read_text())["warnings"]
     assert any("below the velum's element size" in w for w in warnings)
+
+
+def test_an_interrupt_dropped_in_a_ctypes_callback_stops_the_run(tmp_path, monkeypatch, capsys):
+    """SIGTERM or Ctrl-C whose handler raised inside a ctypes callback (llvmlite's object
+    cache, while Numba compiles a kernel on a fresh cache: seen in the tests, the run then
+    went on and wrote everything, exit status 0): ctypes hands it to sys.unraisablehook,
+    which keeps it instead of printing it, and the run stops at its next step as that
+    signal. Any other exception dropped there is printed as before."""
+    import ctypes
+    import sys
+
+    import reduced_model.processes as processes
+
+    printed = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda unraisable: printed.append(
+        unraisable.exc_value))
+    monkeypatch.setattr(processes, "_lost", [])
+    processes.keep_lost_interrupts()
+
+    def handler_inside():
+        raise processes.Terminated()
+
+    ctypes.CFUNCTYPE(None)(handler_inside)()
+    assert printed == [] and len(processes._lost) == 1
+    out = tmp_path / "run"
+    assert main(["run", str(BASELINE), "--out", str(out), *SHORT]) == 143
+    assert capsys.readouterr().err.strip().splitlines() == ["terminated: nothing was written"]
+    assert not out.exists() and processes._lost == []
+
+    def other_error():
+        raise ValueError("not an interrupt")
+
+    ctypes.CFUNCTYPE(None)(other_error)()
+    assert [str(e) for e in printed] == ["not an interrupt"] and processes._lost == []

@@ -25,6 +25,7 @@ import scipy.sparse.linalg as spla
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
+from reduced_model.processes import raise_lost_interrupt
 from reduced_model.fem import Clamped
 from reduced_model.fem.factorization import factor_quasi_definite
 from reduced_model.flow import ChannelFlow, FlowSettings
@@ -420,6 +421,7 @@ class CoupledModel:
             return self.wall.gap_and_slope(free_points + sub[vertex_dofs])
 
         def on_step(t, state, active, _result):
+            raise_lost_interrupt()
             dp = drive.dp_pa(t)
             if last.get("state") is state and last.get("dp") == dp:
                 flow = last["flow"]  # the compiled step's, of this very state
