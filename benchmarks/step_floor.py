@@ -9,7 +9,9 @@ paper flow, the pressure at the face's quadrature points, the load map) and one 
 evaluation on the face's stations alone. Prints the ratio step / floor: the gap to the floor
 as a number. Then a new velum's largest solve, its constraint modes -K_II^-1 K_IR (one
 block as wide as the face's unknowns), through SuperLU's own solve and through its factors
-in compiled code (reduced_model/dynamics/factor_solve.py, what the reduction uses).
+in compiled code (reduced_model/dynamics/factor_solve.py, what the reduction uses); and its
+mass matrix times its basis (the projection V^T M V's sparse product) by scipy and in
+compiled code (reduced_model/dynamics/block_product.py, what the reduction uses).
 Run: .venv/bin/python benchmarks/step_floor.py [--json [PATH]]
 """
 
@@ -94,6 +96,29 @@ def constraint_modes_s() -> tuple[float, float, int]:
         block.shape[1]
 
 
+def mass_product_s() -> tuple[float, float, tuple[int, int], int]:
+    """(scipy's, sparse_times_block's) product of the baseline velum's mass matrix on its
+    moving unknowns and its Craig-Bampton basis there, best of 7 (s); the basis' shape and
+    the matrix's nonzeros."""
+    import scipy.sparse as sp
+
+    from reduced_model.dynamics.block_product import sparse_times_block
+    from reduced_model.dynamics.coupling import CoupledModel
+    from reduced_model.runner import build_geometry, build_parameters
+
+    case = load_case(CASES / "baseline.yaml")
+    model = CoupledModel(build_geometry(case), build_parameters(case))
+    M, _, _, moving = model.solid.matrices(model.params.density_kg_m3,
+                                           model.params.damping_ratio)
+    moving = np.flatnonzero(moving)
+    M_moving = sp.csr_matrix(M)[moving][:, moving]
+    V = np.ascontiguousarray(model.reduced_system().basis[moving])
+    if not np.array_equal(sparse_times_block(M_moving, V), M_moving @ V):
+        raise SystemExit("sparse_times_block is not scipy's product bit for bit")
+    return best_s(lambda: M_moving @ V, 1, 7), best_s(lambda: sparse_times_block(M_moving, V),
+                                                      1, 7), V.shape, M_moving.nnz
+
+
 def main():
     args = arguments(__doc__.splitlines()[0])
     report = Report("step_floor", "The reduced step against its floor (one core)")
@@ -134,6 +159,14 @@ def main():
                "ms")
     report.add(f"constraint modes, {width} right-hand sides: its factors, compiled "
                "(factor_solve.solve_many)", 1e3 * ours_s, "ms", note="what the reduction uses")
+    scipy_s, ours_s, shape, nonzeros = mass_product_s()
+    print(f"mass matrix ({nonzeros} nonzeros) times the basis {shape}: scipy "
+          f"{1e3 * scipy_s:.2f} ms, compiled {1e3 * ours_s:.2f} ms (the same bits)")
+    report.add(f"mass matrix times the basis {shape[0]} x {shape[1]}: scipy", 1e3 * scipy_s,
+               "ms")
+    report.add(f"mass matrix times the basis {shape[0]} x {shape[1]}: compiled "
+               "(block_product.sparse_times_block)", 1e3 * ours_s, "ms",
+               note="what the reduction uses; the same bits")
     report.write(args.json)
 
 

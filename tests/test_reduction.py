@@ -53,11 +53,64 @@ def test_a_cutoff_below_the_lowest_mode_computes_that_mode_alone(monkeypatch):
     assert asked == [1] and len(system.mode_frequencies_hz) == 0
     assert system.first_dropped_hz == pytest.approx(lowest_hz, rel=1e-9)
     asked.clear()
-    # below the cutoff: then a batch from Weyl's law, (cutoff / f1)^2 WEYL_FACTOR + WEYL_SPARE
-    # (the chain is 1D, its count grows as f, so one batch holds them: a regression lock)
+    # below the cutoff: one batch from Weyl's law, (cutoff / f1)^2 WEYL_FACTOR + WEYL_SPARE,
+    # f1 the estimate (here 2e-5 above the lowest: the same batch); the chain is 1D,
+    # its count grows as f, so one batch holds them: a regression lock
     system = craig_bampton(M, 0 * M, K, np.array([n - 1]), np.ones(n, bool), 2.5 * lowest_hz)
-    assert asked == [1, int(np.ceil(2.5**2 * reduction.WEYL_FACTOR)) + reduction.WEYL_SPARE]
+    assert asked == [int(np.ceil(2.5**2 * reduction.WEYL_FACTOR)) + reduction.WEYL_SPARE]
     assert len(system.mode_frequencies_hz) == 2  # sin(j x) < 2.5 sin(x) for j = 1, 2 only
+
+
+def _interior_pencil(M, K, boundary, displacement):
+    """(M_uu, idx, n_all, solve) of the fixed-interface problem, as the reduction sets it."""
+    interior = np.setdiff1d(np.arange(K.shape[0]), boundary)
+    K_II = sp.csr_matrix(K)[interior][:, interior].tocsc()
+    idx = np.flatnonzero(np.asarray(displacement)[interior])
+    M_uu = sp.csr_matrix(M)[interior][:, interior][idx][:, idx].tocsc()
+    return M_uu, idx, len(interior), factor_quasi_definite(K_II).solve
+
+
+def test_the_lowest_modes_estimate_is_an_upper_bound_close_to_it(velum):
+    # A Ritz value bounds its eigenvalue from above (Courant-Fischer). The closeness (1e-2)
+    # is what the batch's size needs: (cutoff / f1)^2 moves by twice the estimate's error
+    # (measured: 2e-5 on the chain; 1.3e-3 to 1.7e-3 on the velum at nu 0.45 to 0.499,
+    # 1.3e-3 on the baseline).
+    from reduced_model.dynamics.reduction import _lowest_estimate
+
+    n = 40
+    M, K = chain(n)
+    lowest_hz = 2 * np.sin(np.pi / (2 * n)) / (2 * np.pi)  # Meirovitch, sec. 4.5
+    M_uu, idx, n_all, solve = _interior_pencil(M, K, np.array([n - 1]), np.ones(n, bool))
+    estimate = _lowest_estimate(M_uu, idx, n_all, solve)
+    assert lowest_hz * (1 - 1e-12) <= estimate <= lowest_hz * (1 + 1e-2)
+    M, _, K, mask = velum.solid.matrices(velum.params.density_kg_m3, 0.0)
+    system = velum.reduced_system()
+    M_uu, idx, n_all, solve = _interior_pencil(M, K, system.boundary, mask)
+    lowest = system.mode_frequencies_hz[0]
+    estimate = _lowest_estimate(M_uu, idx, n_all, solve)
+    assert lowest * (1 - 1e-12) <= estimate <= lowest * (1 + 1e-2)
+
+
+@pytest.mark.parametrize("estimate", [np.inf, 0.5, 2.0], ids=["none", "low", "high"])
+def test_the_kept_modes_do_not_depend_on_the_estimate(monkeypatch, velum, estimate):
+    # The estimate sizes ARPACK's batch only: none (the lowest mode alone first), one half
+    # the lowest (a batch four times too large) or twice it (one a quarter the size, then
+    # doubled) keep the same modes, the same first one left out, to ARPACK's round-off.
+    from reduced_model.dynamics import reduction
+
+    M, D, K, mask = velum.solid.matrices(velum.params.density_kg_m3,
+                                         velum.params.damping_ratio)
+    shipped = velum.reduced_system()
+    boundary, cutoff_hz = shipped.boundary, shipped.cutoff_hz
+    reference = craig_bampton(M, D, K, boundary, mask, cutoff_hz)
+    lowest = reference.mode_frequencies_hz[0]
+    monkeypatch.setattr(reduction, "_lowest_estimate", lambda *a: estimate * lowest)
+    system = craig_bampton(M, D, K, boundary, mask, cutoff_hz)
+    np.testing.assert_allclose(system.mode_frequencies_hz, reference.mode_frequencies_hz,
+                               rtol=1e-10)
+    assert system.first_dropped_hz == pytest.approx(reference.first_dropped_hz, rel=1e-10)
+    np.testing.assert_allclose(system.K, reference.K, rtol=0,
+                               atol=1e-8 * np.abs(reference.K).max())
 
 
 def test_reduced_chain_frequencies_are_upper_bounds_that_converge_with_the_cutoff():

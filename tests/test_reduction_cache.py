@@ -57,7 +57,8 @@ def test_any_change_of_the_inputs_misses(tmp_path, change):
     assert len(list(tmp_path.glob("cb-*"))) == 2
 
 
-@pytest.mark.parametrize("name", ["reduction.py", "factor_solve.py", "factorization.py"])
+@pytest.mark.parametrize("name", ["reduction.py", "factor_solve.py", "block_product.py",
+                                  "factorization.py"])
 def test_the_key_follows_the_reduction_code(monkeypatch, tmp_path, name):
     """A change to the reduction, its factorization or its block solves is another key."""
     key = store.reduction_key(*inputs(), CUTOFF_HZ)

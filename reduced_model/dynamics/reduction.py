@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+import scipy.linalg
 
 from reduced_model.errors import InputError
 from reduced_model.fem.factorization import factor_quasi_definite
@@ -41,6 +42,11 @@ REDUCTIONS = ("craig_bampton", "none")
 #: the highest found is still below the cutoff.
 WEYL_FACTOR = 2.0
 WEYL_SPARE = 4
+#: The lowest mode's estimate that sizes the batch: Rayleigh-Ritz after ESTIMATE_STEPS steps
+#: of block inverse iteration from the two gravity loads (:func:`_lowest_estimate`; on the
+#: velum at nu 0.45 to 0.499, 1.8e-2 to 3.2e-2 above the lowest after one step, 1.3e-3 to
+#: 1.7e-3 after two: measured).
+ESTIMATE_STEPS = 2
 #: Most fixed-interface modes a reduction may keep: past it the reduced model is no longer
 #: small (the baseline keeps 11 at its 300 Hz cutoff) and ARPACK's cost grows as their square.
 MAX_MODES = 200
@@ -111,10 +117,11 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
         order = np.argsort(values)
         return values[order], vectors[:, order]
 
-    # the lowest mode alone first: a stiff velum keeps none, and that needs no more
-    count = 1
+    # a batch sized by the lowest mode's estimate, an upper bound; where that lies above the
+    # cutoff, the lowest mode alone (a stiff velum keeps none, and that needs no more)
+    estimate_hz = _lowest_estimate(M_uu, idx, n_all, solve, cutoff_hz)
+    count = 1 if estimate_hz > cutoff_hz else _weyl_count(cutoff_hz, estimate_hz, n_disp)
     values, vectors = lowest(count)
-    first_hz = float(np.sqrt(abs(values[0])) / (2 * np.pi))
     while True:
         freqs = np.sqrt(np.abs(values)) / (2 * np.pi)
         if freqs[-1] > cutoff_hz or count >= n_disp - 2:
@@ -124,11 +131,8 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
                 f"a cutoff of {cutoff_hz:g} Hz keeps more than {MAX_MODES} fixed-interface "
                 f"modes (the {count}th is at {freqs[-1]:.4g} Hz); allowed: up to "
                 f"{freqs[-1]:.4g} Hz, or no reduction (solver.reduction: none)")
-        if count == 1:
-            count = int(np.ceil(WEYL_FACTOR * (cutoff_hz / first_hz) ** 2)) + WEYL_SPARE
-        else:
-            count *= 2
-        count = min(count, n_disp - 2, MAX_MODES)
+        count = _weyl_count(cutoff_hz, freqs[0], n_disp) if count == 1 else \
+            min(2 * count, n_disp - 2, MAX_MODES)
         values, vectors = lowest(count)
     keep = freqs <= cutoff_hz
     rhs = np.zeros((n_all, int(keep.sum())))
@@ -137,6 +141,51 @@ def _fixed_interface_modes(M_II, displacement: np.ndarray, cutoff_hz: float,
     shapes = solve_block(rhs) * values[keep]
     dropped = float(freqs[~keep][0]) if np.any(~keep) else None
     return shapes, freqs[keep], dropped
+
+
+def _weyl_count(cutoff_hz: float, lowest_hz: float, n_disp: int) -> int:
+    """How many modes to ask for where the lowest lies at ``lowest_hz``, below the cutoff:
+    WEYL_FACTOR (cutoff / f1)^2 + WEYL_SPARE, within what ARPACK and MAX_MODES allow."""
+    count = int(np.ceil(WEYL_FACTOR * (cutoff_hz / lowest_hz) ** 2)) + WEYL_SPARE
+    return min(count, n_disp - 2, MAX_MODES)
+
+
+def _lowest_estimate(M_uu, idx: np.ndarray, n_all: int, solve,
+                     cutoff_hz: float = np.inf) -> float:
+    """An upper bound (Hz) of the lowest fixed-interface frequency, or inf where none is
+    found: the lowest Ritz value of K phi = omega^2 M phi after ESTIMATE_STEPS steps of block
+    inverse iteration (subspace iteration, each step's block orthonormalized) from the body's
+    weight along x and along y. The first step is Rayleigh's method, the static sag under
+    gravity as the fundamental mode's shape (Rayleigh, Theory of Sound, 1877, sec. 88); a
+    Ritz value bounds its eigenvalue from above (Courant-Fischer; Parlett, The Symmetric
+    Eigenvalue Problem, 1998, secs. 11.5 and 14.4). With X = K^-1 M Q, X^T K X is X^T M Q
+    (no product with K). The unknowns are numbered node by node, x then y (scikit-fem's
+    vector elements), so the even and the odd ones are the two directions; another numbering
+    starts worse, and the bound still holds. A bound above ``cutoff_hz`` ends the iteration:
+    it only says that the lowest mode is to be found alone. ``solve``: K^-1 on a block of
+    right-hand sides. The estimate sizes ARPACK's batch only."""
+    n_disp = len(idx)
+    block = np.zeros((n_disp, 2))
+    block[0::2, 0] = 1.0
+    block[1::2, 1] = 1.0
+    block = block[:, block.any(axis=0)]
+    rhs = np.zeros((n_all, block.shape[1]))
+    estimate = np.inf
+    for _ in range(ESTIMATE_STEPS):
+        basis = np.linalg.qr(block)[0]
+        rhs[idx] = M_uu @ basis
+        block = solve(rhs)[idx]
+        gram_k = block.T @ (M_uu @ basis)
+        gram_m = block.T @ (M_uu @ block)
+        try:
+            lowest = scipy.linalg.eigh(0.5 * (gram_k + gram_k.T), 0.5 * (gram_m + gram_m.T),
+                                       eigvals_only=True)[0]
+        except np.linalg.LinAlgError:
+            return np.inf
+        estimate = float(np.sqrt(lowest) / (2 * np.pi)) if lowest > 0 else np.inf
+        if estimate > cutoff_hz:
+            break
+    return estimate
 
 
 def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
@@ -155,7 +204,9 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
         raise InputError(f"the reduction's cutoff must be > 0 Hz, got {cutoff_hz}")
     if rayleigh is not None:
         _check_rayleigh(M, D, K, displacement, *rayleigh)
-    from reduced_model.dynamics.factor_solve import Factor  # Numba: when one is computed
+    # Numba: when one is computed
+    from reduced_model.dynamics.block_product import sparse_times_block
+    from reduced_model.dynamics.factor_solve import Factor
     n = K.shape[0]
     boundary = np.asarray(boundary)
     interior = np.setdiff1d(np.arange(n), boundary)
@@ -189,7 +240,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     V = basis[moving]
 
     def project(A):
-        return V.T @ (sp.csr_matrix(A)[moving][:, moving] @ V)
+        return V.T @ sparse_times_block(sp.csr_matrix(A)[moving][:, moving], V)
 
     Mr = project(M)
     Kr = 0.5 * (Kr + Kr.T)
@@ -216,9 +267,11 @@ def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,
     tests/test_reduction.py)."""
     moving = np.asarray(displacement, dtype=bool)
     u, p = np.flatnonzero(moving), np.flatnonzero(~moving)
+    from reduced_model.dynamics.block_product import sparse_times_block
+
     K_p = sp.csr_matrix(K)[p]
-    X = V_p.T @ (K_p[:, u] @ V_u)
-    return Kr - X - X.T - V_p.T @ (K_p[:, p] @ V_p)
+    X = V_p.T @ sparse_times_block(K_p[:, u], V_u)
+    return Kr - X - X.T - V_p.T @ sparse_times_block(K_p[:, p], V_p)
 
 
 def _check_rayleigh(M, D, K, displacement, alpha: float, beta: float) -> None:

@@ -107,10 +107,11 @@ def _blas_signature() -> str:
         if lib.get("user_api") == "blas"))
 
 
-#: The sources a reduction's answer comes from: the reduction, its factorization and its
-#: block solves (found by path: importing factor_solve would import Numba).
+#: The sources a reduction's answer comes from: the reduction, its factorization, its block
+#: solves and products (found by path: importing those two would import Numba).
 REDUCTION_SOURCES = tuple(str(Path(reduction.__file__).parents[1] / name) for name in (
-    "dynamics/reduction.py", "dynamics/factor_solve.py", "fem/factorization.py"))
+    "dynamics/reduction.py", "dynamics/factor_solve.py", "dynamics/block_product.py",
+    "fem/factorization.py"))
 
 
 @functools.lru_cache(maxsize=4)
