@@ -337,3 +337,21 @@ def test_dense_inverse_by_cholesky_where_positive_definite_else_by_lu():
         bound = 100 * np.linalg.cond(A) * np.finfo(float).eps
         assert np.abs(A @ inverse - np.eye(60)).max() < bound
     assert np.array_equal(dense_inverse(spd), dense_inverse(spd).T)
+
+
+def test_the_dense_inverse_mirrors_dpotris_triangle_exactly():
+    """The level inverse's upper triangle is its lower one's copy, whatever dpotri left
+    there, and the lower one is dpotri's, bit for bit; C-ordered, as the step kernel takes
+    it."""
+    from scipy.linalg import lapack
+
+    from reduced_model.dynamics.timeint import dense_inverse
+
+    X = np.random.default_rng(4).standard_normal((40, 40))
+    spd = X @ X.T + 40 * np.eye(40)
+    factor, _ = lapack.dpotrf(spd, lower=True, clean=False)
+    lower, _ = lapack.dpotri(factor, lower=True)
+    inverse = dense_inverse(spd)
+    assert inverse.flags.c_contiguous
+    assert np.array_equal(np.tril(inverse), np.tril(lower))
+    assert np.array_equal(inverse, inverse.T)

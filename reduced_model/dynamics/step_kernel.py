@@ -279,6 +279,21 @@ def contact(W, n_sub, x, guess, active, frozen, face):
 
 
 @njit(cache=True)
+def symmetric_from_lower(lower):
+    """The symmetric matrix whose lower triangle (with the diagonal) is ``lower``'s, as a new
+    C-ordered array; ``lower``'s strict upper triangle is not read (LAPACK's dpotri leaves
+    it as it was)."""
+    n = lower.shape[0]
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            out[i, j] = lower[i, j]
+        for j in range(i + 1, n):
+            out[i, j] = lower[j, i]
+    return out
+
+
+@njit(cache=True)
 def _max_abs(v):
     out = 0.0
     for value in v:
