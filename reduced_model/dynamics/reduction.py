@@ -173,9 +173,10 @@ def _lowest_estimate(M_uu, idx: np.ndarray, n_all: int, solve,
     estimate = np.inf
     for _ in range(ESTIMATE_STEPS):
         basis = np.linalg.qr(block)[0]
-        rhs[idx] = M_uu @ basis
+        weighted = M_uu @ basis
+        rhs[idx] = weighted
         block = solve(rhs)[idx]
-        gram_k = block.T @ (M_uu @ basis)
+        gram_k = block.T @ weighted
         gram_m = block.T @ (M_uu @ block)
         try:
             lowest = scipy.linalg.eigh(0.5 * (gram_k + gram_k.T), 0.5 * (gram_m + gram_m.T),
