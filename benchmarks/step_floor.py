@@ -1,17 +1,19 @@
 """The reduced step against its floor, one core: how far the compiled step
 (reduced_model/dynamics/step_kernel.py) is from the work it cannot avoid.
 
-On the paper's baseline, every 25th step of a run is replayed: the whole kernel step, and its
-floor, the reduced matrices' products that step takes whatever the code (M, D, K and the
+On the paper's baseline, every 25th step of a run is replayed: the whole kernel step, and
+its floor, the reduced matrices' products that step takes whatever the code (M, D, K and the
 level's inverse on the state, one S = A^-1[R, R] product per load iterate and the predictor,
-W = A^-1[:, R] on the load), by NumPy on the same arrays; then one face load (stations, the
-paper flow, the pressure at the face's quadrature points, the load map) and one flow
-evaluation on the face's stations alone. Prints the ratio step / floor: the gap to the floor
-as a number. Then a new velum's largest solve, its constraint modes -K_II^-1 K_IR (one
-block as wide as the face's unknowns), through SuperLU's own solve and through its factors
-in compiled code (reduced_model/dynamics/factor_solve.py, what the reduction uses); and its
-mass matrix times its basis (the projection V^T M V's sparse product) by scipy and in
-compiled code (reduced_model/dynamics/block_product.py, what the reduction uses).
+W = A^-1[:, R]'s modal rows on the load), as the kernel takes them (the symmetric matrices
+from their lower triangles), and the same by NumPy's general product on whole matrices; then
+one face load (stations, the paper flow, the pressure at the face's quadrature points, the
+load map) and one flow evaluation on the face's stations alone. Prints the ratio step /
+floor: the gap to the floor as a number. Then a new velum's largest solve, its constraint
+modes -K_II^-1 K_IR (one block as wide as the face's unknowns), through SuperLU's own solve
+and through its factors in compiled code (reduced_model/dynamics/factor_solve.py, what the
+reduction uses); and its mass matrix times its basis (the projection V^T M V's sparse
+product) by scipy and in compiled code (reduced_model/dynamics/block_product.py, what the
+reduction uses).
 Run: .venv/bin/python benchmarks/step_floor.py [--json [PATH]]
 """
 
@@ -125,15 +127,24 @@ def main():
     run_case(load_case(CASES / "baseline.yaml"))  # compiled and loaded
     steps = captured_steps()
     kernel, floor, loads, flows = [], [], [], []
+    general = []
     for arguments_, iterations in steps[::25]:
-        M, D, K, W, S, inverse = arguments_[:6]
-        u, f_n = arguments_[7], arguments_[10]
+        M, D, K, inverse = arguments_[:4]
+        u, f_n = arguments_[5], arguments_[8]
         dp, p_other, face, settings = arguments_[20:24]
         kernel.append(best_s(lambda: step_kernel.step(*arguments_), 20))
-        x, f = np.ones(M.shape[0]), np.ones(S.shape[0])
+        n, n_sub = M.shape[0], len(f_n)
+        x, f = np.ones(n), np.ones(n_sub)
         products = iterations + 1  # the load iterates and the predictor
-        floor.append(best_s(lambda: (M @ x, D @ x, K @ x, inverse @ x, W @ f)
-                            + tuple(S @ f for _ in range(products)), 20))
+        floor.append(best_s(lambda: [step_kernel.symmetric_product(X, n, x)
+                                     for X in (M, D, K, inverse)]
+                            + [step_kernel.rows_product(inverse, n_sub, n, f)]
+                            + [step_kernel.symmetric_product(inverse, n_sub, f)
+                               for _ in range(products)], 20))
+        W, S = np.ascontiguousarray(inverse[:, :n_sub]), np.ascontiguousarray(
+            inverse[:n_sub, :n_sub])
+        general.append(best_s(lambda: (M @ x, D @ x, K @ x, inverse @ x, W[n_sub:] @ f)
+                              + tuple(S @ f for _ in range(products)), 20))
         sub = np.ascontiguousarray(u[: len(f_n)])
         loads.append(best_s(lambda: step_kernel.face_load(sub, dp, p_other, face, settings),
                             200))
@@ -142,13 +153,18 @@ def main():
     step_us, floor_us = 1e6 * np.mean(kernel), 1e6 * np.mean(floor)
     print(f"baseline: {len(steps)} steps, {len(kernel)} replayed")
     print(f"  kernel step             {step_us:7.1f} us")
-    print(f"  its matrix products     {floor_us:7.1f} us (the floor)")
+    general_us = 1e6 * np.mean(general)
+    print(f"  its matrix products     {floor_us:7.1f} us (the floor: lower triangles)")
+    print(f"  the same, general       {general_us:7.1f} us (NumPy's A @ x on whole matrices)")
     print(f"  ratio step / floor      {step_us / floor_us:7.2f}")
     print(f"  one face load           {1e6 * np.mean(loads):7.1f} us (a Python call each)")
     print(f"  one paper flow, stations {1e6 * np.mean(flows):6.1f} us (a Python call each)")
     report.add("kernel step, mean over the replayed steps", step_us, "us")
     report.add("its matrix products (the floor)", floor_us, "us",
-               note="M, D, K, A^-1 on the state; S per load iterate and the predictor; W")
+               note="M, D, K, A^-1 on the state; S per load iterate and the predictor; W's "
+                    "modal rows; symmetric products from the lower triangles, as the kernel")
+    report.add("the same products by NumPy's general A @ x", general_us, "us",
+               note="the whole matrices read: what the symmetric products save")
     report.add("ratio step / floor", step_us / floor_us, "")
     report.add("one face load from Python", 1e6 * np.mean(loads), "us")
     report.add("one paper flow on the face's stations from Python", 1e6 * np.mean(flows), "us")

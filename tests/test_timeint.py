@@ -355,3 +355,61 @@ def test_the_dense_inverse_mirrors_dpotris_triangle_exactly():
     assert inverse.flags.c_contiguous
     assert np.array_equal(np.tril(inverse), np.tril(lower))
     assert np.array_equal(inverse, inverse.T)
+
+
+@pytest.mark.parametrize("n, leading", [(1, 1), (3, 3), (4, 4), (7, 5), (13, 13), (275, 264)])
+def test_the_symmetric_product_is_the_full_one_from_the_lower_triangle_alone(n, leading):
+    """The step kernel's y += A[:m, :m] x of a symmetric A (step_kernel.add_symmetric_product,
+    four rows at a time, a remainder of 0-3 rows and the leading block a Craig-Bampton level
+    reads as S = A^-1[R, R]): A @ x to round-off, with NaN in A's strict upper triangle
+    never read."""
+    from reduced_model.dynamics import step_kernel
+
+    rng = np.random.default_rng(n)
+    X = rng.standard_normal((n, n))
+    A = X + X.T
+    x = rng.standard_normal(leading)
+    y0 = rng.standard_normal(leading)
+    want = y0 + A[:leading, :leading] @ x
+    A[np.triu_indices(n, 1)] = np.nan
+    y = y0.copy()
+    step_kernel.add_symmetric_product(A, leading, x, y)
+    # reassociated sums of `leading` products: within a few ulps of sum |a_ij x_j|, summed
+    # in any order (Higham, Accuracy and Stability, eq. 3.5: |error| <= gamma_n |A| |x|)
+    magnitude = np.abs(y0) + np.abs(np.where(np.isnan(A), A.T, A)[:leading, :leading]) @ np.abs(x)
+    assert np.all(np.abs(y - want) <= leading * np.finfo(float).eps * magnitude)
+
+
+def test_a_level_whose_inverse_is_not_exactly_symmetric_takes_the_interpreted_step(
+        monkeypatch):
+    """The compiled step reads the level inverse's lower triangle only: a level whose inverse
+    is not its own transpose to the bit (dense_inverse's LU fallback) is not handed to it,
+    and the interpreted step takes it; a Cholesky level is."""
+    from reduced_model.dynamics import timeint
+
+    rng = np.random.default_rng(5)
+    X = rng.standard_normal((12, 12))
+    K = X @ X.T + 12 * np.eye(12)
+    M, D = np.eye(12), 0.1 * np.eye(12)
+    contact = timeint.ContactPoints(dofs=np.array([[0, 1]]),
+                                    gap_fn=lambda z: (1.0 + z[[1]], np.zeros(1)))
+    for perturbed in (False, True):
+        calls = []
+        if perturbed:
+            def lu_inverse(A):
+                inverse = np.linalg.inv(A)
+                inverse[0, 5] = np.nextafter(inverse[5, 0], np.inf)
+                return inverse
+
+            monkeypatch.setattr(timeint, "dense_inverse", lu_inverse)
+        integrator = timeint.GeneralizedAlpha(M, D, K, np.ones(12, bool), np.arange(8))
+        integrator.step_kernel = lambda *args: calls.append(args) or "compiled"
+        result = integrator.step(0.0, 1e-3, np.zeros(12), np.zeros(12), np.zeros(12),
+                                 np.zeros(8), lambda t, z: np.full(8, 1e-3), contact,
+                                 np.zeros(1, bool))
+        level = integrator._levels[1e-3]
+        assert level.symmetric is not perturbed
+        if perturbed:
+            assert calls == [] and isinstance(result, timeint.StepResult)
+        else:
+            assert result == "compiled" and len(calls) == 1

@@ -41,13 +41,19 @@ def kernel_choice() -> str:
 
 
 def eligible(model, space, finite_strain: bool, side) -> bool:
-    """Whether the kernel holds this run's equations."""
+    """Whether the kernel holds this run's equations (and its M, D, K are exactly
+    symmetric, as the Craig–Bampton reduction makes them: the kernel reads their lower
+    triangles)."""
     settings = model.params.flow
     R = np.asarray(space.load_dofs)
-    return (space.system is not None and not finite_strain and side is None
+    if not (space.system is not None and not finite_strain and side is None
             and model.params.flow_model == "paper" and settings.pressure_recovery == "none"
             and model.fluid.cut is not None
-            and np.array_equal(R, np.arange(len(R))) and kernel_choice() == "compiled")
+            and np.array_equal(R, np.arange(len(R))) and kernel_choice() == "compiled"):
+        return False
+    from reduced_model.dynamics.step_kernel import is_symmetric
+
+    return all(is_symmetric(np.ascontiguousarray(X)) for X in (space.M, space.D, space.K))
 
 
 def _csr(matrix):
@@ -64,9 +70,10 @@ class CompiledStep:
     face load (dp, load subset state, ChannelFlow), updated after every step."""
 
     def __init__(self, model, face, space, drive, last: dict):
-        from reduced_model.dynamics import step_kernel
+        from reduced_model.dynamics import step_kernel, timeint
 
         self.kernel = step_kernel
+        self._timeint = timeint
         self.model, self.drive, self.last = model, drive, last
         fluid, wall, cut = model.fluid, model.wall, model.fluid.cut
         free_rows = np.flatnonzero(face.free)
@@ -101,20 +108,24 @@ class CompiledStep:
     def step(self, integrator, level, t, dt, u, v, a, f_n, active, force):
         """GeneralizedAlpha.step on the dense ``level``: a StepResult, or None when the load
         iteration does not converge (and ``force`` is False)."""
-        from reduced_model.dynamics import timeint
-
+        timeint = self._timeint
         stats = integrator.stats
         level.steps += 1
         stats.solves += 1
         dp = self.drive.dp_pa(t + dt)
-        if integrator.load_predictor:
-            predicted = integrator._predicted_load(t, dt, f_n)
+        previous = integrator._previous_load
+        if not integrator.load_predictor:
+            predictor, f_previous, ratio = self.kernel.NEWMARK, f_n, 0.0
+        elif previous is None:
+            predictor, f_previous, ratio = self.kernel.LAST_LOAD, f_n, 0.0
         else:
-            predicted = np.full(len(f_n), np.nan)
+            predictor, f_previous, ratio = (self.kernel.EXTRAPOLATED, previous[1],
+                                            dt / (t - previous[0]))
         (status, u_new, v_new, a_new, load, active, lam, error, iterations, unsettled, change,
          x, gap, flow) = self.kernel.step(
-            integrator.M, integrator.D, integrator.K, level.W, level.S, level.inverse,
-            integrator.mask, u, v, a, f_n, predicted, dt, self._alpha(integrator),
+            integrator.M, integrator.D, integrator.K, level.inverse,
+            integrator.mask, u, v, a, f_n, predictor, f_previous, ratio, dt,
+            self._alpha(integrator),
             integrator.rtol, integrator.atol, integrator.max_fixed_point,
             integrator.fixed_point_tol, bool(force), active, dp,
             self.model.fluid.other_faces_pressure(dp), self.face, self.flow_settings)

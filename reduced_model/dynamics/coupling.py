@@ -432,7 +432,7 @@ class CoupledModel:
                 else:
                     flow = self.fluid.station_flow(face_positions(sub), dp)
             run.records.append(Record(
-                t_s=t, dp_pa=dp, flow=flow, contact=bool(active.any()),
+                t_s=t, dp_pa=dp, flow=flow, contact=bool(np.count_nonzero(active)),
                 rigid_flow_m3s=math.nan if rigid_flows_m3s is not None else rigid_flow_m3s(dp),
                 state=state, expansion=space.expansion,
                 cavity_pressure_pa=None if side is None else

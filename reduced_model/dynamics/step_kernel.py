@@ -6,8 +6,10 @@ of :meth:`~reduced_model.dynamics.timeint.GeneralizedAlpha._contact` and the fac
 eqs. 3-4 on them as :func:`reduced_model.flow.flow_on_stations` computes them, the pressure on
 the face's quadrature points cut at separation by
 :class:`reduced_model.dynamics.fluid_load.SeparationCut`, the load map), operation for
-operation in the same order; interpreted NumPy spent ~1 ms a step on these small arrays in
-call overhead alone.
+operation in the same order but for the products of the symmetric reduced matrices, read
+from their lower triangles (:func:`add_symmetric_product`: half the bytes, the additions
+reassociated); interpreted NumPy spent ~1 ms a step on these small arrays in call overhead
+alone.
 
 Numba (``cache=True``: compiled once per machine, then loaded from the cache), imported only
 when a reduced solve starts (:mod:`reduced_model.dynamics.compiled_step`). The flow of the
@@ -26,6 +28,10 @@ from numba import njit
 #: The kernel's answer ``status``: the step converged, did not (with ``force`` False), or
 #: was accepted unconverged (``force`` True; the caller warns).
 CONVERGED, UNCONVERGED, FORCED = 0, 1, 2
+#: The load iteration's first load: none (Newmark's u_hat is the first iterate), the last
+#: step's load, or the load extrapolated from the last two steps'
+#: (GeneralizedAlpha._predicted_load).
+NEWMARK, LAST_LOAD, EXTRAPOLATED = 0, 1, 2
 
 
 @njit(cache=True)
@@ -220,21 +226,23 @@ def gaps(sub, face):
 
 
 @njit(cache=True)
-def contact(W, n_sub, x, guess, active, frozen, face):
-    """GeneralizedAlpha._contact on a dense level (W = A^-1 E_R): (x, active, lam, WG,
-    unsettled), ``unsettled`` True when the active set did not settle."""
+def contact(inverse, n_sub, x, guess, active, frozen, face):
+    """GeneralizedAlpha._contact on a dense level (W = A^-1 E_R, the symmetric inverse's
+    first n_sub columns, read as its rows): (x, active, lam, WG, unsettled), ``unsettled``
+    True when the active set did not settle."""
     vertex_dofs = face[3]
+    n = inverse.shape[0]
     m = active.shape[0]
     base = x
     have_guess = False
     gap = np.empty(0)
     slope = np.empty(0)
     lam = np.zeros(0)
-    WG = np.zeros((W.shape[0], 0))
+    WG = np.zeros((n, 0))
     for _ in range(2 * m + 1):
         x = base
         lam = np.zeros(0)
-        WG = np.zeros((W.shape[0], 0))
+        WG = np.zeros((n, 0))
         idx = np.flatnonzero(active)
         k = idx.shape[0]
         if k:
@@ -244,22 +252,23 @@ def contact(W, n_sub, x, guess, active, frozen, face):
             dx = vertex_dofs[idx, 0]
             dy = vertex_dofs[idx, 1]
             s = slope[idx]
-            WG = np.empty((W.shape[0], k))
+            WG = np.empty((n, k))
             any_slope = np.any(s != 0)
             for j in range(k):
-                for i in range(W.shape[0]):
-                    WG[i, j] = W[i, dy[j]] - W[i, dx[j]] * s[j] if any_slope else W[i, dy[j]]
+                row_y, row_x = inverse[dy[j]], inverse[dx[j]]
+                for i in range(n):
+                    WG[i, j] = row_y[i] - row_x[i] * s[j] if any_slope else row_y[i]
             Z = WG[:n_sub]
             compliance = np.empty((k, k))
             for i in range(k):
                 for j in range(k):
                     compliance[i, j] = Z[dy[i], j] - s[i] * Z[dx[i], j]
-            inverse = np.linalg.inv(compliance)
+            flexibility = np.linalg.inv(compliance)
             rhs = np.empty(k)
             for i in range(k):
                 target = guess[dy[i]] - s[i] * guess[dx[i]] - gap[idx[i]]
                 rhs[i] = target - (x[dy[i]] - s[i] * x[dx[i]])
-            lam = inverse @ rhs
+            lam = flexibility @ rhs
             x = base + Z @ lam
         if frozen:
             return x, active, lam, WG, False
@@ -276,6 +285,81 @@ def contact(W, n_sub, x, guess, active, frozen, face):
             return x, active, lam, WG, False
         active = new_active
     return x, active, lam, WG, True
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def add_symmetric_product(A, n, x, y):
+    """y += A[:n, :n] x for a symmetric A, from its lower triangle alone: half the bytes of
+    a general product, which reads the matrix from the last-level cache (the velum's 275 x
+    275 matrices are 605 kB each, a core's L2 512 kB) and is bound by that. Four rows at a
+    time, as BLAS's dsymv does: each row's dot with x and its column's update of y share
+    one read of the row. The additions are reassociated (SIMD partial sums), so the answer
+    differs from A @ x by round-off (a few ulps of |A| |x|); A's strict upper triangle is
+    not read."""
+    i = 0
+    while i + 4 <= n:
+        x0, x1, x2, x3 = x[i], x[i + 1], x[i + 2], x[i + 3]
+        r0, r1, r2, r3 = A[i], A[i + 1], A[i + 2], A[i + 3]
+        s0 = s1 = s2 = s3 = 0.0
+        for j in range(i):
+            xj = x[j]
+            a0, a1, a2, a3 = r0[j], r1[j], r2[j], r3[j]
+            s0 += a0 * xj
+            s1 += a1 * xj
+            s2 += a2 * xj
+            s3 += a3 * xj
+            y[j] += a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3
+        # the 4 x 4 diagonal block: its lower triangle, and its mirror
+        s0 += r0[i] * x0
+        s1 += r1[i] * x0 + r1[i + 1] * x1
+        s2 += r2[i] * x0 + r2[i + 1] * x1 + r2[i + 2] * x2
+        s3 += r3[i] * x0 + r3[i + 1] * x1 + r3[i + 2] * x2 + r3[i + 3] * x3
+        y[i] += s0 + r1[i] * x1 + r2[i] * x2 + r3[i] * x3
+        y[i + 1] += s1 + r2[i + 1] * x2 + r3[i + 1] * x3
+        y[i + 2] += s2 + r3[i + 2] * x3
+        y[i + 3] += s3
+        i += 4
+    for k in range(i, n):
+        row = A[k]
+        xk = x[k]
+        total = 0.0
+        for j in range(k):
+            total += row[j] * x[j]
+            y[j] += row[j] * xk
+        y[k] += total + row[k] * xk
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def rows_product(A, first, last, x):
+    """A[first:last, :len(x)] x, the rows' dots reassociated (SIMD partial sums)."""
+    m = x.shape[0]
+    y = np.empty(last - first)
+    for i in range(first, last):
+        row = A[i]
+        total = 0.0
+        for j in range(m):
+            total += row[j] * x[j]
+        y[i - first] = total
+    return y
+
+
+@njit(cache=True)
+def symmetric_product(A, n, x):
+    """A[:n, :n] x for a symmetric A (:func:`add_symmetric_product`)."""
+    y = np.zeros(n)
+    add_symmetric_product(A, n, x, y)
+    return y
+
+
+@njit(cache=True)
+def is_symmetric(A):
+    """Whether the square A is its own transpose, bit for bit."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(i):
+            if A[i, j] != A[j, i]:
+                return False
+    return True
 
 
 @njit(cache=True)
@@ -302,26 +386,35 @@ def _max_abs(v):
 
 
 @njit(cache=True)
-def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, dt, alpha, rtol, atol,
-         max_fixed_point, fixed_point_tol, force, active, dp_pa, p_other, face, flow_settings):
+def step(M, D, K, inverse, mask, u, v, a, f_n, predictor, f_previous, ratio, dt, alpha, rtol,
+         atol, max_fixed_point, fixed_point_tol, force, active, dp_pa, p_other, face,
+         flow_settings):
     """GeneralizedAlpha.step on a dense level with the coupled face load and contact.
-    ``alpha`` = (alpha_m, alpha_f, beta, gamma); ``f_predicted`` the load predictor's first
-    load (NaN-filled: Newmark's u_hat instead). Returns (status, u, v, a, load, active, lam,
-    error, iterations, unsettled contact calls, last change, stations x, gaps, flow)."""
+    M, D, K and the level's ``inverse`` A^-1 are symmetric (a Craig–Bampton model's, A^-1
+    mirrored from its Cholesky inverse) and only their lower triangles are read
+    (:func:`add_symmetric_product`); W = A^-1[:, R] and S = A^-1[R, R] are read from
+    ``inverse``. ``alpha`` = (alpha_m, alpha_f, beta, gamma); ``predictor`` the load
+    iteration's first load (:data:`NEWMARK`, :data:`LAST_LOAD` or :data:`EXTRAPOLATED`:
+    f_n + (f_n - f_previous) ratio). Returns (status, u, v, a,
+    load, active, lam, error, iterations, unsettled contact calls, last change, stations x,
+    gaps, flow)."""
     am, af, b, g = alpha
     n_sub = f_n.shape[0]
+    n = u.shape[0]
     u_hat = u + dt * v + dt ** 2 * (0.5 - b) * a
     v_hat = v + dt * (1 - g) * a
-    history = M @ ((1 - am) / (b * dt ** 2) * u_hat - am * a) \
-        + D @ ((1 - af) * (g / (b * dt) * u_hat - v_hat) - af * v) \
-        - af * (K @ u)
+    history = np.zeros(n)
+    add_symmetric_product(M, n, (1 - am) / (b * dt ** 2) * u_hat - am * a, history)
+    add_symmetric_product(D, n, (1 - af) * (g / (b * dt) * u_hat - v_hat) - af * v, history)
+    add_symmetric_product(K, n, -af * u, history)
     history[:n_sub] += af * f_n
-    y0 = inverse @ history
+    y0 = symmetric_product(inverse, n, history)
     y0_sub = y0[:n_sub].copy()
     unsettled = 0
-    if not np.isnan(f_predicted[0]):
-        guess = y0_sub + (1 - af) * (S @ f_predicted)
-        guess, active, _, _, _ = contact(W, n_sub, guess, guess, active, False, face)
+    if predictor != NEWMARK:
+        f_predicted = f_n if predictor == LAST_LOAD else f_n + (f_n - f_previous) * ratio
+        guess = y0_sub + (1 - af) * symmetric_product(inverse, n_sub, f_predicted)
+        guess, active, _, _, _ = contact(inverse, n_sub, guess, guess, active, False, face)
     else:
         guess = u_hat[:n_sub].copy()
     omega = 1.0
@@ -337,12 +430,13 @@ def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, dt, alpha, rto
     f_new = f_n
     new = y0_sub.copy()
     lam = np.zeros(0)
-    WG = np.zeros((W.shape[0], 0))
+    WG = np.zeros((n, 0))
     for _ in range(max_fixed_point):
         iterations += 1
         f_new = face_load(guess, dp_pa, p_other, face, flow_settings)[0]
-        trial = y0_sub + (1 - af) * (S @ f_new)
-        new, active_new, lam, WG, bad = contact(W, n_sub, trial, guess, active, frozen, face)
+        trial = y0_sub + (1 - af) * symmetric_product(inverse, n_sub, f_new)
+        new, active_new, lam, WG, bad = contact(inverse, n_sub, trial, guess, active, frozen,
+                                                face)
         unsettled += bad
         settled = np.array_equal(active_new, active)
         if not settled:
@@ -352,7 +446,7 @@ def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, dt, alpha, rto
                     cycle = True
             if cycle:
                 active_new = active | active_new
-                new, active_new, lam, WG, bad = contact(W, n_sub, trial, guess, active_new,
+                new, active_new, lam, WG, bad = contact(inverse, n_sub, trial, guess, active_new,
                                                         True, face)
                 unsettled += bad
                 frozen = True
@@ -385,7 +479,7 @@ def step(M, D, K, W, S, inverse, mask, u, v, a, f_n, f_predicted, dt, alpha, rto
     # itself (S = W[R], Z = WG[R]), so only the modal rows take a product
     u_new = np.empty(y0.shape[0])
     u_new[:n_sub] = new
-    u_new[n_sub:] = y0[n_sub:] + W[n_sub:] @ ((1 - af) * f_new)
+    u_new[n_sub:] = y0[n_sub:] + rows_product(inverse, n_sub, n, (1 - af) * f_new)
     if WG.shape[1]:
         u_new[n_sub:] += WG[n_sub:] @ lam
     a_new = (u_new - u_hat) / (b * dt ** 2)

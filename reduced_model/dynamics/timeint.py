@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -227,11 +228,25 @@ class _DenseLevel:
         self.R = load_dofs
         self.stats = stats
         self.steps = 0
-        self.W = np.ascontiguousarray(self.inverse[:, load_dofs])
-        self.S = np.ascontiguousarray(self.W[load_dofs])
         self.contact_operators: dict[bytes, tuple] = {}
         if inverse is None:
             stats.factorizations += 1
+
+    @cached_property
+    def W(self) -> np.ndarray:
+        return np.ascontiguousarray(self.inverse[:, self.R])
+
+    @cached_property
+    def S(self) -> np.ndarray:
+        return np.ascontiguousarray(self.W[self.R])
+
+    @cached_property
+    def symmetric(self) -> bool:
+        """Whether A^-1 is exactly symmetric (dense_inverse's Cholesky route mirrors it; its
+        LU fallback need not be): what the compiled step asks of it."""
+        from reduced_model.dynamics.step_kernel import is_symmetric
+
+        return is_symmetric(self.inverse)
 
     def solve(self, rhs):
         self.stats.solves += 1
@@ -397,7 +412,8 @@ class GeneralizedAlpha:
         """One step; None if the load iteration did not converge (with ``force``, its last
         iterate instead, and a warning). ``f_n`` and the forcing live on the load subset."""
         level = self._level(dt)
-        if self.step_kernel is not None and self.dense and contact is not None:
+        if self.step_kernel is not None and self.dense and contact is not None \
+                and level.symmetric:
             return self.step_kernel(self, level, t, dt, u, v, a, f_n, active, force)
         am, af, b, g = self.alpha_m, self.alpha_f, self.beta, self.gamma
         R = self._R
