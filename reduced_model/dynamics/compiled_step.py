@@ -136,7 +136,7 @@ class CompiledStep:
             return None
         if status == self.kernel.FORCED:
             stats.warnings.append(timeint.unconverged_load_warning(t + dt, dt, change))
-        self.last.update(dp=dp, sub=u_new[: len(f_n)], state=u_new,
+        self.last.update(t=t + dt, dp=dp, sub=u_new[: len(f_n)], state=u_new,
                          flow=self.channel_flow(x, gap, dp, flow))
         return timeint.StepResult(u=u_new, v=v_new, a=a_new, load=load, active=active,
                                   contact_multipliers=lam, error=float(error))

@@ -410,7 +410,7 @@ class CoupledModel:
             unknowns), as a load on them."""
             dp = drive.dp_pa(t)
             flow = self.fluid.station_flow(face_positions(sub), dp)
-            last.update(dp=dp, sub=sub, flow=flow)
+            last.update(t=t, dp=dp, sub=sub, flow=flow)
             pressure = self.fluid.face_pressure(flow, face.points_x + space.x_map @ sub)
             load = material.pressure_load(sub, pressure)
             if side is not None:
@@ -422,7 +422,9 @@ class CoupledModel:
 
         def on_step(t, state, active, _result):
             raise_lost_interrupt()
-            dp = drive.dp_pa(t)
+            # the compiled step's drop where it ended at this very t (a step landing on an
+            # output time ends there, not at t + dt)
+            dp = last["dp"] if last.get("t") == t else drive.dp_pa(t)
             if last.get("state") is state and last.get("dp") == dp:
                 flow = last["flow"]  # the compiled step's, of this very state
             else:

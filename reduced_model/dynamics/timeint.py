@@ -538,6 +538,7 @@ class GeneralizedAlpha:
         t = t0
         control = StepSizeController(self.dt_max, self.dt_min, dt0)
         targets = sorted(float(x) for x in output_times if t0 < x < t_end) + [t_end]
+        next_target = 0  # the first target past t (t only grows)
         on_step(t, u, active, None)
         while t < t_end - 1e-9 * self.dt_max:
             if self.max_steps is not None and \
@@ -546,7 +547,9 @@ class GeneralizedAlpha:
                 self.stats.warnings.append(
                     f"stopped at t = {t:.6g} s after {self.max_steps} steps (solver.max_steps)")
                 break
-            target = next(x for x in targets if x > t + 1e-9 * self.dt_max)
+            while targets[next_target] <= t + 1e-9 * self.dt_max:
+                next_target += 1
+            target = targets[next_target]
             remaining = target - t
             control.fit(remaining)  # land on the target with the steps already in use
             h = dt = control.dt
