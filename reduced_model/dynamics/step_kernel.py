@@ -395,9 +395,8 @@ def step(M, D, K, inverse, mask, u, v, a, f_n, predictor, f_previous, ratio, dt,
     (:func:`add_symmetric_product`); W = A^-1[:, R] and S = A^-1[R, R] are read from
     ``inverse``. ``alpha`` = (alpha_m, alpha_f, beta, gamma); ``predictor`` the load
     iteration's first load (:data:`NEWMARK`, :data:`LAST_LOAD` or :data:`EXTRAPOLATED`:
-    f_n + (f_n - f_previous) ratio). Returns (status, u, v, a,
-    load, active, lam, error, iterations, unsettled contact calls, last change, stations x,
-    gaps, flow)."""
+    f_n + (f_n - f_previous) ratio). Returns (status, u, v, a, load, active, lam, error,
+    iterations, unsettled contact calls, last change, stations x, gaps, flow)."""
     am, af, b, g = alpha
     n_sub = f_n.shape[0]
     n = u.shape[0]
