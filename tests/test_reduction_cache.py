@@ -70,6 +70,20 @@ def test_the_key_follows_the_reduction_code(monkeypatch, tmp_path, name):
     assert store.reduction_key(*inputs(), CUTOFF_HZ) != key
 
 
+@pytest.mark.parametrize("name", ["timeint.py", "step_kernel.py"])
+def test_a_level_s_file_follows_the_code_of_its_inverse(monkeypatch, tmp_path, name):
+    """A change to the level's matrix or inverse (dense_inverse, its mirror) is another file
+    of the level, so an inverse kept by other code is not read."""
+    coefficients = (1e-3, 0.1, 0.2)
+    before = store.LevelStore.name(coefficients)
+    source = tmp_path / name
+    source.write_text("# another version\n")
+    sources = [str(source) if Path(s).name == name else s for s in store.LEVEL_SOURCES]
+    assert sources != list(store.LEVEL_SOURCES)
+    monkeypatch.setattr(store, "LEVEL_SOURCES", tuple(sources))
+    assert store.LevelStore.name(coefficients) != before
+
+
 def test_a_broken_entry_is_recomputed_and_replaced(tmp_path):
     store.cached_craig_bampton(*inputs(), CUTOFF_HZ, directory=tmp_path)
     entry, = tmp_path.glob("cb-*")

@@ -18,7 +18,8 @@ density, damping and cutoff: ``in-*`` links to the entries), together with the s
 module of this package and the versions of Python and the libraries that mesh and assemble
 (:func:`code_signature`). A change of any of them misses, and the run then assembles, keys
 its reduction by the matrices as above and links it again. Beside each reduction the entry
-keeps the time integrator's level inverses (:class:`LevelStore`), also pure functions of it.
+keeps the time integrator's level inverses (:class:`LevelStore`), also pure functions of it
+(and of the code that computes them, :data:`LEVEL_SOURCES`).
 
 Where: ``$REDUCED_MODEL_CACHE`` (a directory; ``off`` switches the store off; ``memory``
 keeps the last MEMORY_ENTRIES reductions of this process only, what a sampled study's worker
@@ -112,6 +113,21 @@ def _blas_signature() -> str:
 REDUCTION_SOURCES = tuple(str(Path(reduction.__file__).parents[1] / name) for name in (
     "dynamics/reduction.py", "dynamics/factor_solve.py", "dynamics/block_product.py",
     "fem/factorization.py"))
+
+
+#: The sources a level's inverse comes from beside its reduction: the level's matrix and
+#: dense_inverse (timeint.py) and the mirror of dpotri's triangle (step_kernel.py).
+LEVEL_SOURCES = tuple(str(Path(reduction.__file__).parents[1] / name) for name in (
+    "dynamics/timeint.py", "dynamics/step_kernel.py"))
+
+
+@functools.lru_cache(maxsize=4)
+def _sources_digest(paths: tuple[str, ...]) -> str:
+    """SHA-256 (hex) of the files ``paths`` (read once a process)."""
+    digest = hashlib.sha256()
+    for path in paths:
+        digest.update(_code(path))
+    return digest.hexdigest()
 
 
 @functools.lru_cache(maxsize=4)
@@ -356,7 +372,10 @@ class LevelStore:
 
     @staticmethod
     def name(coefficients) -> str:
-        text = " ".join(float(c).hex() for c in coefficients)
+        """The file of a level: its coefficients and the code that computes its inverse
+        (:data:`LEVEL_SOURCES`; a reduction's entry follows the reduction's code only)."""
+        text = " ".join(float(c).hex() for c in coefficients) + " " + \
+            _sources_digest(LEVEL_SOURCES)
         return "level-" + hashlib.sha256(text.encode()).hexdigest()[:32]
 
     def inverse(self, coefficients: tuple, size: int, build, keep: bool = True
