@@ -206,7 +206,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     if rayleigh is not None:
         _check_rayleigh(M, D, K, displacement, *rayleigh)
     # Numba: when one is computed
-    from reduced_model.dynamics.block_product import sparse_times_block
+    from reduced_model.dynamics.block_product import sparse_times_block, symmetric_projection
     from reduced_model.dynamics.factor_solve import Factor
     n = K.shape[0]
     boundary = np.asarray(boundary)
@@ -242,7 +242,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
     V = basis[moving]
 
     def project(A):
-        return V.T @ sparse_times_block(sp.csr_matrix(A)[moving][:, moving], V)
+        return symmetric_projection(V, sparse_times_block(sp.csr_matrix(A)[moving][:, moving], V))
 
     Mr = project(M)
     Kr = 0.5 * (Kr + Kr.T)
@@ -252,7 +252,7 @@ def craig_bampton(M, D, K, boundary: np.ndarray, displacement: np.ndarray,
         alpha, beta = rayleigh
         pressure = np.flatnonzero(~np.asarray(displacement, dtype=bool))
         Dr = alpha * Mr + beta * _displacement_block(K, Kr, V, basis[pressure], displacement)
-    return ReducedSystem(M=0.5 * (Mr + Mr.T), D=0.5 * (Dr + Dr.T), K=Kr,
+    return ReducedSystem(M=Mr, D=0.5 * (Dr + Dr.T), K=Kr,
                          basis=basis, boundary=boundary, mode_frequencies_hz=freqs,
                          first_dropped_hz=dropped, cutoff_hz=float(cutoff_hz))
 
