@@ -314,3 +314,25 @@ def test_a_saltelli_design_runs_each_base_sample_s_velum_once(tmp_path, monkeypa
     assert [error for _, _, error in results] == [None, None]
     assert len(computed) == 1 and len(meshed) == 1
     assert not (tmp_path / "store").exists()
+
+
+def test_a_study_s_series_are_the_timeseries_columns_it_keeps(monkeypatch):
+    # the sweep reads its few columns (SERIES) alone: the same values as the whole rows',
+    # the run's state (the tip) never read for them
+    from reduced_model.io.case import load_case
+    from reduced_model.io.output import timeseries_rows
+    from reduced_model.runner import run_case
+    from reduced_model.studies.sweep import SERIES
+
+    result = run_case(load_case(BASELINE, overrides=[f"{k}={v}" for k, v in QUICK.items()]))
+    rows = timeseries_rows(result)
+    assert len(rows) == len(result.run.records) > 2
+    record_type = type(result.run.records[0])
+
+    def unread(*_):
+        raise AssertionError("the tip was read")
+
+    monkeypatch.setattr(record_type, "dofs_at", unread)
+    assert timeseries_rows(result, SERIES) == [{k: row[k] for k in SERIES} for row in rows]
+    with pytest.raises(AssertionError, match="the tip was read"):
+        timeseries_rows(result, ["t_s", "tip_uy_m"])

@@ -193,21 +193,30 @@ def staged_directory(out: Path):
         stage.rename(out)
 
 
-def timeseries_rows(result) -> list[dict]:
+#: The timeseries columns that read the velum's state (the tip's displacement).
+TIP_COLUMNS = ("tip_ux_m", "tip_uy_m")
+
+
+def timeseries_rows(result, columns=None) -> list[dict]:
+    """One row a record (timeseries.csv's columns); ``columns``: those only (a study keeps a
+    few; the tip's displacement is then read only where asked for)."""
     model = result.model
-    tip = model.tip_vertex
+    tip = model.face_dofs[model.tip_vertex]
+    depth_m = model.params.flow.depth_m
+    with_tip = columns is None or any(c in TIP_COLUMNS for c in columns)
     rows = []
     for r in result.run.records:
-        u_tip = r.dofs_at(model.face_dofs[tip])
-        rows.append({"t_s": r.t_s, "dp_pa": r.dp_pa, "flow_m3s": r.flow.flow_m3s,
-                     "rigid_flow_m3s": r.rigid_flow_m3s, "a_min_m2": r.flow.area_min_m2,
-                     "min_gap_m": r.flow.area_min_m2 / model.params.flow.depth_m,
-                     "x_min_m": r.flow.x_min_m,
-                     "x_sep_m": "" if r.flow.x_sep_m is None else r.flow.x_sep_m,
-                     "contact": int(r.contact), "closed": int(r.flow.closed),
-                     "tip_ux_m": float(u_tip[0]), "tip_uy_m": float(u_tip[1]),
-                     "cavity_pressure_pa": "" if r.cavity_pressure_pa is None
-                     else r.cavity_pressure_pa})
+        row = {"t_s": r.t_s, "dp_pa": r.dp_pa, "flow_m3s": r.flow.flow_m3s,
+               "rigid_flow_m3s": r.rigid_flow_m3s, "a_min_m2": r.flow.area_min_m2,
+               "min_gap_m": r.flow.area_min_m2 / depth_m, "x_min_m": r.flow.x_min_m,
+               "x_sep_m": "" if r.flow.x_sep_m is None else r.flow.x_sep_m,
+               "contact": int(r.contact), "closed": int(r.flow.closed)}
+        if with_tip:
+            u_tip = r.dofs_at(tip)
+            row["tip_ux_m"], row["tip_uy_m"] = float(u_tip[0]), float(u_tip[1])
+        row["cavity_pressure_pa"] = "" if r.cavity_pressure_pa is None \
+            else r.cavity_pressure_pa
+        rows.append(row if columns is None else {k: row[k] for k in columns})
     return rows
 
 
@@ -248,10 +257,11 @@ def max_volume_change(result) -> float:
 SMALL_STRAIN_LIMIT = 0.10
 
 
-def run_warnings(result) -> list[str]:
+def run_warnings(result, travel_m: float | None = None) -> list[str]:
     """What a run's reader must know before trusting it: the solver's own warnings (a flow
     model outside its data, a stop) and the validity checks of the outputs (a gap below the
-    element size; a face that moved beyond small strain's 10 % of the length)."""
+    element size; a face that moved beyond small strain's 10 % of the length). ``travel_m``:
+    :func:`max_face_displacement_m` of the run where the caller has it."""
     model = result.model
     records = result.run.records
     gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.flow.depth_m
@@ -263,7 +273,7 @@ def run_warnings(result) -> list[str]:
                         f"{model.geometry.kind}'s "
                         f"element size ({mesh_size * 1e3:.3g} mm): the face between its "
                         "vertices, and so the contact, is resolved more coarsely than the gap")
-    max_disp = max_face_displacement_m(result)
+    max_disp = max_face_displacement_m(result) if travel_m is None else travel_m
     if max_disp > SMALL_STRAIN_LIMIT * length and model.params.material != "neo_hookean":
         warnings.append(f"the velum moves {max_disp * 1e3:.1f} mm, {max_disp / length:.0%} of its "
                         "length: beyond the small-strain model's validity (10 %); read the "
@@ -281,8 +291,9 @@ SPEED_OF_SOUND_M_S = 343.0
 MAX_TRAVEL_FRACTION = 1.0
 
 
-def validity_reasons(result) -> list[str]:
-    """Why a run lies outside the regime its models claim (empty when it does not)."""
+def validity_reasons(result, travel_m: float | None = None) -> list[str]:
+    """Why a run lies outside the regime its models claim (empty when it does not);
+    ``travel_m`` as for :func:`run_warnings`."""
     model, records = result.model, result.run.records
     reasons = []
     speeds = [abs(r.flow.flow_m3s) / r.flow.area_min_m2 for r in records
@@ -291,7 +302,7 @@ def validity_reasons(result) -> list[str]:
         reasons.append(f"Mach {max(speeds) / SPEED_OF_SOUND_M_S:.2f} at the narrowest section "
                        f"(the flow models are incompressible: Mach <= {MAX_MACH})")
     length = float(np.ptp(model.geometry.outline[:, 0]))
-    travel = max_face_displacement_m(result)
+    travel = max_face_displacement_m(result) if travel_m is None else travel_m
     if travel > MAX_TRAVEL_FRACTION * length:
         reasons.append(f"the face travels {travel * 1e3:.0f} mm, {travel / length:.0%} of the "
                        f"body's length (more than {MAX_TRAVEL_FRACTION:.0%}: no model of this "
@@ -317,8 +328,8 @@ def summary_document(result) -> dict:
     gaps = np.array([r.flow.area_min_m2 for r in records]) / model.params.flow.depth_m
     stats = result.run.stats
     max_disp = max_face_displacement_m(result)
-    warnings = run_warnings(result)
-    outside = validity_reasons(result)
+    warnings = run_warnings(result, max_disp)
+    outside = validity_reasons(result, max_disp)
     finite_strain = model.params.material == "neo_hookean"
     newton = {}
     if finite_strain:

@@ -55,8 +55,8 @@ from reduced_model.io.case import Case, CaseError, load_case, read_mapping_file
 from reduced_model.flow.base import FlowModelRangeWarning
 from reduced_model.studies import sensitivity
 from reduced_model.studies.metrics import verdict_counts
-from reduced_model.io.output import (mark_result_folder, run_warnings, timeseries_rows,
-                                  validity_reasons)
+from reduced_model.io.output import (mark_result_folder, max_face_displacement_m, run_warnings,
+                                  timeseries_rows, validity_reasons)
 from reduced_model.processes import pool_worker
 from reduced_model.runner import run_case
 from reduced_model.studies.sweep_plots import MAX_DRAWN_SERIES
@@ -361,12 +361,14 @@ def _run_one(args):
             os.environ.pop(CACHE_ENVIRONMENT, None)
         else:
             os.environ[CACHE_ENVIRONMENT] = chosen
-    rows = timeseries_rows(result)
+    rows = timeseries_rows(result, SERIES)
     series = {k: [row[k] for row in rows] for k in SERIES}
+    travel_m = max_face_displacement_m(result)
     return index, {"measures": result.measures, "classification": result.classification,
                    "wall_time_s": result.run.wall_time_s, "series": series,
-                   "warnings": WARNING_SEPARATOR.join(run_warnings(result)),
-                   "validity": WARNING_SEPARATOR.join(validity_reasons(result)) or "within"}, None
+                   "warnings": WARNING_SEPARATOR.join(run_warnings(result, travel_m)),
+                   "validity": WARNING_SEPARATOR.join(validity_reasons(result, travel_m))
+                   or "within"}, None
 
 
 def _row(plan: SweepPlan, index: int, payload, error) -> dict:
