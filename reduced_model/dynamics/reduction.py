@@ -269,11 +269,11 @@ def _displacement_block(K, Kr: np.ndarray, V_u: np.ndarray, V_p: np.ndarray,
     tests/test_reduction.py)."""
     moving = np.asarray(displacement, dtype=bool)
     u, p = np.flatnonzero(moving), np.flatnonzero(~moving)
-    from reduced_model.dynamics.block_product import sparse_times_block
+    from reduced_model.dynamics.block_product import sparse_times_block, symmetric_projection
 
     K_p = sp.csr_matrix(K)[p]
     X = V_p.T @ sparse_times_block(K_p[:, u], V_u)
-    return Kr - X - X.T - V_p.T @ sparse_times_block(K_p[:, p], V_p)
+    return Kr - X - X.T - symmetric_projection(V_p, sparse_times_block(K_p[:, p], V_p))
 
 
 def _check_rayleigh(M, D, K, displacement, alpha: float, beta: float) -> None:
