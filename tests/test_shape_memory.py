@@ -74,10 +74,14 @@ def test_each_edge_holds_its_facets_in_order_along_it():
     assert sorted(found) == sorted(mesh.boundary_facets())
 
 
-def test_the_operators_from_scalar_blocks_are_the_vector_forms():
-    """The unit operators assembled from scalar P2 blocks against scikit-fem's vector forms
-    (reduced_model.fem.forms): the same sparsity, the same entries to round-off (3e-16 of
-    the largest, measured; 1e-14 allows a few roundings more), the mass exactly."""
+def test_the_closed_form_operators_are_the_vector_forms():
+    """The unit operators integrated in closed form (reduced_model.fem.affine_forms) against
+    scikit-fem's quadrature of the vector forms (reduced_model.fem.forms, exact for these
+    polynomials at INTORDER 4): every entry to round-off (measured 2.4e-15 to 3.9e-15 of the
+    largest on this mesh and at half its size: a few roundings of each element's sum, in
+    either; 1e-14 allows a few more), and every entry scikit-fem stores is
+    stored (it leaves out sums that are exactly zero; the closed form stores each element
+    pair)."""
     from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, asm
 
     from reduced_model.fem import forms
@@ -88,17 +92,56 @@ def test_the_operators_from_scalar_blocks_are_the_vector_forms():
     p_basis = Basis(mesh, ElementTriP1(), intorder=body_module.INTORDER)
     vector = {"shear": asm(BilinearForm(forms.shear_stiffness), u_basis, mu=1.0),
               "divergence": asm(BilinearForm(forms.divergence), u_basis, p_basis),
+              "pressure_mass": asm(BilinearForm(forms.pressure_mass), p_basis),
               "mass": asm(BilinearForm(forms.mass), u_basis, density=1.0)}
-    blocks = body_module._assembled_unit_operators(shape)
+    closed = body_module._assembled_unit_operators(shape)
     for name, want in vector.items():
-        got = getattr(blocks, name)[: want.shape[0], : want.shape[1]].tocsr()
+        got = getattr(closed, name)[: want.shape[0], : want.shape[1]].tocsr()
         want = want.tocsr()
-        got.sort_indices()
-        want.sort_indices()
-        np.testing.assert_array_equal(got.indptr, want.indptr, err_msg=name)
-        np.testing.assert_array_equal(got.indices, want.indices, err_msg=name)
-        tolerance = 0.0 if name == "mass" else 1e-14 * np.abs(want.data).max()
-        np.testing.assert_allclose(got.data, want.data, rtol=0, atol=tolerance, err_msg=name)
+        difference = abs(got - want).max()
+        assert difference <= 1e-14 * abs(want).max(), name
+        stored = got.copy()
+        stored.data[:] = 1.0
+        assert stored[want.nonzero()].min() == 1.0, name
+    n_u = u_basis.N
+    assert abs(closed.mass[n_u:]).max() == 0.0 and closed.mass.shape == (n_u + p_basis.N,) * 2
+
+
+def test_the_element_numbering_is_scikit_fems():
+    """The closed form's P2 dofs of each triangle are scikit-fem's ElementTriP2's."""
+    from skfem import Basis, ElementTriP2
+
+    from reduced_model.fem.affine_forms import p2_element_dofs
+
+    mesh = mesh_module.shape_mesh(mesh_module.polygon_shape(OUTLINE, 2e-3))
+    np.testing.assert_array_equal(p2_element_dofs(mesh), Basis(mesh, ElementTriP2()).element_dofs)
+
+
+def test_the_closed_form_integrates_the_reference_triangle():
+    """On the triangle (0, 0), (1, 0), (0, 1) (area 1/2): the P2 mass sums to the area
+    (the shape functions sum to one), the P1 mass is (1 + delta_mn) / 24 (Zienkiewicz &
+    Taylor, The Finite Element Method, vol. 1, 6th ed., sec. 6.5), and the gradient pairs of
+    the P2 basis give the stiffness of the Laplacian with the rigid mode u = 1 in its null
+    space and int |grad x|^2 = 1/2 for u = x."""
+    from skfem import MeshTri
+
+    from reduced_model.fem import affine_forms
+
+    mesh = MeshTri(np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), np.array([[0], [1], [2]]))
+    G, area = affine_forms.barycentric_gradients(mesh)
+    assert area[0] == 0.5
+    np.testing.assert_allclose(area[0] * affine_forms.P2_MASS.sum(), 0.5, rtol=1e-15)
+    np.testing.assert_allclose(area[0] * affine_forms.P1_MASS,
+                               (np.ones((3, 3)) + np.eye(3)) / 24, rtol=1e-15)
+    H = affine_forms.gradient_pairs(G, area)[0]
+    laplace = H[0, 0] + H[1, 1]
+    # P2 interpolants: u = 1 (all dofs 1) and u = x (its value at the vertices and midpoints)
+    one = np.ones(6)
+    x = np.array([0.0, 1.0, 0.0, 0.5, 0.5, 0.0])
+    np.testing.assert_allclose(laplace @ one, 0.0, atol=1e-14)
+    np.testing.assert_allclose(x @ laplace @ x, 0.5, rtol=1e-14)
+    np.testing.assert_allclose(x @ H[0, 0] @ x, 0.5, rtol=1e-14)
+    np.testing.assert_allclose(x @ H[1, 1] @ x, 0.0, atol=1e-14)
 
 
 def test_the_memory_keeps_the_last_shapes_only():

@@ -22,6 +22,7 @@ from skfem.assembly import Dofs
 from reduced_model import defaults
 from reduced_model.errors import InputError
 from reduced_model.fem import forms
+from reduced_model.fem.affine_forms import unit_operators as affine_unit_operators
 from reduced_model.fem import modes, static
 from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_constraints,
                                         normalize_conditions)
@@ -96,47 +97,13 @@ def unit_operators(shape: PolygonShape) -> UnitOperators:
 
 
 def _assembled_unit_operators(shape: PolygonShape) -> UnitOperators:
-    """The vector P2 forms from scalar P2 blocks (a quarter of the local pairs each, and no
-    vector basis): with scikit-fem's ElementVector numbering, component c of scalar dof j
-    is vector dof 2 j + c, and for u = phi_j e_c, v = phi_i e_d
-
-        2 eps(u):eps(v) = delta_cd grad phi_i . grad phi_j + d_c(phi_i) d_d(phi_j),
-        u . v = delta_cd phi_i phi_j,   div u = d_c(phi_j)
-
-    (the vector forms of reduced_model.fem.forms are their reference, to round-off:
+    """The shape's unit operators, integrated in closed form on its straight triangles
+    (:func:`reduced_model.fem.affine_forms.unit_operators`; scikit-fem's quadrature of the
+    vector forms in reduced_model.fem.forms is their reference, to round-off:
     tests/test_shape_memory.py)."""
-    mesh = shape_mesh(shape)
-    scalar = Basis(mesh, ElementTriP2(), intorder=INTORDER)
-    p_basis = Basis(mesh, ElementTriP1(), intorder=INTORDER)
-    H = {(a, b): asm(BilinearForm(forms.gradient_pair(a, b)), scalar)
-         for a, b in ((0, 0), (1, 1), (0, 1))}
-    H[1, 0] = H[0, 1].T
-    laplace = H[0, 0] + H[1, 1]
-    # block (d, c): test component d, trial component c
-    shear = _interleaved([[laplace + H[0, 0], H[1, 0]], [H[0, 1], laplace + H[1, 1]]])
-    divergence = _interleaved([[asm(BilinearForm(forms.divergence_component(c)), scalar,
-                                    p_basis) for c in range(2)]], rows=1)
-    scalar_mass = asm(BilinearForm(forms.scalar_mass), scalar)
-    mass = _interleaved([[scalar_mass, None], [None, scalar_mass]])
-    return UnitOperators(
-        shear=_read_only(shear), divergence=_read_only(divergence),
-        pressure_mass=_read_only(asm(BilinearForm(forms.pressure_mass), p_basis)),
-        mass=_read_only(sp.block_diag([mass, sp.csr_matrix((p_basis.N, p_basis.N))])))
-
-
-def _interleaved(blocks, rows: int = 2) -> sp.csr_matrix:
-    """The matrix whose entry (rows i + d, 2 j + c) is blocks[d][c][i, j] (None: no block):
-    scalar blocks on vector P2 dofs (2 components), the rows vector ones too (rows = 2) or
-    not (rows = 1)."""
-    first = blocks[0][0]
-    parts = []
-    for d, row in enumerate(blocks):
-        for c, block in enumerate(row):
-            if block is not None:
-                coo = sp.coo_matrix(block)
-                parts.append((coo.data, rows * coo.row + d, 2 * coo.col + c))
-    data, i, j = (np.concatenate(x) for x in zip(*parts))
-    return sp.csr_matrix((data, (i, j)), shape=(rows * first.shape[0], 2 * first.shape[1]))
+    shear, divergence, pressure_mass, mass = affine_unit_operators(shape_mesh(shape))
+    return UnitOperators(shear=_read_only(shear), divergence=_read_only(divergence),
+                         pressure_mass=_read_only(pressure_mass), mass=_read_only(mass))
 
 
 #: Each shape's edge sets' vertex runs (:meth:`ElasticBody.edge_nodes`) and quadrature

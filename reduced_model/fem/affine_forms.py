@@ -1,0 +1,155 @@
+"""The unit operators of Taylor-Hood P2-P1 on straight triangles, integrated in closed form.
+
+On a straight triangle T the barycentric coordinates have constant gradients G_k, and every
+integrand of :class:`reduced_model.fem.body.UnitOperators` is a polynomial in them, whose
+integral is exact (Eisenberg & Malvern 1973, Int. J. Numer. Meth. Eng. 7:574):
+
+    int_T l_0^a l_1^b l_2^c = 2 |T| a! b! c! / (a + b + c + 2)!.
+
+The P2 shape functions (scikit-fem's ElementTriP2: vertices 0, 1, 2, then the edges (0, 1),
+(1, 2), (0, 2)) are phi_i = l_i (2 l_i - 1) and phi_ij = 4 l_i l_j, with gradients
+sum_k c_ik(l) G_k, c linear in l; so each element matrix is |T| times fixed rational tensors
+contracted with the G_k: for example int d_a phi_i d_b phi_j = |T| sum_kl G_ka G_lb R_ikjl.
+This is the same bilinear forms scikit-fem integrates by quadrature (its assembly is the
+reference: tests/test_shape_memory.py), at a seventh of its time on the velum's mesh, with
+the vector blocks interleaved as they are assembled.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from itertools import product
+from math import factorial
+
+import numpy as np
+import scipy.sparse as sp
+
+#: The P2 element's edges, in scikit-fem's local order (its dofs 3, 4, 5).
+P2_EDGES = ((0, 1), (1, 2), (0, 2))
+
+
+def _moment(exponents) -> Fraction:
+    """int_T prod l_k^(e_k) over 2 |T| (the barycentric moment formula)."""
+    a, b, c = (list(exponents).count(k) for k in range(3))
+    return Fraction(factorial(a) * factorial(b) * factorial(c), factorial(a + b + c + 2))
+
+
+def _gradient_coefficients() -> np.ndarray:
+    """C[i, k, m]: grad phi_i = sum_k (sum_m C_ikm l_m) G_k, the constant 1 written as
+    l_0 + l_1 + l_2 (so that every coefficient is homogeneous linear)."""
+    C = np.zeros((6, 3, 3), dtype=object)
+    C[...] = Fraction(0)
+    for i in range(3):
+        for m in range(3):
+            C[i, i, m] = Fraction(4 * (i == m) - 1)  # (4 l_i - 1)
+    for e, (a, b) in enumerate(P2_EDGES):
+        C[3 + e, a, b] += 4  # 4 l_b G_a
+        C[3 + e, b, a] += 4  # 4 l_a G_b
+    return C
+
+
+def _shape_coefficients() -> np.ndarray:
+    """Q[i, m, n]: phi_i = sum_mn Q_imn l_m l_n (symmetric in m, n), homogeneous quadratic."""
+    Q = np.zeros((6, 3, 3), dtype=object)
+    Q[...] = Fraction(0)
+    half = Fraction(1, 2)
+    for i in range(3):
+        Q[i, i, i] += 2
+        for m in range(3):  # - l_i (l_0 + l_1 + l_2)
+            Q[i, i, m] -= half
+            Q[i, m, i] -= half
+    for e, (a, b) in enumerate(P2_EDGES):
+        Q[3 + e, a, b] += 2
+        Q[3 + e, b, a] += 2
+    return Q
+
+
+def _reference_tensors():
+    """The element matrices' fixed parts, over |T| (exact rationals, then floats):
+    gradient R[i, k, j, l] = int c_ik c_jl, divergence P[m, j, k] = int l_m c_jk, P2 mass
+    and P1 mass."""
+    C, Q = _gradient_coefficients(), _shape_coefficients()
+    pair = np.array([[2 * _moment((m, n)) for n in range(3)] for m in range(3)], dtype=object)
+    quartic = {key: 2 * _moment(key) for key in product(range(3), repeat=4)}
+    R = np.einsum("ikm,jln,mn->ikjl", C, C, pair)
+    P = np.einsum("jkn,mn->mjk", C, pair)
+    mass = np.empty((6, 6), dtype=object)
+    for i, j in product(range(6), repeat=2):
+        mass[i, j] = sum(Q[i, m, n] * Q[j, p, q] * quartic[m, n, p, q]
+                         for m, n, p, q in product(range(3), repeat=4))
+    return (R.astype(float), P.astype(float), mass.astype(float), pair.astype(float))
+
+
+GRADIENT_PAIRS, DIVERGENCE, P2_MASS, P1_MASS = _reference_tensors()
+
+
+def p2_element_dofs(mesh) -> np.ndarray:
+    """(6, n_elements) global P2 dofs of each triangle: its vertices, then its edges after
+    the vertices (scikit-fem's numbering of ElementTriP2 on a MeshTri)."""
+    return np.vstack([mesh.t, mesh.nvertices + mesh.t2f])
+
+
+def barycentric_gradients(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(G (n_elements, 3, 2) the gradients of l_0, l_1, l_2; |T| (n_elements,))."""
+    p = mesh.p[:, mesh.t]  # (2, 3, n_elements)
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    det = e1[0] * e2[1] - e1[1] * e2[0]
+    G = np.empty((mesh.t.shape[1], 3, 2))
+    # grad l_1 = J^-T e_1, grad l_2 = J^-T e_2 with J = [e1 e2]; grad l_0 = -(both)
+    G[:, 1, 0], G[:, 1, 1] = e2[1] / det, -e2[0] / det
+    G[:, 2, 0], G[:, 2, 1] = -e1[1] / det, e1[0] / det
+    G[:, 0] = -(G[:, 1] + G[:, 2])
+    return G, 0.5 * np.abs(det)
+
+
+def _assembled(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, shape) -> sp.csr_matrix:
+    """The sum of the element matrices ``values`` (n_elements, r, c) at global ``rows``
+    (n_elements, r) and ``cols`` (n_elements, c): every pair of an element's dofs is stored,
+    zero or not (the pattern is the mesh's, not the round-off's)."""
+    n, r, c = values.shape
+    i = np.broadcast_to(rows[:, :, None], (n, r, c))
+    j = np.broadcast_to(cols[:, None, :], (n, r, c))
+    matrix = sp.coo_matrix((values.ravel(), (i.ravel(), j.ravel())), shape=shape).tocsr()
+    matrix.sum_duplicates()
+    return matrix
+
+
+def gradient_pairs(G: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """H[e, a, b, i, j] = int_T d_a phi_i d_b phi_j = |T| sum_kl G_ka G_lb R_ikjl."""
+    return np.einsum("e,eka,elb,ikjl->eabij", area, G, G, GRADIENT_PAIRS, optimize=True)
+
+
+def unit_operators(mesh) -> tuple[sp.csr_matrix, ...]:
+    """(shear, divergence, pressure_mass, mass) of :class:`reduced_model.fem.body.UnitOperators`
+    on ``mesh`` (straight triangles), vector P2 dof 2 j + c for component c of scalar dof j
+    (scikit-fem's ElementVector), the mass over [u; p] with a zero pressure block:
+
+        shear[2i+d, 2j+c] = int delta_cd grad phi_i . grad phi_j + d_c phi_i d_d phi_j,
+        divergence[m, 2j+c] = int l_m d_c phi_j,   pressure_mass[m, n] = int l_m l_n,
+        mass[2i+d, 2j+c] = delta_cd int phi_i phi_j."""
+    G, area = barycentric_gradients(mesh)
+    n_elements = len(area)
+    scalar = p2_element_dofs(mesh).T  # (E, 6)
+    vertices = mesh.t.T  # (E, 3): the P1 pressure dofs
+    n_u = 2 * (mesh.nvertices + mesh.facets.shape[1])
+    n_p = mesh.nvertices
+    vector = (2 * scalar[:, :, None] + np.arange(2)).reshape(n_elements, 12)
+    H = gradient_pairs(G, area)
+    laplace = H[:, 0, 0] + H[:, 1, 1]
+    shear = np.empty((n_elements, 6, 2, 6, 2))  # (E, i, d, j, c)
+    for d, c in product(range(2), repeat=2):
+        shear[:, :, d, :, c] = H[:, c, d] + laplace if c == d else H[:, c, d]
+    divergence = np.einsum("mjk,ekc,e->emjc", DIVERGENCE, G, area)  # (E, m, j, c)
+    scalar_mass = area[:, None, None] * P2_MASS
+    return (_assembled(vector, vector, shear.reshape(n_elements, 12, 12), (n_u, n_u)),
+            _assembled(vertices, vector, divergence.reshape(n_elements, 3, 12), (n_p, n_u)),
+            _assembled(vertices, vertices, area[:, None, None] * P1_MASS, (n_p, n_p)),
+            _mass_matrix(scalar, scalar_mass, n_u + n_p))
+
+
+def _mass_matrix(scalar: np.ndarray, scalar_mass: np.ndarray, n: int) -> sp.csr_matrix:
+    """The vector mass delta_cd int phi_i phi_j on [u; p] (n unknowns): its two component
+    blocks, each element's scalar mass at both components' dofs."""
+    components = np.concatenate([2 * scalar, 2 * scalar + 1])
+    return _assembled(components, components, np.concatenate([scalar_mass, scalar_mass]),
+                      (n, n))
