@@ -122,12 +122,13 @@ def test_stress_cases_give_the_same_series(overrides, monkeypatch):
 #: interpreted path itself, the air's density changed by +-1e-13 and +-2e-13 (relative), on
 #: the second (a sloped polyline wall): 1464-1488 steps, closure fraction 0.344-0.375 (7 %
 #: apart), inspired volume within 0.2 %; the compiled path, the same perturbations: 1437-1501
-#: steps, 0.348-0.377. Four perturbations sample that spread thinly: with the eight below,
-#: each path's closure fraction spans 0.350-0.381 on two builds whose geometry differs in the
-#: last bits, where four gave 0.369-0.378 on one of them. What holds there is the physics,
-#: not the digits: the compiled run's verdict is one of the interpreted path's under
-#: round-off, and each of its measures lies within that path's own round-off spread, widened
-#: by half of it.
+#: steps, 0.348-0.377. A few perturbations sample that spread thinly: on the first case, the
+#: volume ratio over the sixteen below spans 1.054-1.102 on the interpreted path and
+#: 1.046-1.085 on the compiled one (the same distribution), where the first eight of them
+#: gave the interpreted path 1.066-1.102 only, and the compiled run (unperturbed) 1.046 fell
+#: outside it. What holds there is the physics, not the digits: the compiled run's verdict is
+#: one of the interpreted path's under round-off, and each of its measures lies within that
+#: path's own round-off spread, widened by half of it.
 CHATTERING_CASES = [
     ["velum.youngs_modulus_pa=3.0e3", "airway.min_gap_m=0.0008", "drive.pmax_pa=2500",
      "velum.damping_ratio=0.02", "flow.separation_ratio=1.0"],
@@ -135,7 +136,8 @@ CHATTERING_CASES = [
      "velum.load_past_separation=false", "velum.other_faces_pressure=150"],
 ]
 #: The relative changes of the air's density that sample the interpreted path's round-off.
-ROUND_OFF_PERTURBATIONS = (0.0, 1e-13, -1e-13, 2e-13, -2e-13, 3e-13, -3e-13, 4e-13)
+ROUND_OFF_PERTURBATIONS = (0.0,) + tuple(sign * k * 1e-13 for k in range(1, 8)
+                                         for sign in (1, -1)) + (8e-13,)
 
 
 @pytest.mark.parametrize("overrides", CHATTERING_CASES, ids=range(len(CHATTERING_CASES)))

@@ -11,8 +11,9 @@ The P2 shape functions (scikit-fem's ElementTriP2: vertices 0, 1, 2, then the ed
 sum_k c_ik(l) G_k, c linear in l; so each element matrix is |T| times fixed rational tensors
 contracted with the G_k: for example int d_a phi_i d_b phi_j = |T| sum_kl G_ka G_lb R_ikjl.
 This is the same bilinear forms scikit-fem integrates by quadrature (its assembly is the
-reference: tests/test_shape_memory.py), at a seventh of its time on the velum's mesh, with
-the vector blocks interleaved as they are assembled.
+reference: tests/test_shape_memory.py) without its basis evaluations at quadrature points,
+the vector blocks interleaved as they are assembled: a new velum's operators in a fraction
+of the quadrature's time (benchmarks/fem_static.py times the assembly).
 """
 
 from __future__ import annotations
