@@ -15,13 +15,11 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVector, FacetBasis,
-                   asm)
+from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis
 from skfem.assembly import Dofs
 
 from reduced_model import defaults
 from reduced_model.errors import InputError
-from reduced_model.fem import forms
 from reduced_model.fem.affine_forms import unit_operators as affine_unit_operators
 from reduced_model.fem import modes, static
 from reduced_model.fem.boundary import (ESSENTIAL, NATURAL, Constraints, build_constraints,

@@ -84,31 +84,3 @@ def follower_pressure_load(v, w):
 def follower_pressure_tangent(du, v, w):
     """d(follower_pressure_load)/du [du] = int -p cof(grad du) N . v dS (cof is linear in 2D)."""
     return -w["pressure"] * dot(_cofactor_normal(grad(du), w.n), v)
-
-
-# -- the same operators from scalar P2 blocks (reduced_model.fem.body.unit_operators): the
-# vector forms above are their reference (tests/test_shape_memory.py)
-
-def scalar_mass(u, v, w):
-    """int u v (a scalar field's mass)."""
-    return u * v
-
-
-def gradient_pair(a: int, b: int):
-    """The form int d_a(v) d_b(u) (test v, trial u, derivatives along axes a and b)."""
-
-    def form(u, v, w):
-        return v.grad[a] * u.grad[b]
-
-    form.__name__ = f"gradient_pair_{a}{b}"
-    return form
-
-
-def divergence_component(c: int):
-    """The form int q d_c(u) (trial u scalar P2, test q scalar P1): b's column block c."""
-
-    def form(u, q, w):
-        return q * u.grad[c]
-
-    form.__name__ = f"divergence_component_{c}"
-    return form
