@@ -119,7 +119,7 @@ def test_the_element_numbering_is_scikit_fems():
 
 def test_the_closed_form_integrates_the_reference_triangle():
     """On the triangle (0, 0), (1, 0), (0, 1) (area 1/2): the P2 mass sums to the area
-    (the shape functions sum to one), the P1 mass is (1 + delta_mn) / 24 (Zienkiewicz &
+    (the shape functions sum to one) and is the quadratic triangle's, the P1 mass is (1 + delta_mn) / 24 (Zienkiewicz &
     Taylor, The Finite Element Method, vol. 1, 6th ed., sec. 6.5), and the gradient pairs of
     the P2 basis give the stiffness of the Laplacian with the rigid mode u = 1 in its null
     space and int |grad x|^2 = 1/2 for u = x."""
@@ -133,6 +133,14 @@ def test_the_closed_form_integrates_the_reference_triangle():
     np.testing.assert_allclose(area[0] * affine_forms.P2_MASS.sum(), 0.5, rtol=1e-15)
     np.testing.assert_allclose(area[0] * affine_forms.P1_MASS,
                                (np.ones((3, 3)) + np.eye(3)) / 24, rtol=1e-15)
+    # the quadratic triangle's consistent mass, |T| / 180 times: 6 on a vertex, 32 on an
+    # edge, -1 between vertices, -4 between a vertex and the edge opposite it, 0 between a
+    # vertex and its own edges, 16 between edges (by hand from the moment formula, e.g.
+    # int (4 l_0 l_1)^2 = 16 * 2 * 2! 2! / 6! |T| = 32/180 |T|); edges (0,1), (1,2), (0,2)
+    vertex_edge = np.array([[0, -4, 0], [0, 0, -4], [-4, 0, 0]])
+    textbook = np.block([[7 * np.eye(3) - np.ones((3, 3)), vertex_edge],
+                         [vertex_edge.T, 16 * np.eye(3) + 16 * np.ones((3, 3))]]) / 180
+    np.testing.assert_array_equal(affine_forms.P2_MASS, textbook)
     H = affine_forms.gradient_pairs(G, area)[0]
     laplace = H[0, 0] + H[1, 1]
     # P2 interpolants: u = 1 (all dofs 1) and u = x (its value at the vertices and midpoints)

@@ -10,7 +10,7 @@ The P2 shape functions (scikit-fem's ElementTriP2: vertices 0, 1, 2, then the ed
 (1, 2), (0, 2)) are phi_i = l_i (2 l_i - 1) and phi_ij = 4 l_i l_j, with gradients
 sum_k c_ik(l) G_k, c linear in l; so each element matrix is |T| times fixed rational tensors
 contracted with the G_k: for example int d_a phi_i d_b phi_j = |T| sum_kl G_ka G_lb R_ikjl.
-This is the same bilinear forms scikit-fem integrates by quadrature (its assembly is the
+These are the bilinear forms scikit-fem integrates by quadrature (its assembly is the
 reference: tests/test_shape_memory.py) without its basis evaluations at quadrature points,
 the vector blocks interleaved as they are assembled: a new velum's operators in a fraction
 of the quadrature's time (benchmarks/fem_static.py times the assembly).
@@ -18,7 +18,6 @@ of the quadrature's time (benchmarks/fem_static.py times the assembly).
 
 from __future__ import annotations
 
-from fractions import Fraction
 from itertools import product
 from math import factorial
 
@@ -29,20 +28,28 @@ import scipy.sparse as sp
 P2_EDGES = ((0, 1), (1, 2), (0, 2))
 
 
-def _moment(exponents) -> Fraction:
-    """int_T prod l_k^(e_k) over 2 |T| (the barycentric moment formula)."""
-    a, b, c = (list(exponents).count(k) for k in range(3))
-    return Fraction(factorial(a) * factorial(b) * factorial(c), factorial(a + b + c + 2))
+#: The moments below are integers times 1/MOMENT_SCALE (degree 2: 2 a! b! c! / 4!; degree 4:
+#: 2 a! b! c! / 6!), so that every tensor is summed exactly in integers and divided once.
+MOMENT_SCALE = 720
+
+
+def _moments(degree: int) -> np.ndarray:
+    """MOMENT_SCALE int_T prod_k l_(m_k) / |T| over every index tuple (m_1, ..., m_degree) in
+    {0, 1, 2}: the barycentric moment formula, as integers."""
+    table = np.empty((3,) * degree, dtype=np.int64)
+    for index in product(range(3), repeat=degree):
+        a, b, c = (index.count(k) for k in range(3))
+        table[index] = 2 * MOMENT_SCALE * factorial(a) * factorial(b) * factorial(c) \
+            // factorial(degree + 2)
+    return table
 
 
 def _gradient_coefficients() -> np.ndarray:
     """C[i, k, m]: grad phi_i = sum_k (sum_m C_ikm l_m) G_k, the constant 1 written as
-    l_0 + l_1 + l_2 (so that every coefficient is homogeneous linear)."""
-    C = np.zeros((6, 3, 3), dtype=object)
-    C[...] = Fraction(0)
+    l_0 + l_1 + l_2 (so that every coefficient is homogeneous linear), integers."""
+    C = np.zeros((6, 3, 3), dtype=np.int64)
     for i in range(3):
-        for m in range(3):
-            C[i, i, m] = Fraction(4 * (i == m) - 1)  # (4 l_i - 1)
+        C[i, i] = 4 * (np.arange(3) == i) - 1  # (4 l_i - 1) G_i
     for e, (a, b) in enumerate(P2_EDGES):
         C[3 + e, a, b] += 4  # 4 l_b G_a
         C[3 + e, b, a] += 4  # 4 l_a G_b
@@ -50,35 +57,31 @@ def _gradient_coefficients() -> np.ndarray:
 
 
 def _shape_coefficients() -> np.ndarray:
-    """Q[i, m, n]: phi_i = sum_mn Q_imn l_m l_n (symmetric in m, n), homogeneous quadratic."""
-    Q = np.zeros((6, 3, 3), dtype=object)
-    Q[...] = Fraction(0)
-    half = Fraction(1, 2)
+    """Q[i, m, n]: 2 phi_i = sum_mn Q_imn l_m l_n (symmetric in m, n), homogeneous quadratic,
+    integers (twice the shape functions: l_i (2 l_i - 1) = 2 l_i^2 - l_i (l_0 + l_1 + l_2))."""
+    Q = np.zeros((6, 3, 3), dtype=np.int64)
     for i in range(3):
-        Q[i, i, i] += 2
-        for m in range(3):  # - l_i (l_0 + l_1 + l_2)
-            Q[i, i, m] -= half
-            Q[i, m, i] -= half
+        Q[i, i, i] += 4
+        Q[i, i, :] -= 1
+        Q[i, :, i] -= 1
     for e, (a, b) in enumerate(P2_EDGES):
-        Q[3 + e, a, b] += 2
-        Q[3 + e, b, a] += 2
+        Q[3 + e, a, b] += 4
+        Q[3 + e, b, a] += 4
     return Q
 
 
 def _reference_tensors():
-    """The element matrices' fixed parts, over |T| (exact rationals, then floats):
-    gradient R[i, k, j, l] = int c_ik c_jl, divergence P[m, j, k] = int l_m c_jk, P2 mass
-    and P1 mass."""
+    """The element matrices' fixed parts, over |T|: gradient R[i, k, j, l] = int c_ik c_jl,
+    divergence P[m, j, k] = int l_m c_jk, P2 mass int phi_i phi_j and P1 mass int l_m l_n;
+    summed exactly in integers, each divided once (so each is its rational value correctly
+    rounded, and an exact zero is 0)."""
     C, Q = _gradient_coefficients(), _shape_coefficients()
-    pair = np.array([[2 * _moment((m, n)) for n in range(3)] for m in range(3)], dtype=object)
-    quartic = {key: 2 * _moment(key) for key in product(range(3), repeat=4)}
+    pair, quartic = _moments(2), _moments(4)
     R = np.einsum("ikm,jln,mn->ikjl", C, C, pair)
     P = np.einsum("jkn,mn->mjk", C, pair)
-    mass = np.empty((6, 6), dtype=object)
-    for i, j in product(range(6), repeat=2):
-        mass[i, j] = sum(Q[i, m, n] * Q[j, p, q] * quartic[m, n, p, q]
-                         for m, n, p, q in product(range(3), repeat=4))
-    return (R.astype(float), P.astype(float), mass.astype(float), pair.astype(float))
+    mass = np.einsum("imn,jpq,mnpq->ij", Q, Q, quartic)
+    return (R / MOMENT_SCALE, P / MOMENT_SCALE, mass / (4 * MOMENT_SCALE),
+            pair / MOMENT_SCALE)
 
 
 GRADIENT_PAIRS, DIVERGENCE, P2_MASS, P1_MASS = _reference_tensors()
