@@ -119,10 +119,10 @@ def test_the_element_numbering_is_scikit_fems():
 
 def test_the_closed_form_integrates_the_reference_triangle():
     """On the triangle (0, 0), (1, 0), (0, 1) (area 1/2): the P2 mass sums to the area
-    (the shape functions sum to one) and is the quadratic triangle's, the P1 mass is (1 + delta_mn) / 24 (Zienkiewicz &
-    Taylor, The Finite Element Method, vol. 1, 6th ed., sec. 6.5), and the gradient pairs of
-    the P2 basis give the stiffness of the Laplacian with the rigid mode u = 1 in its null
-    space and int |grad x|^2 = 1/2 for u = x."""
+    (the shape functions sum to one) and is the quadratic triangle's, the P1 mass is
+    |T| (1 + delta_mn) / 12 = (1 + delta_mn) / 24 (the linear triangle's consistent mass),
+    and the gradient pairs of the P2 basis give the stiffness of the Laplacian with the
+    rigid mode u = 1 in its null space and int |grad x|^2 = 1/2 for u = x."""
     from skfem import MeshTri
 
     from reduced_model.fem import affine_forms
