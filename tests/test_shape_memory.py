@@ -107,16 +107,6 @@ def test_the_closed_form_operators_are_the_vector_forms():
     assert abs(closed.mass[n_u:]).max() == 0.0 and closed.mass.shape == (n_u + p_basis.N,) * 2
 
 
-def test_the_element_numbering_is_scikit_fems():
-    """The closed form's P2 dofs of each triangle are scikit-fem's ElementTriP2's."""
-    from skfem import Basis, ElementTriP2
-
-    from reduced_model.fem.affine_forms import p2_element_dofs
-
-    mesh = mesh_module.shape_mesh(mesh_module.polygon_shape(OUTLINE, 2e-3))
-    np.testing.assert_array_equal(p2_element_dofs(mesh), Basis(mesh, ElementTriP2()).element_dofs)
-
-
 def test_the_closed_form_integrates_the_reference_triangle():
     """On the triangle (0, 0), (1, 0), (0, 1) (area 1/2): the P2 mass sums to the area
     (the shape functions sum to one) and is the quadratic triangle's, the P1 mass is

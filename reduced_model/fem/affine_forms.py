@@ -23,6 +23,8 @@ from math import factorial
 
 import numpy as np
 import scipy.sparse as sp
+from skfem import ElementTriP2
+from skfem.assembly import Dofs
 
 #: The P2 element's edges, in scikit-fem's local order (its dofs 3, 4, 5).
 P2_EDGES = ((0, 1), (1, 2), (0, 2))
@@ -87,12 +89,6 @@ def _reference_tensors():
 GRADIENT_PAIRS, DIVERGENCE, P2_MASS, P1_MASS = _reference_tensors()
 
 
-def p2_element_dofs(mesh) -> np.ndarray:
-    """(6, n_elements) global P2 dofs of each triangle: its vertices, then its edges after
-    the vertices (scikit-fem's numbering of ElementTriP2 on a MeshTri)."""
-    return np.vstack([mesh.t, mesh.nvertices + mesh.t2f])
-
-
 def barycentric_gradients(mesh) -> tuple[np.ndarray, np.ndarray]:
     """(G (n_elements, 3, 2) the gradients of l_0, l_1, l_2; |T| (n_elements,))."""
     p = mesh.p[:, mesh.t]  # (2, 3, n_elements)
@@ -133,10 +129,10 @@ def unit_operators(mesh) -> tuple[sp.csr_matrix, ...]:
         mass[2i+d, 2j+c] = delta_cd int phi_i phi_j."""
     G, area = barycentric_gradients(mesh)
     n_elements = len(area)
-    scalar = p2_element_dofs(mesh).T  # (E, 6)
+    p2 = Dofs(mesh, ElementTriP2())  # scikit-fem numbers the unknowns
+    scalar = p2.element_dofs.T  # (E, 6)
     vertices = mesh.t.T  # (E, 3): the P1 pressure dofs
-    n_u = 2 * (mesh.nvertices + mesh.facets.shape[1])
-    n_p = mesh.nvertices
+    n_u, n_p = 2 * p2.N, mesh.nvertices
     vector = (2 * scalar[:, :, None] + np.arange(2)).reshape(n_elements, 12)
     H = gradient_pairs(G, area)
     laplace = H[:, 0, 0] + H[:, 1, 1]
